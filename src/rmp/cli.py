@@ -1,0 +1,91 @@
+"""The ``rmp`` command line: ``rmp edges``, ``rmp inspect``, ``rmp plan``, ``rmp verify``.
+
+Every command raises :class:`rmp.errors.RmpError` for problems it expects; :func:`main` turns those
+into one line ``error: <file>: <what is wrong>`` on stderr and the matching exit code (2 bad input,
+3 infeasible task). Anything else is an internal error: one line, exit code 1, and the traceback
+only when ``RMP_DEBUG=1``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import typer
+
+from rmp import __version__
+from rmp.errors import EXIT_INTERNAL, RmpError
+
+app = typer.Typer(
+    name="rmp",
+    help="Robotic milling post-processor: plan the tool rotation for stiffness, write KUKA KRL.",
+    no_args_is_help=True,
+    add_completion=True,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        typer.echo(f"rmp {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", callback=_version_callback,
+        is_eager=True,
+    ),
+) -> None:
+    """Robotic milling post-processor: plan the tool rotation for stiffness, write KUKA KRL."""
+
+
+from rmp.commands import edges as _edges  # noqa: E402
+from rmp.commands import inspect_job as _inspect  # noqa: E402
+from rmp.commands import plan as _plan  # noqa: E402
+from rmp.commands import verify as _verify  # noqa: E402
+
+app.command("edges")(_edges.edges)
+app.command("inspect")(_inspect.inspect)
+app.command("plan")(_plan.plan)
+app.command("verify")(_verify.verify)
+
+
+def print_error(text: str) -> None:
+    """Print one red ``error: ...`` line on stderr (plain when stderr is not a terminal)."""
+    line = "error: " + " ".join(text.split())
+    if sys.stderr.isatty():
+        from rich.console import Console
+
+        Console(stderr=True, highlight=False).print(line, style="bold red", markup=False)
+    else:
+        sys.stderr.write(line + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``rmp`` console script; returns (and exits with) the exit code."""
+    try:
+        # standalone mode: typer prints usage errors itself (exit 2) and raises SystemExit
+        app(args=argv, prog_name="rmp")
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except RmpError as exc:
+        print_error(exc.one_line())
+        code = exc.exit_code
+    except KeyboardInterrupt:
+        print_error("interrupted")
+        code = 130
+    except Exception as exc:  # noqa: BLE001 - the one place that turns bugs into exit 1
+        if os.environ.get("RMP_DEBUG") == "1":
+            raise
+        print_error(f"internal error: {type(exc).__name__}: {exc} (set RMP_DEBUG=1 for a traceback)")
+        code = EXIT_INTERNAL
+    if argv is None:
+        sys.exit(code)
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

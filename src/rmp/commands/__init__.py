@@ -1,0 +1,1 @@
+"""One module per ``rmp`` sub-command; :mod:`rmp.cli` registers them."""
