@@ -34,7 +34,10 @@ def _version_callback(value: bool) -> None:
 @app.callback()
 def _root(
     version: bool = typer.Option(
-        False, "--version", help="Print the version and exit.", callback=_version_callback,
+        False,
+        "--version",
+        help="Print the version and exit.",
+        callback=_version_callback,
         is_eager=True,
     ),
 ) -> None:
@@ -80,7 +83,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - the one place that turns bugs into exit 1
         if os.environ.get("RMP_DEBUG") == "1":
             raise
-        print_error(f"internal error: {type(exc).__name__}: {exc} (set RMP_DEBUG=1 for a traceback)")
+        print_error(
+            f"internal error: {type(exc).__name__}: {exc} (set RMP_DEBUG=1 for a traceback)"
+        )
         code = EXIT_INTERNAL
     if argv is None:
         sys.exit(code)

@@ -1,0 +1,222 @@
+"""Build the deviation cost map of an RMP space: the state cost of Eq. 8-11 on a (k, δα) grid.
+
+For every grid state the commanded TCP frame f(k, δα) (Eq. 7) is solved by inverse kinematics in
+one arm configuration (KUKA Status), the joint torques of Eq. 3-5 are computed from the link and
+end-effector weights and the process force, the joint deflections from Eq. 6 (Eq. 8), and the TCP
+deviation δx = FK(q + δq) − FK(q) (Eq. 9) and its norm (Eq. 10). Validity layers: IK reachable,
+joint limits, wrist-singularity margin |A5| ≥ margin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError, InputError
+from rmp.rmpspace.costmap import CostMap
+from rmp.rmpspace.space import RmpSpace
+
+#: Largest grid the map builder accepts (k rows × δα columns); documented in docs/limits.md.
+MAX_GRID_STATES = 20_000_000
+#: States evaluated per chunk (keeps the working set in cache and memory bounded).
+CHUNK_STATES = 8192
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """Grid steps of the cost map: ``dk`` path units and ``dalpha_step_deg`` degrees."""
+
+    dk: float = 1.0
+    dalpha_step_deg: float = 1.0
+    wrist_margin_deg: float = 5.0
+
+
+def grid_axes(space: RmpSpace, grid: GridSpec) -> tuple[np.ndarray, np.ndarray]:
+    """The k and δα sample points of the map, both ends included.
+
+    Returns
+    -------
+    k : ndarray, shape (n_k,)
+    dalpha_deg : ndarray, shape (n_a,)
+    """
+    path = getattr(space.process, "path", None)
+    if not (np.isfinite(grid.dk) and grid.dk > 0):
+        raise InputError(f"grid step dk must be positive, got {grid.dk:g}", path)
+    if not (np.isfinite(grid.dalpha_step_deg) and grid.dalpha_step_deg > 0):
+        raise InputError(f"grid step dalpha must be positive, got {grid.dalpha_step_deg:g}", path)
+    l_units = float(space.product.l)
+    per_edge = l_units / grid.dk
+    if abs(per_edge - round(per_edge)) > 1e-9:
+        raise InputError(f"grid step dk = {grid.dk:g} must divide l = {l_units:g}", path)
+    n_k = int(round(space.k_max / grid.dk)) + 1
+    span = space.dalpha_max_deg - space.dalpha_min_deg
+    steps = span / grid.dalpha_step_deg
+    if abs(steps - round(steps)) > 1e-9:
+        raise InputError(
+            f"grid step dalpha = {grid.dalpha_step_deg:g} deg must divide the rotation range "
+            f"{span:g} deg",
+            path,
+        )
+    n_a = int(round(steps)) + 1
+    if n_k * n_a > MAX_GRID_STATES:
+        raise InputError(
+            f"cost map of {n_k} x {n_a} = {n_k * n_a} states exceeds the limit of "
+            f"{MAX_GRID_STATES} states; use a coarser grid",
+            path,
+        )
+    k = np.arange(n_k) * grid.dk
+    dalpha = space.dalpha_min_deg + np.arange(n_a) * grid.dalpha_step_deg
+    return k, dalpha
+
+
+def _evaluate(job, T: np.ndarray, status: int, wrist_margin_rad: float):
+    """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` in chunks.
+
+    Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,).
+    """
+    from rmp.resource import evaluate_tcp_poses
+
+    cell = job.cell
+    force_proc = np.asarray(job.process.force_vector_N, float)
+    n = T.shape[0]
+    cost = np.empty(n)
+    dx = np.empty((n, 3))
+    reach = np.empty(n, bool)
+    limits = np.empty(n, bool)
+    wrist = np.empty(n, bool)
+    for s in range(0, n, CHUNK_STATES):
+        e = min(n, s + CHUNK_STATES)
+        Tc = T[s:e]
+        force_base = Tc[:, :3, :3] @ force_proc  # process frame = commanded TCP frame
+        ev = evaluate_tcp_poses(
+            cell.robot, cell.end_effector, Tc, force_base, cell.gravity_base_mm_s2, status
+        )
+        ok = np.asarray(ev.ok, bool)
+        c = np.where(ok, ev.cost_mm, np.nan)
+        cost[s:e] = c
+        dx[s:e] = np.where(ok[:, None], ev.dx_mm, np.nan)
+        reach[s:e] = ok
+        limits[s:e] = ok & np.asarray(ev.within_limits, bool)
+        wrist[s:e] = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
+    return cost, dx, reach, limits, wrist
+
+
+def choose_status(job, space: RmpSpace, k: np.ndarray, dalpha: np.ndarray, grid: GridSpec) -> int:
+    """The arm configuration valid over most of the map (sampled on a coarse sub-grid).
+
+    The job may name one (``job.settings["status"]``); otherwise every Status 0-7 is tried on
+    about 40 × 36 states and the one with the most valid states wins (lowest Status on a tie).
+    """
+    named = (getattr(job, "settings", None) or {}).get("status")
+    if named is not None:
+        return int(named)
+    ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
+    ai = np.unique(np.linspace(0, len(dalpha) - 1, min(len(dalpha), 37)).round().astype(int))
+    T = space.grid_transform(k[ki], dalpha[ai]).reshape(-1, 4, 4)
+    margin = np.deg2rad(grid.wrist_margin_deg)
+    counts = []
+    for status in range(8):
+        _, _, _, limits, wrist = _evaluate(job, T, status, margin)
+        counts.append(int(np.count_nonzero(limits & wrist)))
+    best = int(np.argmax(counts))
+    if counts[best] == 0:
+        raise InfeasibleTaskError(
+            "no arm configuration reaches any state of the task within the joint limits "
+            "(is the workpiece placed within the robot's reach?)",
+            getattr(job, "path", None),
+        )
+    return best
+
+
+def _corner_shift_deg(R_end: np.ndarray, R_next: np.ndarray) -> float:
+    """Rotation ψ about the common tool axis with R_end · Rz(ψ) = R_next (degrees)."""
+    M = R_end.T @ R_next
+    return float(np.degrees(np.arctan2(M[1, 0], M[0, 0])))
+
+
+def build_costmap(job, space: RmpSpace | None = None, grid: GridSpec | None = None) -> CostMap:
+    """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
+
+    Parameters
+    ----------
+    job : Job
+        The interpreted job (product, process, cell).
+    space : RmpSpace, optional
+        The job's RMP space; built from the job when not given.
+    grid : GridSpec, optional
+        Grid steps and the wrist margin; defaults 1 path unit, 1 degree, 5 degrees.
+
+    Returns
+    -------
+    CostMap
+        Cost, deviation vectors and validity on ``n_k × n_a`` states, plus the in-place corner
+        turns at the edge junctions.
+    """
+    space = space or RmpSpace.from_job(job)
+    grid = grid or GridSpec()
+    k, dalpha = grid_axes(space, grid)
+    status = choose_status(job, space, k, dalpha, grid)
+    margin = np.deg2rad(grid.wrist_margin_deg)
+    n_k, n_a = len(k), len(dalpha)
+
+    cost = np.empty((n_k, n_a))
+    dx = np.empty((n_k, n_a, 3))
+    reach = np.empty((n_k, n_a), bool)
+    limits = np.empty((n_k, n_a), bool)
+    wrist = np.empty((n_k, n_a), bool)
+    rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
+    T_proc = space.process.frames(dalpha)
+    for r0 in range(0, n_k, rows_per_chunk):
+        r1 = min(n_k, r0 + rows_per_chunk)
+        T = (space.product.frames(k[r0:r1])[:, None] @ T_proc[None, :]).reshape(-1, 4, 4)
+        c, d, re, li, wr = _evaluate(job, T, status, margin)
+        cost[r0:r1] = c.reshape(r1 - r0, n_a)
+        dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
+        reach[r0:r1] = re.reshape(r1 - r0, n_a)
+        limits[r0:r1] = li.reshape(r1 - r0, n_a)
+        wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
+
+    edge = np.asarray(space.product.edge_of(k), int)
+    lengths = np.asarray(space.product.lengths_mm, float)
+    mm_per_k = lengths[edge] / float(space.product.l)
+    junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
+
+    # In-place corner turns: a full circle of tool rotations at each junction, in the frame of
+    # the ending edge, at the corner point (same step as the map's δα axis).
+    step = grid.dalpha_step_deg
+    n_c = int(round(360.0 / step))
+    corner_alpha = -180.0 + np.arange(n_c) * step
+    n_j = len(junction_rows)
+    corner_cost = np.empty((n_j, n_c))
+    corner_valid = np.empty((n_j, n_c), bool)
+    corner_shift = np.empty(n_j)
+    if n_j:
+        T_corner_proc = space.process.frames(corner_alpha)
+        T_rows = space.product.frames(k[junction_rows])
+        T = (T_rows[:, None] @ T_corner_proc[None, :]).reshape(-1, 4, 4)
+        c, _, _, li, wr = _evaluate(job, T, status, margin)
+        corner_cost[:] = c.reshape(n_j, n_c)
+        corner_valid[:] = (li & wr).reshape(n_j, n_c)
+        for j, i in enumerate(junction_rows):
+            R_end = space.product.rotations[edge[i]]
+            R_next = space.product.rotations[edge[i + 1]]
+            corner_shift[j] = _corner_shift_deg(R_end, R_next)
+
+    valid = limits & wrist
+    return CostMap(
+        k=k,
+        dalpha_deg=dalpha,
+        cost_mm=cost,
+        valid=valid,
+        dx_mm=dx,
+        edge=edge,
+        mm_per_k=mm_per_k,
+        junction_rows=junction_rows,
+        corner_shift_deg=corner_shift,
+        corner_alpha_deg=corner_alpha,
+        corner_cost_mm=corner_cost,
+        corner_valid=corner_valid,
+        layers={"reachable": reach, "joint_limits": limits, "wrist": wrist},
+        status=status,
+    )
