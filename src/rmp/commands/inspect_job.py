@@ -1,15 +1,238 @@
-"""``rmp inspect JOB.aml [--json]`` (being written)."""
+"""``rmp inspect JOB.aml [--json]``: the interpreted product, process and resource model."""
 
+from __future__ import annotations
+
+import json
+import sys
 from pathlib import Path
 
+import numpy as np
 import typer
 
-from rmp.errors import RmpError
+
+def _r(x, nd: int = 6):
+    """JSON-friendly rounding of scalars and arrays (no -0.0)."""
+    a = np.asarray(x, float)
+    if a.ndim == 0:
+        return round(float(a), nd) + 0.0
+    return [_r(v, nd) for v in a]
+
+
+def inspect_document(job) -> dict:
+    """The JSON document ``rmp inspect --json`` prints for a loaded :class:`~rmp.job.Job`."""
+    from rmp.resource import abc_from_matrix
+
+    prod, proc, cell = job.product, job.process, job.cell
+    l = prod.l
+    edges = [
+        {
+            "id": prod.edge_ids[m],
+            "label": prod.labels[m],
+            "start": _r(prod.starts_mm[m]),
+            "end": _r(prod.ends_mm[m]),
+            "direction": _r(prod.directions[m]),
+            "tool_axis": _r(prod.tool_axes[m]),
+            "length_mm": _r(prod.lengths_mm[m]),
+            "k_start": m * l,
+            "k_end": (m + 1) * l,
+        }
+        for m in range(prod.n_edges)
+    ]
+    mat = proc.material
+    ee = cell.end_effector
+    return {
+        "job": {
+            "name": job.name,
+            "path": str(job.path),
+            "material": job.material,
+            "settings": job.settings,
+            "warnings": list(job.all_warnings()),
+        },
+        "product": {
+            "stl": str(job.workpiece_path),
+            "T_base_part": _r(job.T_base_part),
+            "feature_angle_deg": job.feature_angle_deg,
+            "snap_tolerance_mm": job.snap_tol_mm,
+            "n_edges": prod.n_edges,
+            "l": l,
+            "k_max": prod.k_max,
+            "edges": edges,
+        },
+        "process": {
+            "xml": str(job.process_path),
+            "name": proc.name,
+            "mode": proc.mode,
+            "spindle_speed_rpm": _r(proc.spindle_speed_rpm),
+            "feed_mm_min": _r(proc.feed_mm_min),
+            "entering_feed_mm_min": _r(proc.entering_feed_mm_min),
+            "depth_mm": _r(proc.depth_mm),
+            "radial_engagement_mm": _r(proc.radial_engagement_mm),
+            "tool_diameter_mm": _r(proc.tool_diameter_mm),
+            "teeth": proc.teeth,
+            "feed_per_tooth_mm": _r(proc.feed_per_tooth_mm),
+            "engagement_deg": _r(proc.engagement_deg),
+            "mean_chip_mm": _r(proc.mean_chip_mm),
+            "kc_N_mm2": _r(proc.kc_N_mm2, 3),
+            "force_N": _r(proc.force_N, 3),
+            "force_vector_N": _r(proc.force_vector_N, 3),
+            "engaged_teeth": _r(proc.engaged_teeth),
+            "cutting_speed_m_min": _r(proc.cutting_speed_m_min),
+            "cutting_power_W": _r(proc.cutting_power_W, 3),
+            "offset_mm": _r(proc.offset_mm),
+            "offset_abc_deg": _r(proc.offset_abc_deg),
+            "dalpha_min_deg": _r(proc.dalpha_min_deg),
+            "dalpha_max_deg": _r(proc.dalpha_max_deg),
+            "material": None
+            if mat is None
+            else {
+                "name": mat.name,
+                "kc11_N_mm2": mat.kc11_N_mm2,
+                "mc": mat.mc,
+                "kr_kt": mat.kr_kt,
+                "ka_kt": mat.ka_kt,
+                "source": mat.source,
+                "assumption": mat.assumption,
+            },
+        },
+        "resource": {
+            "cell": cell.name,
+            "cell_path": str(cell.path),
+            "robot": cell.robot.name,
+            "robot_path": str(cell.robot_path),
+            "tool": ee.name,
+            "tool_path": str(cell.end_effector_path),
+            "tool_data": _r(
+                np.concatenate([ee.T_flange_tcp[:3, 3], abc_from_matrix(ee.T_flange_tcp[:3, :3])])
+            ),
+            "cutter": None
+            if cell.cutter is None
+            else {
+                "name": cell.cutter.name,
+                "diameter_mm": cell.cutter.diameter_mm,
+                "teeth": cell.cutter.teeth,
+            },
+            "T_world_base": _r(cell.T_world_base),
+            "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
+            "controller": cell.controller,
+            "tool_number": cell.tool_number,
+            "base_number": cell.base_number,
+            "T_base_krl_base": _r(cell.T_base_krl_base),
+            "spindle_output": cell.spindle_output,
+            "spindle_dwell_s": cell.spindle_dwell_s,
+            "home_deg": _r(np.degrees(cell.home_rad)),
+            "approach_mm": cell.approach_mm,
+        },
+    }
+
+
+def _tables(doc: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    con = Console(highlight=False)
+
+    def fmt(v):
+        return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+
+    job, prod, proc, res = doc["job"], doc["product"], doc["process"], doc["resource"]
+    con.print(
+        f"[bold]job[/bold] {job['name']}  material {job['material']}  cell {res['cell']}",
+        markup=True,
+    )
+    t = Table(
+        title=f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
+        "(robot base frame, mm)",
+        title_justify="left",
+    )
+    for col in ("#", "edge", "id", "k", "start", "end", "length", "tool axis"):
+        t.add_column(col)
+    for i, e in enumerate(prod["edges"]):
+        t.add_row(
+            str(i + 1),
+            e["label"],
+            e["id"],
+            f"{e['k_start']}..{e['k_end']}",
+            fmt(e["start"]),
+            fmt(e["end"]),
+            f"{e['length_mm']:.3f}",
+            fmt(e["tool_axis"]),
+        )
+    con.print(t)
+
+    t = Table(title=f"process: {proc['name']} ({proc['mode']})", title_justify="left")
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    rows = [
+        ("spindle speed n", f"{proc['spindle_speed_rpm']:g} 1/min"),
+        (
+            "feed V_f / entering",
+            f"{proc['feed_mm_min']:g} / {proc['entering_feed_mm_min']:g} mm/min",
+        ),
+        ("depth a_p / radial a_e", f"{proc['depth_mm']:g} / {proc['radial_engagement_mm']:g} mm"),
+        ("tool d, teeth z", f"{proc['tool_diameter_mm']:g} mm, {proc['teeth']}"),
+        ("feed per tooth f_z", f"{proc['feed_per_tooth_mm']:.4f} mm"),
+        ("engagement angle", f"{proc['engagement_deg']:.2f} deg"),
+        ("mean chip h_m", f"{proc['mean_chip_mm']:.4f} mm"),
+        ("k_c", f"{proc['kc_N_mm2']:.1f} N/mm^2"),
+        ("force F per engaged edge", f"{proc['force_N']:.2f} N"),
+        ("mean force vector (x feed, z tool)", fmt(proc["force_vector_N"]) + " N"),
+        ("cutting power", f"{proc['cutting_power_W']:.1f} W"),
+        (
+            "process frame offset",
+            fmt(proc["offset_mm"]) + " mm, ABC " + fmt(proc["offset_abc_deg"]) + " deg",
+        ),
+        ("free rotation δα", f"[{proc['dalpha_min_deg']:g}, {proc['dalpha_max_deg']:g}] deg"),
+    ]
+    if proc["material"]:
+        m = proc["material"]
+        rows.append(("material", f"{m['name']}: k_c1.1 {m['kc11_N_mm2']:g}, m_c {m['mc']:g}"))
+    for r in rows:
+        t.add_row(*r)
+    con.print(t)
+
+    t = Table(title=f"resource: {res['cell']}", title_justify="left")
+    t.add_column("item")
+    t.add_column("value")
+    td = res["tool_data"]
+    for r in (
+        ("robot", res["robot"]),
+        (
+            "tool",
+            f"{res['tool']}  TOOL_DATA[{res['tool_number']}] = "
+            f"X {td[0]:g} Y {td[1]:g} Z {td[2]:g} A {td[3]:g} B {td[4]:g} C {td[5]:g}",
+        ),
+        (
+            "cutter",
+            "-"
+            if res["cutter"] is None
+            else f"{res['cutter']['name']} (D {res['cutter']['diameter_mm']:g} mm)",
+        ),
+        ("base", f"BASE_DATA[{res['base_number']}]"),
+        ("robot base in world", fmt(np.asarray(res["T_world_base"])[:3, 3]) + " mm"),
+        ("gravity (base)", fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
+        ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
+        ("home", fmt(res["home_deg"]) + " deg"),
+        ("approach", f"{res['approach_mm']:g} mm"),
+    ):
+        t.add_row(*r)
+    con.print(t)
 
 
 def inspect(
     job: Path = typer.Argument(..., help="AutomationML job file."),
     json_out: bool = typer.Option(False, "--json", help="Print JSON instead of tables."),
+    cells: Path | None = typer.Option(
+        None, "--cells", help="Cells library folder (default: nearest cells/ above the job)."
+    ),
 ) -> None:
     """Show the interpreted product, process and resource model of a job."""
-    raise RmpError("rmp inspect is not implemented yet")
+    from rmp.job import load_job
+
+    loaded = load_job(job, cells_dir=cells)
+    for w in loaded.all_warnings():
+        sys.stderr.write(f"warning: {w}\n")
+    doc = inspect_document(loaded)
+    if json_out:
+        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    else:
+        _tables(doc)

@@ -1,0 +1,193 @@
+"""The cells library and the cell AML file (robot, tool, controller settings, table, gravity).
+
+Library lookup for a job: ``--cells DIR`` if given; else the nearest folder named ``cells``
+holding a ``materials.toml``, in the job's folder or above it; else the copy bundled with rmp
+(``rmp/_cells``, or the source tree's ``cells/``). A cell and everything it references must lie
+inside the library.
+
+Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource) with
+
+* ``Gravity`` (x, y, z, acceleration unit; cell-world frame; default (0, 0, −9.81 m/s²));
+* an element with role ``Robot``: ``Frame`` = robot base in the cell world, an
+  ``ExternalDataReference`` to the robot TOML, and below it an element with role ``Tool``
+  (the spindle end-effector) with an ``ExternalDataReference`` to the tool TOML and an
+  optional ``Cutter`` attribute (Name, Diameter, NrTeeth);
+* an element with role ``RobotController``: ``ToolDataIndex``, ``BaseDataIndex``,
+  ``BaseFrame`` (Frame of BASE_DATA in the robot base; default the robot base),
+  ``SpindleOutput``, ``SpindleDwell`` (time), ``Home`` (A1..A6, angles), ``SafeApproachHeight``
+  (length), ``ControllerType``;
+* optionally an element with role ``StaticObject`` (the table): ``Frame`` of the top-face centre
+  in the world and ``Size`` (x, y, z).
+"""
+
+from __future__ import annotations
+
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from rmp.errors import InputError
+from rmp.job import caex
+from rmp.job.model import Cell, Cutter, Table
+from rmp.job.safexml import read_xml, resolve_ref
+
+TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
+DEFAULT_GRAVITY_MM_S2 = np.array([0.0, 0.0, -9810.0])
+
+
+def bundled_cells_dir() -> Path | None:
+    """The cells library shipped with rmp (wheel: ``rmp/_cells``; source tree: ``cells/``)."""
+    import rmp
+
+    pkg = Path(rmp.__file__).resolve().parent
+    for cand in (pkg / "_cells", pkg.parents[1] / "cells"):
+        if (cand / "materials.toml").is_file():
+            return cand
+    return None
+
+
+def find_cells_dir(job_path: str | PathLike, cells_dir: str | PathLike | None = None) -> Path:
+    """The cells library a job uses (lookup order in the module docstring)."""
+    if cells_dir is not None:
+        d = Path(cells_dir)
+        if not d.is_dir():
+            raise InputError("cells library folder not found", d)
+        return d.resolve()
+    job_dir = Path(job_path).resolve().parent
+    for parent in (job_dir, *job_dir.parents):
+        cand = parent / "cells"
+        if (cand / "materials.toml").is_file():
+            return cand
+    bundled = bundled_cells_dir()
+    if bundled is None:
+        raise InputError("no cells library found (pass --cells DIR)", job_path)
+    return bundled
+
+
+def _ref_file(el, path: Path, root: Path, what: str, mimes=None) -> Path:
+    ref = caex.one_external_ref(el, path, mimes)
+    return resolve_ref(ref.uri, base_dir=path.parent, root=root, source=path, what=what)
+
+
+def _int_in(el, name, path, lo, hi, default):
+    v = caex.attr_int(el, name, path, default=default)
+    if not lo <= v <= hi:
+        raise InputError(
+            f"attribute '{name}' of {caex.describe(el)} = {v} outside [{lo}, {hi}]", path
+        )
+    return v
+
+
+def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
+    """Read a cell AML file and the robot and tool files it references.
+
+    Raises
+    ------
+    InputError
+        Hostile or malformed XML, missing elements or attributes, references outside the
+        library, bad values, or a robot/tool file the resource loaders reject.
+    """
+    from rmp.resource import load_end_effector, load_robot
+
+    p = Path(path)
+    root_dir = Path(cells_root).resolve()
+    root = read_xml(p, what="cell file")
+    caex.check_caex_root(root, p)
+    tops = caex.instance_elements(root)
+    if len(tops) != 1:
+        raise InputError(
+            f"a cell file needs exactly one top-level InternalElement, has {len(tops)}", p
+        )
+    cell_ie = tops[0]
+    name = cell_ie.get("Name") or p.parent.name
+
+    robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
+    T_world_base = caex.frame_attr(robot_ie, p)
+    T_world_base = np.eye(4) if T_world_base is None else T_world_base
+    robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
+    robot = load_robot(robot_path)
+
+    tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
+    tool_path = _ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES)
+    end_effector = load_end_effector(tool_path)
+    cutter = None
+    cut = caex.attribute(tool_ie, "Cutter", p)
+    if cut is not None:
+        dia = caex.attr_quantity(cut, "Diameter", "length", p, required=True)
+        if not dia > 0:
+            raise InputError(f"cutter diameter must be > 0 (got {dia:g})", p)
+        teeth = caex.attr_int(cut, "NrTeeth", p)
+        if teeth is not None and teeth < 1:
+            raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", p)
+        cutter = Cutter(caex.attr_str(cut, "Name", p, default="cutter"), dia, teeth)
+
+    g_world = caex.vector_attr(cell_ie, "Gravity", "acceleration", p)
+    g_world = DEFAULT_GRAVITY_MM_S2 if g_world is None else g_world
+    g_norm = float(np.linalg.norm(g_world))
+    if not 9000.0 <= g_norm <= 10500.0:
+        raise InputError(f"Gravity has magnitude {g_norm / 1000:g} m/s^2 (expected about 9.81)", p)
+    gravity_base = T_world_base[:3, :3].T @ g_world
+
+    ctrl = caex.one_with_role(cell_ie, "RobotController", p, f"cell '{name}'")
+    tool_number = _int_in(ctrl, "ToolDataIndex", p, 1, 16, 1)
+    base_number = _int_in(ctrl, "BaseDataIndex", p, 0, 32, 0)
+    spindle_output = _int_in(ctrl, "SpindleOutput", p, 1, 4096, 1)
+    dwell = caex.attr_quantity(ctrl, "SpindleDwell", "time", p, default=0.0)
+    if not 0.0 <= dwell <= 600.0:
+        raise InputError(f"SpindleDwell {dwell:g} s outside [0, 600] s", p)
+    approach = caex.attr_quantity(ctrl, "SafeApproachHeight", "length", p, default=50.0)
+    if not 0.0 < approach <= 2000.0:
+        raise InputError(f"SafeApproachHeight {approach:g} mm outside (0, 2000] mm", p)
+    T_base_krl = caex.frame_attr(ctrl, p, name="BaseFrame")
+    T_base_krl = np.eye(4) if T_base_krl is None else T_base_krl
+    home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
+    home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
+    q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    if np.any(home < q_min - 1e-9) or np.any(home > q_max + 1e-9):
+        bad = int(np.flatnonzero((home < q_min - 1e-9) | (home > q_max + 1e-9))[0])
+        raise InputError(
+            f"Home A{bad + 1} = {np.degrees(home[bad]):g} deg is outside the robot's range "
+            f"[{np.degrees(q_min[bad]):g}, {np.degrees(q_max[bad]):g}] deg",
+            p,
+        )
+    controller = caex.attr_str(ctrl, "ControllerType", p, default="KR C4")
+
+    table = None
+    tables = caex.descendants_with_role(cell_ie, "StaticObject")
+    if len(tables) > 1:
+        raise InputError("a cell may have one table (role StaticObject)", p)
+    if tables:
+        t = tables[0]
+        T_table = caex.frame_attr(t, p)
+        size = caex.vector_attr(t, "Size", "length", p)
+        if size is not None and np.any(size <= 0):
+            raise InputError("table Size must be positive", p)
+        table = Table(
+            t.get("Name") or "table",
+            np.eye(4) if T_table is None else T_table,
+            np.zeros(3) if size is None else size,
+        )
+
+    for a in (T_world_base, gravity_base, T_base_krl, home):
+        a.setflags(write=False)
+    return Cell(
+        name=name,
+        path=p,
+        robot=robot,
+        end_effector=end_effector,
+        T_world_base=T_world_base,
+        gravity_base_mm_s2=gravity_base,
+        tool_number=tool_number,
+        base_number=base_number,
+        spindle_output=spindle_output,
+        spindle_dwell_s=float(dwell),
+        cutter=cutter,
+        T_base_krl_base=T_base_krl,
+        home_rad=home,
+        approach_mm=float(approach),
+        controller=controller,
+        robot_path=robot_path,
+        end_effector_path=tool_path,
+        table=table,
+    )

@@ -1,0 +1,245 @@
+"""``load_job``: the AutomationML job file -> :class:`~rmp.job.Job` (paper sections 4 and 6.1).
+
+The job file (CAEX 3.0) has one top-level ``InternalElement`` — the job, whose ``Name`` names
+it — holding three PPR elements found by role:
+
+* role ``Resource``: ``ExternalDataReference`` to the cell AML, relative to the cells library;
+* role ``Product`` (the workpiece): ``Frame`` (where the part lies, in the cell world, or in
+  the robot base with ``FrameReference`` = ``robot_base``), ``Material``, optional
+  ``ModelUnit`` (STL unit, mm), ``ExternalDataReference`` to the STL (``model/stl``), and a child
+  ``InternalElement`` named ``MachiningPath`` (optional ``FeatureAngle``, ``SnapTolerance``)
+  whose child elements are the edges in machining order, each with ``Edge`` (an id of
+  ``rmp edges``) or ``Start`` and ``End`` (x, y, z in the STL frame), optional ``Reverse`` and
+  ``MachinedFace``;
+* role ``Process``: ``ExternalDataReference`` to the process XML (Listing 1 form).
+
+Optional ``PlanningSettings`` on the job element: ``l``, ``dk``, ``DalphaStep``,
+``MaxRotationRate``, ``Status``, ``WristMargin``. The job's STL and process XML must lie in the
+job's folder (or below it). The format is documented in full in docs/job-format.md.
+"""
+
+from __future__ import annotations
+
+import re
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from rmp.errors import InputError
+from rmp.job import caex
+from rmp.job.cells import find_cells_dir, load_cell
+from rmp.job.frames import invert_frame
+from rmp.job.model import Job
+from rmp.job.safexml import read_xml, resolve_ref
+
+STL_MIMES = ("model/stl", "model/x.stl-binary", "model/x.stl-ascii", "application/sla")
+XML_MIMES = ("application/xml", "text/xml")
+_JOB_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
+
+#: PlanningSettings attribute -> (settings key, kind, lower, upper) ; kind "int" = whole number
+SETTINGS = {
+    "l": ("l", "int", 1, 100_000),
+    "dk": ("dk", "count", 1e-6, 1e6),
+    "DalphaStep": ("dalpha_step_deg", "angle", 1e-3, 90.0),
+    "MaxRotationRate": ("max_rotation_rate_deg_per_mm", "rotation_rate", 1e-6, 360.0),
+    "Status": ("status", "int", 0, 7),
+    "WristMargin": ("wrist_margin_deg", "angle", 0.0, 45.0),
+}
+
+
+def _settings(job_ie, path: Path, warnings: list[str]) -> dict:
+    out = {key: None for key, *_ in SETTINGS.values()}
+    out["l"] = 100
+    block = caex.attribute(job_ie, "PlanningSettings", path)
+    if block is None:
+        return out
+    for sub in caex.children(block, "Attribute"):
+        name = sub.get("Name")
+        if name not in SETTINGS:
+            warnings.append(f"unknown planning setting '{name}' ignored")
+            continue
+        key, kind, lo, hi = SETTINGS[name]
+        if kind == "int":
+            v = caex.attr_int(block, name, path)
+        else:
+            v = caex.attr_quantity(block, name, kind, path)
+        if not lo <= v <= hi:
+            raise InputError(f"planning setting {name} = {v:g} outside [{lo:g}, {hi:g}]", path)
+        out[key] = v
+    if out["dk"] is not None and out["dk"] > out["l"]:
+        raise InputError(f"planning setting dk = {out['dk']:g} exceeds l = {out['l']}", path)
+    return out
+
+
+def _edge_requests(path_ie, path: Path):
+    from rmp.product import EdgeRequest
+
+    reqs = []
+    for el in caex.children(path_ie, "InternalElement"):
+        label = el.get("Name") or f"edge {len(reqs) + 1}"
+        edge_id = caex.attr_str(el, "Edge", path)
+        start = caex.vector_attr(el, "Start", "length", path)
+        end = caex.vector_attr(el, "End", "length", path)
+        if edge_id is not None and (start is not None or end is not None):
+            raise InputError(f"edge '{label}': give either Edge or Start/End, not both", path)
+        if edge_id is None and (start is None or end is None):
+            raise InputError(f"edge '{label}': give an Edge id or both Start and End", path)
+        reqs.append(
+            EdgeRequest(
+                label=label,
+                edge_id=edge_id,
+                start=start,
+                end=end,
+                reverse=caex.attr_bool(el, "Reverse", path),
+                face=caex.attr_str(el, "MachinedFace", path),
+            )
+        )
+    return reqs
+
+
+def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
+    """Read and interpret an AutomationML job (all poses in the robot base frame).
+
+    Parameters
+    ----------
+    path : path-like
+        The job ``.aml`` file.
+    cells_dir : path-like, optional
+        The cells library (default: the nearest ``cells/`` folder above the job, else the
+        library bundled with rmp).
+
+    Raises
+    ------
+    InputError
+        Anything wrong in the job, the cell, the STL, the edge selection, the process XML or the
+        material, naming the file it is in.
+    """
+    # imported here: rmp.process reads its XML with rmp.job.safexml
+    from rmp.process import build_process_model, find_material, load_materials, read_process_xml
+    from rmp.product import (
+        DEFAULT_FEATURE_ANGLE_DEG,
+        DEFAULT_SNAP_TOL_MM,
+        build_product_model,
+        feature_edges,
+        load_stl,
+        select_edges,
+    )
+
+    p = Path(path)
+    root = read_xml(p, what="job file")
+    caex.check_caex_root(root, p)
+    tops = caex.instance_elements(root)
+    if len(tops) != 1:
+        raise InputError(
+            f"a job file needs exactly one top-level InternalElement (the job), has {len(tops)}",
+            p,
+        )
+    job_ie = tops[0]
+    name = job_ie.get("Name") or Path(root.get("FileName")).stem
+    if not _JOB_NAME.match(name):
+        raise InputError(
+            f"job name '{name}' must be 1-64 letters, digits, '_', '-' or '.' (it names the "
+            "output folder)",
+            p,
+        )
+    job_dir = p.resolve().parent
+    warnings: list[str] = []
+
+    # resource: the cell from the library
+    lib = find_cells_dir(p, cells_dir)
+    res_ie = caex.one_with_role(job_ie, "Resource", p, f"job '{name}'")
+    ref = caex.one_external_ref(res_ie, p)
+    cell_path = resolve_ref(ref.uri, base_dir=lib, root=lib, source=p, what="cell")
+    cell = load_cell(cell_path, lib)
+
+    # product: workpiece placement, STL, material, edges
+    prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
+    T_ref_part = caex.frame_attr(prod_ie, p, required=True)
+    frame_ref = (caex.attr_str(prod_ie, "FrameReference", p, default="world") or "").lower()
+    if frame_ref == "world":
+        T_base_part = invert_frame(cell.T_world_base) @ T_ref_part
+    elif frame_ref in ("robot_base", "robotbase", "base"):
+        T_base_part = T_ref_part
+    else:
+        raise InputError(f"FrameReference '{frame_ref}' must be world or robot_base", p)
+    material_name = caex.attr_str(prod_ie, "Material", p, required=True)
+    model_unit = caex.attr_str(prod_ie, "ModelUnit", p, default="mm")
+    stl_ref = caex.one_external_ref(prod_ie, p, STL_MIMES)
+    stl_path = resolve_ref(
+        stl_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="workpiece STL"
+    )
+    mesh = load_stl(stl_path, model_unit)
+
+    paths = [
+        c for c in caex.children(prod_ie, "InternalElement") if c.get("Name") == "MachiningPath"
+    ]
+    if len(paths) != 1:
+        raise InputError(
+            f"the workpiece needs exactly one child InternalElement named MachiningPath "
+            f"(has {len(paths)})",
+            p,
+        )
+    path_ie = paths[0]
+    angle = caex.attr_quantity(
+        path_ie, "FeatureAngle", "angle", p, default=DEFAULT_FEATURE_ANGLE_DEG
+    )
+    if not 1.0 <= angle <= 179.0:
+        raise InputError(f"FeatureAngle {angle:g} deg outside [1, 179] deg", p)
+    tol = caex.attr_quantity(path_ie, "SnapTolerance", "length", p, default=DEFAULT_SNAP_TOL_MM)
+    if not 1e-6 <= tol <= 10.0:
+        raise InputError(f"SnapTolerance {tol:g} mm outside [1e-6, 10] mm", p)
+    edges = feature_edges(mesh, angle)
+    selected = select_edges(edges, _edge_requests(path_ie, p), tol, p)
+
+    settings = _settings(job_ie, p, warnings)
+    product = build_product_model(selected, T_base_part, settings["l"])
+
+    # process: XML next to the job, material from the library
+    proc_ie = caex.one_with_role(job_ie, "Process", p, f"job '{name}'")
+    proc_ref = caex.one_external_ref(proc_ie, p, XML_MIMES)
+    proc_path = resolve_ref(
+        proc_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="process XML"
+    )
+    desc = read_process_xml(proc_path)
+    materials_path = lib / "materials.toml"
+    material = find_material(load_materials(materials_path), material_name, p)
+    cutter_d = None if cell.cutter is None else cell.cutter.diameter_mm
+    process = build_process_model(desc, material, cutter_d)
+    if cell.cutter is not None and cell.cutter.teeth not in (None, process.teeth):
+        warnings.append(
+            f"NrToolTeeth {process.teeth} differs from the cell's cutter ({cell.cutter.teeth})"
+        )
+
+    if cell.table is not None:
+        T_world_part = cell.T_world_base @ T_base_part
+        z_low = float((mesh.vertices @ T_world_part[:3, :3].T + T_world_part[:3, 3])[:, 2].min())
+        below = cell.table.top_z_world_mm - z_low
+        if below > 1.0:
+            warnings.append(
+                f"the workpiece reaches {below:.1f} mm below the top of the table "
+                f"'{cell.table.name}'"
+            )
+
+    T_base_part = np.array(T_base_part)
+    T_base_part.setflags(write=False)
+    return Job(
+        name=name,
+        path=p,
+        cell=cell,
+        product=product,
+        process=process,
+        material=material.name,
+        settings=settings,
+        material_data=material,
+        workpiece_path=stl_path,
+        process_path=proc_path,
+        cells_dir=lib,
+        T_base_part=T_base_part,
+        feature_angle_deg=float(angle),
+        snap_tol_mm=float(tol),
+        edges=edges,
+        selected=selected,
+        mesh=mesh,
+        warnings=tuple(warnings),
+    )

@@ -1,0 +1,29 @@
+"""Product model (paper section 4.1): STL loading, feature edges, edge selection, Algorithm 1."""
+
+from rmp.product.features import DEFAULT_FEATURE_ANGLE_DEG, FeatureEdge, feature_edges
+from rmp.product.model import ProductModel, build_product_model, edge_rotation
+from rmp.product.selection import (
+    DEFAULT_SNAP_TOL_MM,
+    EdgeRequest,
+    SelectedEdge,
+    parse_face,
+    select_edges,
+)
+from rmp.product.stl import MAX_STL_BYTES, MAX_TRIANGLES, load_stl
+
+__all__ = [
+    "DEFAULT_FEATURE_ANGLE_DEG",
+    "DEFAULT_SNAP_TOL_MM",
+    "EdgeRequest",
+    "FeatureEdge",
+    "MAX_STL_BYTES",
+    "MAX_TRIANGLES",
+    "ProductModel",
+    "SelectedEdge",
+    "build_product_model",
+    "edge_rotation",
+    "feature_edges",
+    "load_stl",
+    "parse_face",
+    "select_edges",
+]

@@ -1,0 +1,201 @@
+"""Feature (sharp) edges of a workpiece mesh, merged into straight edges with stable ids.
+
+A mesh edge is a *feature segment* when its two adjacent face normals differ by more than the
+feature angle (default 30°), or when it has one adjacent face (boundary) or more than two
+(non-manifold). CAD exporters split one straight model edge into several triangle edges, so
+consecutive feature segments are merged into one straight edge where exactly two of them meet
+at a vertex, they are collinear (within :data:`COLLINEAR_TOL_DEG`, measured against the first
+segment of the merged edge, so a finely tessellated curve is not merged into a chord) and they
+border the same faces (normals within :data:`NORMAL_TOL_DEG`).
+
+Stable ids: each merged edge is written with its lexicographically smaller endpoint first
+(coordinates rounded to 0.001 mm), the edges are sorted by (start, end) of those rounded
+coordinates and numbered ``E1 … En``. The ids depend only on the geometry, not on the vertex or
+triangle order of the file — re-exporting the same part gives the same ids (for the same
+feature angle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+
+#: default threshold between adjacent face normals for a sharp edge
+DEFAULT_FEATURE_ANGLE_DEG = 30.0
+#: segments whose directions differ by less than this are merged
+COLLINEAR_TOL_DEG = 0.05
+#: face normals that differ by less than this count as the same face plane
+NORMAL_TOL_DEG = 0.5
+#: rounding of coordinates for the id order, mm
+ID_DECIMALS = 3
+
+
+@dataclass(frozen=True, eq=False)
+class FeatureEdge:
+    """One straight feature edge of the mesh (coordinates of the STL, mm).
+
+    Attributes
+    ----------
+    id : str
+        ``E1 … En`` in the order described in the module docstring.
+    start, end : np.ndarray, shape (3,)
+        Endpoints; ``start`` is the lexicographically smaller one.
+    normals : np.ndarray, shape (k, 3)
+        Outward unit normals of the adjacent faces (k = 2; 1 on a boundary, more if
+        non-manifold), the most upward-facing first.
+    kind : str
+        ``convex``, ``concave``, ``boundary`` or ``non-manifold``.
+    faces : tuple of int
+        Indices of all mesh triangles along the edge (both sides).
+    """
+
+    id: str
+    start: np.ndarray
+    end: np.ndarray
+    normals: np.ndarray
+    kind: str
+    faces: tuple[int, ...] = field(default=(), repr=False)
+
+    @property
+    def length_mm(self) -> float:
+        return float(np.linalg.norm(self.end - self.start))
+
+    @property
+    def direction(self) -> np.ndarray:
+        """Unit vector start -> end, shape (3,)."""
+        d = self.end - self.start
+        return d / np.linalg.norm(d)
+
+    @property
+    def dihedral_deg(self) -> float | None:
+        """Angle between the two face normals (None unless exactly two faces)."""
+        if len(self.normals) != 2:
+            return None
+        return float(np.degrees(np.arccos(np.clip(self.normals[0] @ self.normals[1], -1, 1))))
+
+
+def _sort_normals(n: np.ndarray) -> np.ndarray:
+    r = np.round(n, 6) + 0.0
+    order = np.lexsort((-r[:, 0], -r[:, 1], -r[:, 2]))
+    return n[order]
+
+
+def _same_normals(a: np.ndarray, b: np.ndarray, cos_tol: float) -> bool:
+    if len(a) != len(b):
+        return False
+    d = a @ b.T  # (ka, kb)
+    return bool(np.all(d.max(axis=1) > cos_tol) and np.all(d.max(axis=0) > cos_tol))
+
+
+def _segments(mesh: trimesh.Trimesh, angle_deg: float):
+    """Feature segments: (vertex pairs (s, 2), face lists, kinds)."""
+    edges_face = mesh.edges_face  # (3F,) face of each directed edge
+    inverse = mesh.edges_unique_inverse  # (3F,) unique-edge index
+    unique = mesh.edges_unique  # (U, 2)
+    counts = np.bincount(inverse, minlength=len(unique))
+    order = np.argsort(inverse, kind="stable")
+    groups = np.split(edges_face[order], np.cumsum(counts)[:-1])
+    normals = mesh.face_normals
+    two = counts == 2
+    idx2 = np.flatnonzero(two)
+    sharp = np.zeros(len(unique), bool)
+    if len(idx2):
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[idx2]
+        f1 = edges_face[order][starts]
+        f2 = edges_face[order][starts + 1]
+        cosang = np.einsum("ij,ij->i", normals[f1], normals[f2])
+        sharp[idx2] = cosang < np.cos(np.radians(angle_deg))
+    feature = sharp | (counts != 2)
+    seg_idx = np.flatnonzero(feature)
+    seg = unique[seg_idx]
+    faces = [groups[i] for i in seg_idx]
+    kinds = []
+    centroids = mesh.triangles_center
+    verts = mesh.vertices
+    for (a, _b), fs, c in zip(seg, faces, counts[seg_idx], strict=True):
+        if c == 1:
+            kinds.append("boundary")
+        elif c > 2:
+            kinds.append("non-manifold")
+        else:
+            below = (centroids[fs[1]] - verts[a]) @ normals[fs[0]]
+            kinds.append("convex" if below < 0 else "concave")
+    return seg, faces, kinds
+
+
+def feature_edges(
+    mesh: trimesh.Trimesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG
+) -> tuple[FeatureEdge, ...]:
+    """Straight feature edges of ``mesh`` with stable ids (see the module docstring)."""
+    if not 0.0 < angle_deg < 180.0:
+        raise ValueError("feature angle must be in (0, 180) degrees")
+    seg, seg_faces, kinds = _segments(mesh, angle_deg)
+    if len(seg) == 0:
+        return ()
+    verts = mesh.vertices
+    fn = mesh.face_normals
+    seg_normals = [_sort_normals(fn[np.asarray(f)]) for f in seg_faces]
+    cos_col = np.cos(np.radians(COLLINEAR_TOL_DEG))
+    cos_nrm = np.cos(np.radians(NORMAL_TOL_DEG))
+
+    incident: dict[int, list[int]] = {}
+    for s, (a, b) in enumerate(seg):
+        incident.setdefault(int(a), []).append(s)
+        incident.setdefault(int(b), []).append(s)
+
+    def other(s: int, v: int) -> int:
+        a, b = seg[s]
+        return int(b) if a == v else int(a)
+
+    interior = {}
+    for v, ss in incident.items():
+        ok = False
+        if len(ss) == 2 and kinds[ss[0]] == kinds[ss[1]]:
+            u0 = verts[other(ss[0], v)] - verts[v]
+            u1 = verts[other(ss[1], v)] - verts[v]
+            c = (u0 @ u1) / (np.linalg.norm(u0) * np.linalg.norm(u1))
+            ok = c < -cos_col and _same_normals(seg_normals[ss[0]], seg_normals[ss[1]], cos_nrm)
+        interior[v] = ok
+
+    visited = np.zeros(len(seg), bool)
+    chains = []
+    for s0 in range(len(seg)):
+        if visited[s0]:
+            continue
+        visited[s0] = True
+        members = [s0]
+        ends = []
+        a0, b0 = int(seg[s0][0]), int(seg[s0][1])
+        d0 = verts[b0] - verts[a0]
+        d0 = d0 / np.linalg.norm(d0)
+        for v_start, out_dir in ((b0, d0), (a0, -d0)):
+            v, s = v_start, s0
+            while interior[v]:
+                nxt = incident[v][0] if incident[v][1] == s else incident[v][1]
+                if visited[nxt]:
+                    break  # closed loop of collinear segments (degenerate); stop
+                w = other(nxt, v)
+                d = verts[w] - verts[v]
+                if d @ out_dir < cos_col * np.linalg.norm(d):
+                    break  # a slowly curving chain: stay straight w.r.t. the first segment
+                visited[nxt] = True
+                members.append(nxt)
+                v, s = w, nxt
+            ends.append(v)
+        p, q = verts[ends[0]], verts[ends[1]]
+        faces = tuple(sorted({int(f) for m in members for f in seg_faces[m]}))
+        chains.append((p, q, seg_normals[s0], kinds[s0], faces))
+
+    out = []
+    for p, q, n, kind, faces in chains:
+        rp, rq = tuple(np.round(p, ID_DECIMALS) + 0.0), tuple(np.round(q, ID_DECIMALS) + 0.0)
+        if rq < rp:
+            p, q, rp, rq = q, p, rq, rp
+        out.append(((rp, rq), p.copy(), q.copy(), n, kind, faces))
+    out.sort(key=lambda t: t[0])
+    return tuple(
+        FeatureEdge(f"E{i + 1}", p, q, n, kind, faces)
+        for i, (_key, p, q, n, kind, faces) in enumerate(out)
+    )
