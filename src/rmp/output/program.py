@@ -1,0 +1,198 @@
+"""The robot program rmp writes: header, cell settings, feeds and the ordered motion points.
+
+:class:`RobotProgram` is the plain data the KRL writer turns into ``<NAME>.src``/``<NAME>.dat``.
+Poses are TCP frames in the robot base frame; the writer expresses them in ``$BASE`` with
+``T_base_BASE``. :func:`make_program_name` turns a job name into a KRL module name.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Motion kinds of a program point, in the order they appear in a program.
+KINDS = ("approach", "plunge", "path", "corner", "retract")
+
+#: Longest module name a KR C4 accepts.
+KRL_NAME_MAX = 24
+#: Longest name :func:`make_program_name` returns: leaves room for the ``_P01`` part suffix.
+PROGRAM_NAME_MAX = KRL_NAME_MAX - 4
+
+_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: KRL keywords a module name must not equal (compared case-insensitively).
+_KRL_RESERVED = frozenset(
+    """AND ANIN ANOUT B_AND B_EXOR B_NOT B_OR BOOL BRAKE C_DIS C_ORI C_PTP C_VEL CASE CAST_FROM
+    CAST_TO CHAR CIRC CIRC_REL CONST CONTINUE DEF DEFAULT DEFDAT DEFFCT DELAY DECL DIGIN DO ELSE
+    END ENDDAT ENDFCT ENDFOR ENDIF ENDLOOP ENDSWITCH ENDWHILE ENUM EXIT EXOR EXT EXTFCT FALSE FOR
+    GLOBAL GOTO HALT IF IMPORT INT INTERRUPT IS LIN LIN_REL LOOP MAXIMUM MINIMUM NOT OR PRIO PTP
+    PTP_REL PUBLIC REAL REPEAT RESUME RETURN SEC SIGNAL STRUC SWITCH THEN TO TRIGGER TRUE UNTIL
+    WAIT WHEN WHILE""".split()
+)
+
+
+def is_krl_name(name: str, max_len: int = KRL_NAME_MAX) -> bool:
+    """True when ``name`` is a valid KRL module/variable name of at most ``max_len`` characters."""
+    return (
+        isinstance(name, str)
+        and 0 < len(name) <= max_len
+        and bool(_IDENT.match(name))
+        and name.upper() not in _KRL_RESERVED
+    )
+
+
+def make_program_name(job_name: str) -> str:
+    """A valid, deterministic KRL module name for a job (at most 20 characters).
+
+    Letters, digits and ``_`` are kept, every other run of characters becomes one ``_``; a name
+    starting with a digit gets the prefix ``P_``; a KRL keyword gets the suffix ``_PRG``. Names
+    longer than 20 characters are cut to 11 characters plus ``_`` and 8 hex digits of the
+    SHA-1 of the job name, so distinct long names stay distinct. The 20-character limit leaves
+    room for the ``_P01`` suffix of split parts within KRL's 24 characters.
+
+    >>> make_program_name("paper square (v2)")
+    'paper_square_v2'
+    """
+    text = str(job_name)
+    name = re.sub(r"[^A-Za-z0-9_]+", "_", text.encode("ascii", "replace").decode("ascii"))
+    name = re.sub(r"_+", "_", name).strip("_")
+    if not name:
+        name = "rmp_program"
+    if name[0].isdigit():
+        name = "P_" + name
+    if name.upper() in _KRL_RESERVED:
+        name += "_PRG"
+    if len(name) > PROGRAM_NAME_MAX:
+        digest = hashlib.sha1(text.encode("utf-8")).hexdigest()[:8]
+        name = name[:11].rstrip("_") + "_" + digest
+    return name
+
+
+def _array(value, shape_tail: tuple, name: str, dtype=float) -> np.ndarray:
+    arr = np.array(value, dtype=dtype)
+    if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
+        raise ValueError(f"{name} must have shape (N, {', '.join(map(str, shape_tail))})")
+    return arr
+
+
+@dataclass
+class RobotProgram:
+    """Everything the KRL writer needs, filled by ``rmp plan`` from the plan.
+
+    Attributes
+    ----------
+    name : str
+        KRL module name (see :func:`make_program_name`); the files are ``<name>.src/.dat``.
+    job, planner, objective : str
+        Header fields.
+    seed : int or None
+        Planner seed (header).
+    rmp_version : str
+        Header field; the header holds no timestamp so the output is reproducible.
+    tool_number, base_number : int
+        ``TOOL_DATA[n]`` and ``BASE_DATA[n]`` the program selects.
+    T_base_BASE : ndarray, shape (4, 4)
+        The ``$BASE`` frame in the robot base frame; E6POS are expressed in it.
+    T_world_base : ndarray, shape (4, 4)
+        The robot base (``$ROBROOT``) in ``$WORLD``, for the ``BASE_DATA`` value in the header.
+    tool_xyzabc : ndarray, shape (6,)
+        Flange → TCP as X, Y, Z (mm), A, B, C (deg): the ``TOOL_DATA`` value the controller holds.
+    spindle_output : int
+        ``$OUT`` number that runs the spindle.
+    spindle_dwell_s : float
+        Wait after switching the spindle on.
+    home_deg : ndarray, shape (6,)
+        Home joint values A1..A6 in degrees (``PTP`` E6AXIS at start and end).
+    feed_m_s, entering_feed_m_s : float
+        ``$VEL.CP`` along the path and for the plunge, m/s.
+    ori_speed_deg_s : float
+        ``$VEL.ORI1``/``$VEL.ORI2`` for the in-place corner turns, deg/s.
+    cdis_mm : float
+        ``$APO.CDIS`` blending distance of the path points, mm.
+    retract_feed_m_s : float or None
+        ``$VEL.CP`` of the retract; None: the entering feed.
+    ptp_vel_pct : float
+        ``BAS(#VEL_PTP, ...)`` axis speed of the PTP moves, percent.
+    T_base_tcp : ndarray, shape (N, 4, 4)
+        Commanded TCP frames in the robot base frame.
+    q : ndarray, shape (N, 6)
+        Joint values in rad as executed (A4/A6 unwrapped).
+    status, turn : ndarray of int, shape (N,)
+        KUKA Status and Turn of ``q``.
+    kind : ndarray of str, shape (N,)
+        One of :data:`KINDS` per point, in program order.
+    edge : ndarray of int, shape (N,)
+        0-based edge of path/corner points, −1 outside edges.
+    k, dalpha_deg : ndarray, shape (N,)
+        RMP state of each point (NaN where it has none).
+    """
+
+    name: str
+    job: str
+    planner: str
+    objective: str
+    seed: int | None
+    rmp_version: str
+    tool_number: int
+    base_number: int
+    tool_xyzabc: np.ndarray
+    spindle_output: int
+    spindle_dwell_s: float
+    home_deg: np.ndarray
+    feed_m_s: float
+    entering_feed_m_s: float
+    ori_speed_deg_s: float
+    cdis_mm: float
+    T_base_tcp: np.ndarray
+    q: np.ndarray
+    status: np.ndarray
+    turn: np.ndarray
+    kind: np.ndarray
+    edge: np.ndarray
+    k: np.ndarray
+    dalpha_deg: np.ndarray
+    T_base_BASE: np.ndarray = field(default_factory=lambda: np.eye(4))
+    T_world_base: np.ndarray = field(default_factory=lambda: np.eye(4))
+    retract_feed_m_s: float | None = None
+    ptp_vel_pct: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not is_krl_name(self.name):
+            raise ValueError(f"program name {self.name!r} is not a valid KRL name")
+        self.T_base_tcp = _array(self.T_base_tcp, (4, 4), "T_base_tcp")
+        n = self.T_base_tcp.shape[0]
+        if n == 0:
+            raise ValueError("a program needs at least one motion point")
+        self.q = _array(self.q, (6,), "q")
+        self.status = _array(self.status, (), "status", np.int64)
+        self.turn = _array(self.turn, (), "turn", np.int64)
+        self.kind = _array(self.kind, (), "kind", str)
+        self.edge = _array(self.edge, (), "edge", np.int64)
+        self.k = _array(self.k, (), "k")
+        self.dalpha_deg = _array(self.dalpha_deg, (), "dalpha_deg")
+        for attr in ("q", "status", "turn", "kind", "edge", "k", "dalpha_deg"):
+            if getattr(self, attr).shape[0] != n:
+                raise ValueError(f"{attr} has {getattr(self, attr).shape[0]} rows, expected {n}")
+        bad = sorted(set(self.kind.tolist()) - set(KINDS))
+        if bad:
+            raise ValueError(f"unknown motion kinds {bad}; expected {KINDS}")
+        for attr in ("T_base_BASE", "T_world_base"):
+            value = np.array(getattr(self, attr), float)
+            if value.shape != (4, 4):
+                raise ValueError(f"{attr} must have shape (4, 4)")
+            setattr(self, attr, value)
+        self.tool_xyzabc = np.array(self.tool_xyzabc, float).reshape(6)
+        self.home_deg = np.array(self.home_deg, float).reshape(6)
+        for attr in ("feed_m_s", "entering_feed_m_s", "ori_speed_deg_s"):
+            if not float(getattr(self, attr)) > 0:
+                raise ValueError(f"{attr} must be positive")
+        if self.retract_feed_m_s is not None and not self.retract_feed_m_s > 0:
+            raise ValueError("retract_feed_m_s must be positive")
+        if not (self.cdis_mm >= 0 and self.spindle_dwell_s >= 0 and 0 < self.ptp_vel_pct <= 100):
+            raise ValueError("cdis_mm and spindle_dwell_s must be >= 0, ptp_vel_pct in (0, 100]")
+
+    @property
+    def n_points(self) -> int:
+        return int(self.T_base_tcp.shape[0])

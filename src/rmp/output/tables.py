@@ -1,0 +1,139 @@
+"""CSV outputs: ``costmap.csv`` (every grid state of the cost map) and ``path.csv`` (the program).
+
+Fixed decimals per column, ``-0`` written as ``0``, ``\\n`` line ends, a header line; the same
+input gives the same bytes. Lengths mm, angles deg, torques N·m (the model works in N·mm).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+COSTMAP_COLUMNS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "dy_mm", "dz_mm")
+
+PATH_COLUMNS = (
+    ("k", "dalpha_deg", "x_mm", "y_mm", "z_mm", "a_deg", "b_deg", "c_deg")
+    + tuple(f"a{i}_deg" for i in range(1, 7))
+    + ("s", "t")
+    + tuple(f"tau{i}_Nm" for i in range(1, 7))
+    + tuple(f"dq{i}_deg" for i in range(1, 7))
+    + ("dev_mm", "dev_x_mm", "dev_y_mm", "dev_z_mm")
+)
+
+#: Decimals per quantity.
+DEC_K = 4
+DEC_DEG = 5
+DEC_MM = 4
+DEC_DEV_MM = 6
+DEC_NM = 4
+DEC_DQ_DEG = 7
+
+
+def _clean(x, decimals: int) -> list[float]:
+    """Rounded values as Python floats with ``-0.0`` turned into ``0.0`` (NaN kept)."""
+    return (np.round(np.asarray(x, float), decimals) + 0.0).ravel().tolist()
+
+
+def _column(x, decimals: int) -> list[str]:
+    spec = f"{{:.{decimals}f}}"
+    return [spec.format(v) for v in _clean(x, decimals)]
+
+
+def costmap_csv_text(costmap) -> str:
+    """Text of ``costmap.csv``: one row per grid state, k-major (row i, then column j).
+
+    Parameters
+    ----------
+    costmap : CostMap
+        ``k (n_k,)``, ``dalpha_deg (n_a,)``, ``cost_mm (n_k, n_a)``, ``valid (n_k, n_a)``,
+        ``dx_mm (n_k, n_a, 3)``.
+
+    Returns
+    -------
+    str
+        Header plus ``n_k · n_a`` rows.
+    """
+    k = np.asarray(costmap.k, float)
+    a = np.asarray(costmap.dalpha_deg, float)
+    n_k, n_a = k.shape[0], a.shape[0]
+    cost = np.asarray(costmap.cost_mm, float).reshape(n_k, n_a)
+    valid = np.asarray(costmap.valid, bool).reshape(n_k, n_a)
+    dx = np.asarray(costmap.dx_mm, float).reshape(n_k, n_a, 3)
+    k_txt = _column(k, DEC_K)
+    a_txt = _column(a, DEC_DEG)
+    k_col = [s for s in k_txt for _ in range(n_a)]
+    a_col = a_txt * n_k
+    spec = f"%.{DEC_DEV_MM}f,%s,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f"
+    rest = [
+        spec % row
+        for row in zip(
+            _clean(cost, DEC_DEV_MM),
+            np.where(valid.ravel(), "1", "0").tolist(),
+            _clean(dx[..., 0], DEC_DEV_MM),
+            _clean(dx[..., 1], DEC_DEV_MM),
+            _clean(dx[..., 2], DEC_DEV_MM),
+            strict=True,
+        )
+    ]
+    body = "\n".join(map(",".join, zip(k_col, a_col, rest, strict=True)))
+    return ",".join(COSTMAP_COLUMNS) + "\n" + body + ("\n" if body else "")
+
+
+def write_costmap_csv(path, costmap) -> Path:
+    """Write :func:`costmap_csv_text` to ``path``; returns the path."""
+    path = Path(path)
+    path.write_bytes(costmap_csv_text(costmap).encode("ascii"))
+    return path
+
+
+def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad, dx_mm) -> str:
+    """Text of ``path.csv``: one row per program point along the path.
+
+    Parameters
+    ----------
+    k, dalpha_deg : array-like, shape (N,)
+        RMP state of each point.
+    T_base_tcp : array-like, shape (N, 4, 4)
+        TCP frames in the robot base frame; written as X, Y, Z and KUKA A, B, C.
+    q : array-like, shape (N, 6)
+        Joint values, rad.
+    status, turn : array-like of int, shape (N,)
+    tau_Nmm : array-like, shape (N, 6)
+        Joint torques in N·mm (Eq. 5); written in N·m.
+    dq_rad : array-like, shape (N, 6)
+        Joint deflections, rad (Eq. 8); written in degrees.
+    dx_mm : array-like, shape (N, 3)
+        TCP deviation vector (Eq. 9); ``dev_mm`` is its norm (Eq. 10).
+    """
+    from rmp.resource import abc_from_matrix
+
+    T = np.asarray(T_base_tcp, float).reshape(-1, 4, 4)
+    n = T.shape[0]
+    k = np.asarray(k, float).reshape(n)
+    al = np.asarray(dalpha_deg, float).reshape(n)
+    q = np.asarray(q, float).reshape(n, 6)
+    s = np.asarray(status, np.int64).reshape(n)
+    t = np.asarray(turn, np.int64).reshape(n)
+    tau = np.asarray(tau_Nmm, float).reshape(n, 6) / 1000.0
+    dq = np.degrees(np.asarray(dq_rad, float).reshape(n, 6))
+    dx = np.asarray(dx_mm, float).reshape(n, 3)
+    abc = np.asarray(abc_from_matrix(T[:, :3, :3]), float).reshape(n, 3)
+    cols = [_column(k, DEC_K), _column(al, DEC_DEG)]
+    cols += [_column(T[:, i, 3], DEC_MM) for i in range(3)]
+    cols += [_column(abc[:, i], DEC_DEG) for i in range(3)]
+    cols += [_column(np.degrees(q[:, i]), DEC_DEG) for i in range(6)]
+    cols += [[str(v) for v in s.tolist()], [str(v) for v in t.tolist()]]
+    cols += [_column(tau[:, i], DEC_NM) for i in range(6)]
+    cols += [_column(dq[:, i], DEC_DQ_DEG) for i in range(6)]
+    cols += [_column(np.linalg.norm(dx, axis=1), DEC_DEV_MM)]
+    cols += [_column(dx[:, i], DEC_DEV_MM) for i in range(3)]
+    rows = "\n".join(map(",".join, zip(*cols, strict=True)))
+    return ",".join(PATH_COLUMNS) + "\n" + rows + ("\n" if rows else "")
+
+
+def write_path_csv(path, **arrays) -> Path:
+    """Write :func:`path_csv_text` (same keyword arguments) to ``path``; returns the path."""
+    path = Path(path)
+    path.write_bytes(path_csv_text(**arrays).encode("ascii"))
+    return path
