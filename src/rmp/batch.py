@@ -30,6 +30,7 @@ class JobOutcome:
     out_dir: str | None = None
     error: str | None = None
     summary: dict = field(default_factory=dict)
+    index: int = -1
 
     def record(self) -> dict:
         """The JSON Lines record of this job (summary keys plus the outcome)."""
@@ -102,6 +103,7 @@ def run_many(
                     None,
                     f"internal error: worker process failed: {exc}",
                 )
+            outcome.index = i
             outcomes[i] = outcome
             if on_done is not None:
                 on_done(outcome)

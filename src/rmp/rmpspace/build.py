@@ -135,7 +135,9 @@ def _corner_shift_deg(R_end: np.ndarray, R_next: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(M[1, 0], M[0, 0])))
 
 
-def build_costmap(job, space: RmpSpace | None = None, grid: GridSpec | None = None) -> CostMap:
+def build_costmap(
+    job, space: RmpSpace | None = None, grid: GridSpec | None = None, on_progress=None
+) -> CostMap:
     """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
 
     Parameters
@@ -146,6 +148,8 @@ def build_costmap(job, space: RmpSpace | None = None, grid: GridSpec | None = No
         The job's RMP space; built from the job when not given.
     grid : GridSpec, optional
         Grid steps and the wrist margin; defaults 1 path unit, 1 degree, 5 degrees.
+    on_progress : callable, optional
+        Called as ``on_progress(rows_done, n_k)`` while the map is computed.
 
     Returns
     -------
@@ -176,6 +180,8 @@ def build_costmap(job, space: RmpSpace | None = None, grid: GridSpec | None = No
         reach[r0:r1] = re.reshape(r1 - r0, n_a)
         limits[r0:r1] = li.reshape(r1 - r0, n_a)
         wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
+        if on_progress is not None:
+            on_progress(r1, n_k)
 
     edge = np.asarray(space.product.edge_of(k), int)
     lengths = np.asarray(space.product.lengths_mm, float)

@@ -1,0 +1,29 @@
+"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+JOBS = REPO / "jobs"
+SHIPPED_JOBS = sorted(p.parent.name for p in JOBS.glob("*/job.aml"))
+
+
+def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
+    """Run ``rmp ARGS`` in a fresh interpreter (OMPL's RNG is per process) and capture output."""
+    return subprocess.run(
+        [sys.executable, "-c", "from rmp.cli import main; main()", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=timeout,
+    )
+
+
+@pytest.fixture
+def rmp():
+    return run_rmp
