@@ -511,9 +511,7 @@ def _corner_arcs(job):
         return []
     ends = np.asarray(product.ends_mm, float)
     R = np.asarray(product.rotations, float)
-    return [
-        (m, ends[m] + R[m][:, 2] * offset[2], R[m][:, 2], radius) for m in range(len(ends) - 1)
-    ]
+    return [(m, ends[m] + R[m][:, 2] * offset[2], R[m][:, 2], radius) for m in range(len(ends) - 1)]
 
 
 def _arc_distance(points, centre, axis, radius):
