@@ -1,0 +1,69 @@
+"""T-RRT and grid-optimum benchmark on synthetic cost maps (no robot model needed).
+
+Maps: 401 x 361 (4 edges, 3 corners with 90° shifts, smooth valleys, invalid blobs) and
+10 001 x 361 (100 edges). For each objective it prints the grid DP time and, over the seeds,
+the median T-RRT solve time (OMPL ``solve`` alone), the median total time (set-up, snapping,
+corner completion, scoring), the median and worst gap to the grid optimum and the failures.
+
+Usage: python benchmarks/bench_planners_synthetic.py [--seeds 10] [--big-seeds 3] [--skip-big]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError
+from rmp.planning import gap, plan
+from rmp.planning.synthetic import synthetic_costmap
+
+
+def bench(cm, label, seeds, time_limit_s):
+    print(f"\n{label}: {cm.n_k} x {cm.n_alpha}, {len(cm.junction_rows)} corners")
+    print(
+        f"{'objective':9} {'grid s':>7} {'trrt solve s':>12} {'trrt total s':>12} "
+        f"{'gap med':>8} {'gap max':>8} {'fails':>5}"
+    )
+    for objective in ("work", "mean", "max"):
+        t0 = time.perf_counter()
+        grid = plan(cm, "grid", objective)
+        t_grid = time.perf_counter() - t0
+        solve, total, gaps, fails = [], [], [], 0
+        for seed in range(1, seeds + 1):
+            try:
+                p = plan(cm, "trrt", objective, seed=seed, time_limit_s=time_limit_s)
+            except InfeasibleTaskError:
+                fails += 1
+                continue
+            assert p.valid and p.value >= grid.value - 1e-12
+            solve.append(p.extra["solve_seconds"])
+            total.append(p.seconds)
+            gaps.append(gap(p.value, grid.value))
+
+        def med(v):
+            return float(np.median(v)) if v else float("nan")
+
+        print(
+            f"{objective:9} {t_grid:7.3f} {med(solve):12.4f} {med(total):12.4f} "
+            f"{med(gaps):8.3f} {max(gaps, default=float('nan')):8.3f} {fails:5d}"
+        )
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--big-seeds", type=int, default=3)
+    ap.add_argument("--map-seed", type=int, default=3)
+    ap.add_argument("--time-limit", type=float, default=5.0)
+    ap.add_argument("--skip-big", action="store_true")
+    args = ap.parse_args()
+    bench(synthetic_costmap(n_edges=4, seed=args.map_seed), "4 edges", args.seeds, args.time_limit)
+    if not args.skip_big:
+        big = synthetic_costmap(n_edges=100, seed=args.map_seed)
+        bench(big, "100 edges", args.big_seeds, 20 * args.time_limit)
+
+
+if __name__ == "__main__":
+    main()

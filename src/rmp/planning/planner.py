@@ -1,0 +1,238 @@
+"""``plan``: Algorithm 2 on a cost map with the T-RRT, the exact grid optimum or the baseline.
+
+Every result is re-scored by ``objectives.path_metrics`` so values of all planners compare. The
+T-RRT path is resampled at every row and snapped to the grid by the closest feasible grid path
+(least total |Δcolumn| to the resampled path, same DP machinery and constraints); its corner turns
+are then the best ones for the objective given those rows. A returned T-RRT or grid path is
+always forward-only, within the rate limit and valid.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError, InputError
+from rmp.planning.baseline import baseline_path
+from rmp.planning.feasibility import blocking_of
+from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, solve_objective
+from rmp.planning.objectives import best_turn, check_objective, path_metrics
+from rmp.planning.path import PlannedPath
+from rmp.planning.problem import PLANNERS, Problem, default_epsilon, prepare, start_goal
+from rmp.rmpspace.costmap import CostMap
+
+
+def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
+    u = (a - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+    j = np.rint(u)
+    on = (np.abs(u - j) <= 1e-6) & (j >= 0) & (j <= cm.n_alpha - 1)
+    return np.where(on, j, -1).astype(np.int64)
+
+
+def _finish(problem, planner, objective, a, corners, eps, limit, seconds, seed, extra):
+    cm = problem.costmap
+    m = path_metrics(cm, a, corners, eps, problem.rate_deg_per_mm, limit)
+    return PlannedPath(
+        planner=planner,
+        objective=objective,
+        k=np.asarray(cm.k, dtype=float).copy(),
+        dalpha_deg=np.asarray(a, dtype=float),
+        j=_columns(cm, np.asarray(a, dtype=float)),
+        cost_mm=m.cost_mm,
+        corners=tuple(corners),
+        rotation_deg=m.rotation_deg,
+        corner_rotation_deg=m.corner_rotation_deg,
+        value=m.value(objective),
+        work=m.work,
+        mean_mm=m.mean_mm,
+        max_mm=m.max_mm,
+        valid=m.valid,
+        violations=m.violations,
+        invalid_rows=m.invalid_rows,
+        epsilon=eps,
+        rate_deg_per_mm=problem.rate_deg_per_mm,
+        rotation_limit_deg=limit,
+        seconds=seconds,
+        seed=seed,
+        extra=extra,
+    )
+
+
+def _infeasible(problem: Problem, start: int, goal: int, limit, fallback: str):
+    blocking = blocking_of(problem, start, goal, limit)
+    return InfeasibleTaskError(blocking.message() if blocking is not None else fallback)
+
+
+def _rows_feasible(problem: Problem, cols: np.ndarray) -> bool:
+    """Rows valid and in-edge steps within the rate window (corners checked separately)."""
+    if not problem.valid[np.arange(problem.n_k), cols].all():
+        return False
+    step_ok = np.abs(np.diff(cols)) <= problem.window
+    step_ok[problem.junction_at[:-1] >= 0] = True
+    return bool(step_ok.all())
+
+
+def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
+    """A feasible grid path close to ``target_deg`` (n_k,) with its best corners; or None.
+
+    The rounded path when it is feasible (it is then the closest one); otherwise the DP path of
+    least Σ |j_i - t_i| (t the target in column units) under all constraints. Corner turns are
+    then the best ones for ``objective`` with the rows fixed (a DP over windings under a
+    rotation limit). Returns ``(columns (n_k,), corners)``.
+    """
+    cm = problem.costmap
+    t = (np.asarray(target_deg, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+    cols = np.clip(np.rint(t), 0, problem.n_a - 1).astype(np.int64)
+    cols[0], cols[-1] = start, goal
+    corners = None
+    if limit is None and _rows_feasible(problem, cols):
+        corners = complete_corners(problem, cols, objective, eps)
+    if corners is None:
+        tracking = np.abs(np.arange(problem.n_a)[None, :] - t[:, None])
+        spec = DPSpec(mode="sum", node=tracking, corner=problem.corner_cost, mask=problem.valid)
+        near = backtrack(problem, run_dp(problem, spec, start, limit), goal)
+        if near is None:
+            return None
+        cols = near.columns
+        if limit is None:
+            corners = complete_corners(problem, cols, objective, eps)
+        else:
+            only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
+            only[np.arange(problem.n_k), cols] = True
+            corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
+    return cols, corners
+
+
+def plan(
+    costmap: CostMap,
+    planner: str = "trrt",
+    objective: str = "work",
+    *,
+    seed: int | None = None,
+    time_limit_s: float = 5.0,
+    epsilon: float | None = None,
+    rate_deg_per_mm: float = 2.0,
+    rotation_limit_deg: float | None = None,
+    settings=None,
+) -> PlannedPath:
+    """Plan the tool rotation along the path over ``costmap`` (Algorithm 2).
+
+    Parameters
+    ----------
+    planner : ``"trrt"`` (OMPL T-RRT, the paper's planner), ``"grid"`` (exact DP optimum) or
+        ``"none"`` (δα = 0, reported even when invalid).
+    objective : ``"work"`` (Eq. 12), ``"mean"`` or ``"max"``.
+    seed : T-RRT seed; reproducible only for the first plan of a process (see ``trrt``).
+    time_limit_s : T-RRT time limit, > 0.
+    epsilon : ε of Eq. 12 in mm per (k, δα°) length; default ``default_epsilon(costmap)``.
+    rate_deg_per_mm : rotation-rate limit along the path.
+    rotation_limit_deg : bound on the accumulated tool rotation, None for no bound.
+    settings : ``trrt.TRRTSettings`` for the T-RRT.
+
+    Raises
+    ------
+    InputError
+        Unknown planner or objective, non-positive time limit or rate, negative ε, bad map.
+    InfeasibleTaskError
+        No valid start or goal, or no feasible path (names the first blocked k band and edge).
+    """
+    if planner not in PLANNERS:
+        raise InputError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
+    check_objective(objective)
+    if not (isinstance(time_limit_s, int | float) and np.isfinite(time_limit_s)) or (
+        time_limit_s <= 0
+    ):
+        raise InputError(f"time limit must be positive, got {time_limit_s!r} s")
+    if epsilon is not None and not (np.isfinite(epsilon) and epsilon >= 0):
+        raise InputError(f"epsilon must be a non-negative number, got {epsilon!r}")
+    if rotation_limit_deg is not None and not (rotation_limit_deg > 0):
+        raise InputError(f"rotation limit must be positive, got {rotation_limit_deg!r} deg")
+    t0 = time.perf_counter()
+    problem = prepare(costmap, rate_deg_per_mm)
+    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+    limit = rotation_limit_deg
+    if planner == "none":
+        a, corners = baseline_path(costmap, objective, eps)
+        return _finish(
+            problem, "none", objective, a, corners, eps, limit, time.perf_counter() - t0, None, {}
+        )
+    start, goal = start_goal(costmap)
+    alpha = np.asarray(costmap.dalpha_deg, dtype=float)
+    if planner == "grid":
+        res = solve_objective(problem, objective, eps, start, goal, limit)
+        if res is None:
+            raise _infeasible(problem, start, goal, limit, "no feasible path")
+        extra = {"start_column": start, "goal_column": goal, "dp_value": res.value}
+        return _finish(
+            problem,
+            "grid",
+            objective,
+            alpha[res.columns],
+            res.corners,
+            eps,
+            limit,
+            time.perf_counter() - t0,
+            None,
+            extra,
+        )
+    return _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, settings, t0)
+
+
+def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, settings, t0):
+    from rmp.planning import trrt
+
+    settings = trrt.default_settings(objective) if settings is None else settings
+    seeded = trrt.seed_ompl(seed)
+    raw = trrt.solve_trrt(problem, objective, eps, start, goal, time_limit_s, settings)
+    if not raw.exact:
+        raise _infeasible(
+            problem,
+            start,
+            goal,
+            limit,
+            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)",
+        )
+    cm = problem.costmap
+    rows = trrt.resample_rows(problem, raw.k, raw.coordinate, raw.offsets)
+    snapped_path = snap_to_grid(problem, rows, objective, eps, start, goal, limit)
+    if snapped_path is None:
+        raise _infeasible(problem, start, goal, limit, "T-RRT path cannot be made feasible")
+    columns, corners = snapped_path
+    alpha = np.asarray(cm.dalpha_deg, dtype=float)
+    snapped = alpha[columns]
+    raw_corners = []
+    for jg in problem.junctions:
+        raw_corners.append(
+            best_turn(cm, jg.index, float(rows[jg.row]), float(rows[jg.row + 1]), objective, eps)
+        )
+    raw_m = path_metrics(cm, rows, raw_corners, eps, problem.rate_deg_per_mm, limit)
+    extra = {
+        "start_column": start,
+        "goal_column": goal,
+        "vertices_k": raw.k,
+        "vertices_coordinate_deg": raw.coordinate,
+        "frame_offsets_deg": raw.offsets,
+        "n_vertices": int(raw.k.shape[0]),
+        "solve_seconds": raw.seconds,
+        "state_cost_calls": raw.state_cost_calls,
+        "motion_checks": raw.motion_checks,
+        "attempts": raw.attempts,
+        "first_seed_in_process": seeded,
+        "raw_value": raw_m.value(objective),
+        "raw_valid": raw_m.valid,
+        "snap_max_deg": float(np.max(np.abs(snapped - rows))),
+        "settings": settings,
+    }
+    return _finish(
+        problem,
+        "trrt",
+        objective,
+        snapped,
+        corners,
+        eps,
+        limit,
+        time.perf_counter() - t0,
+        seed,
+        extra,
+    )

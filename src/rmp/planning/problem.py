@@ -1,0 +1,250 @@
+"""The planning problem on a cost map: rate windows, corner exits, start and goal (Eq. 14-15).
+
+A path visits every row of the map once, forward in k. Within an edge the tool rotation may change
+by at most ``rate_deg_per_mm · Δs`` between rows, ``Δs = Δk · mm_per_k`` of the edge the step
+lies on (row ``i + 1``'s edge, Algorithm 1: ``k ∈ ((m-1)l, ml]`` is edge m). At a junction row ``i``
+the tool turns in place on the corner circle to an angle θ (frame of the ending edge); it leaves
+the corner with ``b = θ - shift + 360 m`` in the next edge's frame and moves rate-limited from
+``b`` to row ``i + 1``. The exits ``b`` of a junction are all such values that can reach the δα
+range of row ``i + 1``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError, InputError
+from rmp.rmpspace.costmap import CostMap
+
+OBJECTIVES = ("work", "mean", "max")
+PLANNERS = ("trrt", "grid", "none")
+EPSILON_RELATIVE = 1e-3
+_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class JunctionGeometry:
+    """Corner exits of one junction.
+
+    ``exit_q[e]`` is the corner sample (index into ``corner_alpha_deg``) the turn ends on and
+    ``exit_b[e] = corner_alpha_deg[exit_q[e]] - shift + 360 · exit_m[e]`` the rotation it leaves
+    the corner with, frame of the next edge; all arrays shape (n_e,), ordered by ``(q, m)``.
+    """
+
+    index: int
+    row: int
+    shift_deg: float
+    limit_deg: float
+    exit_q: np.ndarray
+    exit_b: np.ndarray
+    exit_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A cost map checked and prepared for the planners.
+
+    ``cost`` is ``cost_mm`` with invalid states set to 0 (validity is carried by ``valid``);
+    ``step_limit_deg[i]`` and ``window[i]`` (columns) bound ``|δα_{i+1} - δα_i|``, shape (n_k-1,);
+    ``col_corner[j]`` is the corner sample of column ``j``, shape (n_a,); ``segment[i]`` the number
+    of junctions before row ``i``; ``cum_shift_deg[s]`` the sum of the shifts before segment ``s``.
+    """
+
+    costmap: CostMap
+    rate_deg_per_mm: float
+    cost: np.ndarray
+    valid: np.ndarray
+    corner_cost: np.ndarray
+    corner_valid: np.ndarray
+    step_limit_deg: np.ndarray
+    window: np.ndarray
+    col_corner: np.ndarray
+    junctions: tuple[JunctionGeometry, ...]
+    junction_at: np.ndarray
+    segment: np.ndarray
+    cum_shift_deg: np.ndarray
+    corner_step_deg: float
+
+    @property
+    def n_k(self) -> int:
+        return self.costmap.n_k
+
+    @property
+    def n_a(self) -> int:
+        return self.costmap.n_alpha
+
+    @property
+    def n_c(self) -> int:
+        return int(self.corner_cost.shape[1]) if self.corner_cost.ndim == 2 else 0
+
+
+def default_epsilon(costmap: CostMap) -> float:
+    """ε of Eq. 12: ``EPSILON_RELATIVE`` times the median valid state cost (mm per unit length).
+
+    The length is measured in the (k, δα°) space, so ε·length is small against the cost variations
+    (paper §6.1: ε "set low in relation to the motion cost values").
+    """
+    values = np.asarray(costmap.cost_mm)[np.asarray(costmap.valid, dtype=bool)]
+    values = values[np.isfinite(values)]
+    scale = float(np.median(values)) if values.size else 1.0
+    return EPSILON_RELATIVE * (scale if scale > 0 else 1.0)
+
+
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise InputError(f"cost map: {message}")
+
+
+def _check_costmap(cm: CostMap) -> None:
+    n_k, n_a = cm.n_k, cm.n_alpha
+    _require(n_k >= 2 and n_a >= 1, f"needs at least 2 rows and 1 column, got {n_k} x {n_a}")
+    _require(np.shape(cm.cost_mm) == (n_k, n_a), f"cost_mm shape {np.shape(cm.cost_mm)}")
+    _require(np.shape(cm.valid) == (n_k, n_a), f"valid shape {np.shape(cm.valid)}")
+    _require(np.shape(cm.edge) == (n_k,), f"edge shape {np.shape(cm.edge)}")
+    _require(np.shape(cm.mm_per_k) == (n_k,), f"mm_per_k shape {np.shape(cm.mm_per_k)}")
+    k = np.asarray(cm.k, dtype=float)
+    _require(bool(np.all(np.isfinite(k))) and bool(np.all(np.diff(k) > 0)), "k must increase")
+    a = np.asarray(cm.dalpha_deg, dtype=float)
+    if n_a > 1:
+        d = np.diff(a)
+        _require(bool(np.all(d > 0)) and np.ptp(d) <= 1e-6 * d[0], "dalpha_deg must be uniform")
+    mm = np.asarray(cm.mm_per_k, dtype=float)
+    _require(bool(np.all(np.isfinite(mm) & (mm > 0))), "mm_per_k must be positive")
+    valid = np.asarray(cm.valid, dtype=bool)
+    cost = np.asarray(cm.cost_mm, dtype=float)
+    _require(bool(np.all(np.isfinite(cost[valid]))), "cost_mm must be finite where valid")
+    jr = np.asarray(cm.junction_rows)
+    n_j = jr.shape[0]
+    edge = np.asarray(cm.edge)
+    expected = np.flatnonzero(edge[:-1] != edge[1:])
+    _require(np.array_equal(np.sort(jr), expected), "junction_rows disagree with edge")
+    _require(np.shape(cm.corner_shift_deg) == (n_j,), "corner_shift_deg needs one per junction")
+    if n_j:
+        n_c = np.shape(cm.corner_alpha_deg)[0]
+        _require(np.shape(cm.corner_cost_mm) == (n_j, n_c), "corner_cost_mm shape")
+        _require(np.shape(cm.corner_valid) == (n_j, n_c), "corner_valid shape")
+        c = np.asarray(cm.corner_alpha_deg, dtype=float)
+        _require(n_c >= 2 and bool(np.all(np.diff(c) > 0)), "corner_alpha_deg must increase")
+        step = 360.0 / n_c
+        _require(np.allclose(np.diff(c), step, atol=1e-6 * step), "corner circle not uniform")
+        cv = np.asarray(cm.corner_valid, dtype=bool)
+        cc = np.asarray(cm.corner_cost_mm, dtype=float)
+        _require(bool(np.all(np.isfinite(cc[cv]))), "corner_cost_mm must be finite where valid")
+
+
+def _corner_index(angles: np.ndarray, c0: float, step: float, n_c: int) -> np.ndarray:
+    u = (np.asarray(angles, dtype=float) - c0) / step
+    q = np.rint(u)
+    _require(bool(np.all(np.abs(u - q) <= 1e-6)), "corner samples are not aligned with dalpha_deg")
+    return (q.astype(np.int64) % n_c).astype(np.int64)
+
+
+def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
+    """Check ``costmap`` and precompute rate windows and corner exits.
+
+    Raises
+    ------
+    InputError
+        Inconsistent shapes, non-uniform δα, misaligned corner circle, rate not positive.
+    """
+    if not (np.isfinite(rate_deg_per_mm) and rate_deg_per_mm > 0):
+        raise InputError(f"rotation rate limit must be positive, got {rate_deg_per_mm!r} deg/mm")
+    cm = costmap
+    _check_costmap(cm)
+    n_k, n_a = cm.n_k, cm.n_alpha
+    k = np.asarray(cm.k, dtype=float)
+    alpha = np.asarray(cm.dalpha_deg, dtype=float)
+    step = cm.dalpha_step_deg
+    valid = np.asarray(cm.valid, dtype=bool)
+    cost = np.where(valid, np.asarray(cm.cost_mm, dtype=float), 0.0)
+    mm = np.asarray(cm.mm_per_k, dtype=float)
+    limit = rate_deg_per_mm * np.diff(k) * mm[1:]
+    window = np.minimum(np.floor(limit / step + 1e-9), n_a - 1).astype(np.int64)
+
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    n_j = jr.shape[0]
+    junction_at = np.full(n_k, -1, dtype=np.int64)
+    junction_at[jr] = np.arange(n_j)
+    segment = np.searchsorted(jr, np.arange(n_k), side="left").astype(np.int64)
+    shifts = np.asarray(cm.corner_shift_deg, dtype=float)
+    cum_shift = np.concatenate([[0.0], np.cumsum(shifts)])
+
+    if n_j:
+        c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
+        n_c = c_alpha.shape[0]
+        c_step = 360.0 / n_c
+        _require(abs(c_step - step) <= 1e-6 * step or n_a == 1, "corner step differs from δα step")
+        col_corner = _corner_index(alpha, c_alpha[0], c_step, n_c)
+        corner_valid = np.asarray(cm.corner_valid, dtype=bool)
+        corner_cost = np.where(corner_valid, np.asarray(cm.corner_cost_mm, dtype=float), 0.0)
+    else:
+        c_alpha = np.zeros(0)
+        n_c, c_step = 0, step
+        col_corner = np.zeros(n_a, dtype=np.int64)
+        corner_valid = np.zeros((0, 0), dtype=bool)
+        corner_cost = np.zeros((0, 0))
+
+    junctions = []
+    for jj in range(n_j):
+        i = int(jr[jj])
+        lim = float(limit[i])
+        lo, hi = alpha[0] - lim - _TOL, alpha[-1] + lim + _TOL
+        base = c_alpha - shifts[jj]
+        m_lo = int(np.floor((lo - base.max()) / 360.0))
+        m_hi = int(np.ceil((hi - base.min()) / 360.0))
+        q_all, m_all = np.meshgrid(np.arange(n_c), np.arange(m_lo, m_hi + 1), indexing="ij")
+        b_all = base[q_all] + 360.0 * m_all
+        keep = (b_all >= lo) & (b_all <= hi)
+        junctions.append(
+            JunctionGeometry(
+                index=jj,
+                row=i,
+                shift_deg=float(shifts[jj]),
+                limit_deg=lim,
+                exit_q=q_all[keep].astype(np.int64),
+                exit_b=b_all[keep],
+                exit_m=m_all[keep].astype(np.int64),
+            )
+        )
+    return Problem(
+        costmap=cm,
+        rate_deg_per_mm=float(rate_deg_per_mm),
+        cost=cost,
+        valid=valid,
+        corner_cost=corner_cost,
+        corner_valid=corner_valid,
+        step_limit_deg=limit,
+        window=window,
+        col_corner=col_corner,
+        junctions=tuple(junctions),
+        junction_at=junction_at,
+        segment=segment,
+        cum_shift_deg=cum_shift,
+        corner_step_deg=float(c_step),
+    )
+
+
+def edge_label(costmap: CostMap, row: int) -> str:
+    """``"edge m"`` (1-based, Algorithm 1) of a row, for messages."""
+    return f"edge {int(np.asarray(costmap.edge)[row]) + 1}"
+
+
+def start_goal(costmap: CostMap) -> tuple[int, int]:
+    """Columns of RMP_ini and RMP_goal, Eq. 15: the valid minimum-cost δα at k = 0 and k = k_max.
+
+    Ties go to the lowest column. Raises InfeasibleTaskError when an end has no valid state.
+    """
+    valid = np.asarray(costmap.valid, dtype=bool)
+    cost = np.asarray(costmap.cost_mm, dtype=float)
+    out = []
+    for row, name in ((0, "start"), (costmap.n_k - 1, "goal")):
+        ok = valid[row]
+        if not ok.any():
+            raise InfeasibleTaskError(
+                f"no valid tool rotation at the {name} (k {float(costmap.k[row]):g}, "
+                f"{edge_label(costmap, row)})"
+            )
+        out.append(int(np.argmin(np.where(ok, cost[row], np.inf))))
+    return out[0], out[1]

@@ -1,0 +1,81 @@
+"""Infeasible maps name the blocking band; the baseline reports invalidity without raising."""
+
+import numpy as np
+import pytest
+
+from rmp.errors import InfeasibleTaskError
+from rmp.planning import find_blocking, plan
+from rmp.planning.synthetic import synthetic_costmap
+
+
+def open_map():
+    cm = synthetic_costmap(
+        n_edges=2,
+        rows_per_edge=50,
+        n_alpha=61,
+        dalpha_min_deg=-30.0,
+        dalpha_max_deg=30.0,
+        n_blobs=0,
+        seed=4,
+    )
+    return cm
+
+
+def test_fully_invalid_band_is_named_by_every_planner():
+    cm = open_map()
+    cm.valid[60:66] = False  # k 120-130 on edge 2 (50 rows per 100 path units)
+    b = find_blocking(cm)
+    assert (b.first_row, b.last_row, b.edge) == (60, 65, 1)
+    assert b.message() == "no feasible path: no valid tool rotation at k 120-130 (edge 2)"
+    for planner in ("grid", "trrt"):
+        with pytest.raises(InfeasibleTaskError, match=r"k 120-130 \(edge 2\)"):
+            plan(cm, planner, time_limit_s=0.2)
+
+
+def test_rate_limit_blocking_is_explained():
+    cm = open_map()
+    cm.valid[:, :] = True
+    cm.valid[20:, :40] = False  # at k 40 the valid region jumps far beyond the rate limit
+    cm.valid[:20, 20:] = False
+    b = find_blocking(cm)
+    assert b is not None and b.first_row == 20 and "2 deg/mm" in b.reason
+    assert find_blocking(cm, rate_deg_per_mm=50.0) is None
+
+
+def test_blocked_corner_is_explained():
+    cm = open_map()
+    cm.corner_valid[:] = False
+    b = find_blocking(cm)
+    assert b.first_row == int(cm.junction_rows[0]) + 1 and "corner turn" in b.reason
+
+
+def test_feasible_map_has_no_blocking():
+    assert find_blocking(open_map()) is None
+
+
+def test_baseline_reports_invalid_states_without_raising():
+    cm = open_map()
+    col0 = int(np.flatnonzero(cm.dalpha_deg == 0.0)[0])
+    cm.valid[30:35, col0] = False
+    p = plan(cm, "none", "work")
+    assert not p.valid and p.planner == "none"
+    assert p.invalid_rows.tolist() == [30, 31, 32, 33, 34]
+    assert "invalid states at k 60-68 (edge 1)" in p.violations
+    assert np.all(p.dalpha_deg == 0.0) and np.isfinite(p.mean_mm) and np.isfinite(p.work)
+    # the corner turns by the shift (90 deg) in the valid, cheaper sense
+    assert abs(p.corners[0].swept_deg) in (90.0, 270.0)
+    assert p.rotation_deg[-1] == p.corners[0].swept_deg
+
+
+def test_baseline_outside_the_range_is_invalid_everywhere():
+    cm = synthetic_costmap(
+        n_edges=1,
+        rows_per_edge=20,
+        n_alpha=31,
+        dalpha_min_deg=10.0,
+        dalpha_max_deg=40.0,
+        n_blobs=0,
+        seed=1,
+    )
+    p = plan(cm, "none", "max")
+    assert not p.valid and p.invalid_rows.size == cm.n_k

@@ -1,0 +1,127 @@
+"""The grid optimum (dynamic programming) against exhaustive enumeration on small random maps."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from rmp.errors import InfeasibleTaskError
+from rmp.planning import CornerTurn, path_metrics, plan, start_goal
+from rmp.planning.grid import solve_objective
+from rmp.planning.problem import prepare
+from rmp.planning.synthetic import random_costmap as random_map
+
+EPS = 1e-3
+
+
+def all_paths(cm, start, goal, rate=2.0, rotation_limit=None, epsilon=1e-3):
+    """Every valid path from ``start`` to ``goal`` (rows and corner turns) with its metrics."""
+    n_k, n_a = cm.n_k, cm.n_alpha
+    alpha = np.asarray(cm.dalpha_deg)
+    step = cm.dalpha_step_deg
+    jr = list(np.asarray(cm.junction_rows))
+    inner = np.array(list(itertools.product(range(n_a), repeat=n_k - 2)), dtype=int)
+    cols = np.column_stack([np.full(len(inner), start), inner, np.full(len(inner), goal)])
+    ok = np.asarray(cm.valid)[np.arange(n_k)[None, :], cols].all(axis=1)
+    limit = rate * np.diff(cm.k) * np.asarray(cm.mm_per_k)[1:]
+    steps_ok = np.abs(np.diff(alpha[cols], axis=1)) <= limit + 1e-9
+    steps_ok[:, jr] = True
+    cols = cols[ok & steps_ok.all(axis=1)]
+    c_alpha = np.asarray(cm.corner_alpha_deg)
+    n_c = c_alpha.shape[0]
+    out = []
+    for row_cols in cols:
+        a = alpha[row_cols]
+        options = []
+        for n, i in enumerate(jr):
+            opts = []
+            p = int(np.argmin(np.abs(((c_alpha - a[i]) + 180) % 360 - 180)))
+            for q in range(n_c):
+                for m in range(-2, 3):
+                    b = c_alpha[q] - cm.corner_shift_deg[n] + 360 * m
+                    if abs(a[i + 1] - b) > limit[i] + 1e-9:
+                        continue
+                    for d in (1, -1):
+                        t = (d * (q - p)) % n_c
+                        swept = d * t * step
+                        opts.append(CornerTurn(n, int(i), a[i], a[i] + swept, b, swept))
+            options.append(opts)
+        for turns in itertools.product(*options):
+            m = path_metrics(cm, a, turns, epsilon, rate, rotation_limit)
+            if m.valid:
+                out.append((row_cols, turns, m))
+    return out
+
+
+CASES = [(seed, (0, 0, 0, 1, 1), None) for seed in range(10)]
+CASES += [(seed, (0, 0, 0, 1, 1), 60.0) for seed in range(10, 16)]
+CASES += [(seed, (0, 0, 1, 1, 2, 2), lim) for seed, lim in ((40, None), (41, 90.0), (42, None))]
+
+
+@pytest.mark.parametrize(("seed", "edges", "limit"), CASES)
+def test_dp_equals_brute_force(seed, edges, limit):
+    cm = random_map(seed, edges=edges, p_invalid=0.25)
+    try:
+        start, goal = start_goal(cm)
+    except InfeasibleTaskError:
+        pytest.skip("random map without a valid end row")
+    paths = all_paths(cm, start, goal, rotation_limit=limit, epsilon=EPS)
+    problem = prepare(cm, 2.0)
+    for objective in ("work", "mean", "max"):
+        res = solve_objective(problem, objective, EPS, start, goal, limit)
+        if not paths:
+            assert res is None
+            continue
+        best = min(m.value(objective) for _, _, m in paths)
+        assert res is not None
+        assert res.value == pytest.approx(best, rel=1e-12, abs=1e-12)
+        m = path_metrics(cm, cm.dalpha_deg[res.columns], res.corners, EPS, 2.0, limit)
+        assert m.valid, m.violations
+        assert m.value(objective) == pytest.approx(best, rel=1e-12, abs=1e-12)
+        if objective == "max":  # among the bottleneck-optimal paths, the lowest mean
+            tied = [p for p in paths if p[2].max_mm <= best + 1e-12]
+            assert m.mean_mm == pytest.approx(min(p[2].mean_mm for p in tied), rel=1e-12)
+
+
+def test_rotation_limit_changes_the_optimum_somewhere():
+    """The limit is not vacuous: on some maps the unlimited optimum turns beyond it."""
+    changed = 0
+    for seed in range(30):
+        cm = random_map(seed, p_invalid=0.1)
+        try:
+            start, goal = start_goal(cm)
+        except InfeasibleTaskError:
+            continue
+        problem = prepare(cm, 2.0)
+        free = solve_objective(problem, "work", EPS, start, goal, None)
+        bound = solve_objective(problem, "work", EPS, start, goal, 30.0)
+        if free is None:
+            continue
+        m = path_metrics(cm, cm.dalpha_deg[free.columns], free.corners, EPS)
+        if np.abs(np.concatenate([m.rotation_deg, m.corner_rotation_deg])).max() > 30.0:
+            changed += 1
+            if bound is not None:
+                mb = path_metrics(cm, cm.dalpha_deg[bound.columns], bound.corners, EPS, 2.0, 30.0)
+                assert mb.valid and mb.work >= m.work - 1e-12
+    assert changed >= 3
+
+
+def test_start_and_goal_are_the_valid_minima_of_the_end_rows():
+    cm = random_map(3, p_invalid=0.3)
+    start, goal = start_goal(cm)
+    for row, col in ((0, start), (-1, goal)):
+        ok = cm.valid[row]
+        assert ok[col] and cm.cost_mm[row, col] == cm.cost_mm[row][ok].min()
+
+
+def test_no_valid_start_names_the_row_and_edge():
+    cm = random_map(3)
+    cm.valid[0] = False
+    with pytest.raises(InfeasibleTaskError, match=r"start \(k 0, edge 1\)"):
+        plan(cm, "grid")
+
+
+def test_grid_is_deterministic_and_the_same_for_equal_maps():
+    cm = random_map(5, p_invalid=0.1)
+    a, b = plan(cm, "grid", "max"), plan(random_map(5, p_invalid=0.1), "grid", "max")
+    assert np.array_equal(a.dalpha_deg, b.dalpha_deg) and a.corners == b.corners

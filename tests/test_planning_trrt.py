@@ -1,0 +1,162 @@
+"""T-RRT (OMPL) on synthetic maps: feasible paths, never better than the grid optimum, seeded."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rmp.planning import gap, path_metrics, plan
+from rmp.planning.problem import prepare
+from rmp.planning.synthetic import synthetic_costmap
+from rmp.planning.trrt import MapModel
+
+
+def small_map(seed):
+    return synthetic_costmap(
+        n_edges=2,
+        rows_per_edge=50,
+        n_alpha=61,
+        dalpha_min_deg=-30.0,
+        dalpha_max_deg=30.0,
+        n_blobs=3,
+        seed=seed,
+    )
+
+
+def assert_feasible(cm, p):
+    k = np.asarray(cm.k)
+    assert np.all(np.diff(p.k) > 0) and np.array_equal(p.k, k)  # every row once, forward
+    assert np.all(p.j >= 0)  # snapped to the grid
+    assert cm.valid[np.arange(cm.n_k), p.j].all()
+    limit = p.rate_deg_per_mm * np.diff(k) * cm.mm_per_k[1:]
+    moves = np.diff(p.dalpha_deg)
+    for turn in p.corners:  # at a junction the rate applies from the corner exit
+        moves[turn.row] = p.dalpha_deg[turn.row + 1] - turn.exit_deg
+    assert np.all(np.abs(moves) <= limit + 1e-9)
+    m = path_metrics(cm, p.dalpha_deg, p.corners, p.epsilon, p.rate_deg_per_mm)
+    assert m.valid and p.valid, m.violations
+
+
+@pytest.mark.parametrize("objective", ["work", "mean", "max"])
+def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective):
+    gaps = []
+    for map_seed, seed in ((0, 1), (1, 2), (2, 3)):
+        cm = small_map(map_seed)
+        grid = plan(cm, "grid", objective)
+        p = plan(cm, "trrt", objective, seed=seed, time_limit_s=10.0)
+        assert_feasible(cm, p)
+        assert p.value >= grid.value - 1e-12
+        assert p.extra["state_cost_calls"] > 0  # the Python stateCost override is used
+        assert p.extra["motion_checks"] > 0  # and the Python motion validator
+        gaps.append(gap(p.value, grid.value))
+    print(f"{objective}: T-RRT gap to the grid optimum {np.round(gaps, 3).tolist()}")
+
+
+def test_motion_validator_rules():
+    cm = small_map(0)
+    cm.valid[:] = True
+    cm.corner_valid[:] = True
+    model = MapModel(prepare(cm, 2.0))
+    rate = 2.0 * float(cm.mm_per_k[1])  # deg per path unit
+    assert not model.motion_ok(10.0, 0.0, 10.0, 0.0)  # no progress
+    assert not model.motion_ok(10.0, 0.0, 8.0, 0.0)  # backwards
+    assert model.motion_ok(10.0, 0.0, 15.0, 5 * rate - 1e-6)
+    assert not model.motion_ok(10.0, 0.0, 15.0, 5 * rate + 1e-3)
+    # across the junction at k = 100 the tool turns in place: any change of δα is allowed
+    assert model.motion_ok(95.0, -20.0, 105.0, 25.0)
+    cm.valid[40, 10] = False  # row 40 is k = 80 (2 path units per row), column 10 δα = -20
+    model = MapModel(prepare(cm, 2.0))
+    assert not model.motion_ok(75.0, -20.0, 85.0, -20.0)  # crosses the invalid grid point
+    assert model.motion_ok(75.0, -10.0, 85.0, -10.0)
+    assert not model.motion_ok(75.0, -16.0, 85.0, -21.0)  # a crossed cell touches it
+    assert model.motion_ok(75.0, -16.0, 85.0, -19.5)  # passes beside it
+    assert not model.state_valid(80.5, -19.5) and model.state_valid(80.5, -18.5)
+    assert model.state_valid(80.0, -19.0) and not model.state_valid(80.0, -20.0)
+    cm.corner_valid[0, :] = False
+    model = MapModel(prepare(cm, 2.0))
+    assert not model.motion_ok(95.0, -20.0, 105.0, 25.0)  # no valid turn either way
+    assert model.motion_ok(85.0, 0.0, 95.0, 0.0)
+
+
+def test_corner_validator_finds_the_valid_sense():
+    cm = small_map(0)
+    cm.valid[:] = True
+    cm.corner_valid[:] = True
+    theta = np.asarray(cm.corner_alpha_deg)
+    cm.corner_valid[0, (theta > 5) & (theta < 60)] = False  # blocks the positive turn 0 -> 90
+    model = MapModel(prepare(cm, 2.0))
+    assert model.corner_ok(0, 0.0, 90.0)  # the negative sense, -270 deg, is clear
+    cm.corner_valid[0, (theta < -100) & (theta > -120)] = False
+    model = MapModel(prepare(cm, 2.0))
+    assert not model.corner_ok(0, 0.0, 90.0)
+    assert model.corner_ok(0, 0.0, 3.0)
+
+
+def test_bilinear_cost_between_rows_and_columns():
+    cm = small_map(1)
+    model = MapModel(prepare(cm, 2.0))
+    c = np.where(cm.valid, cm.cost_mm, 0.0)
+    i, j = 20, 30
+    expect = 0.75 * (0.6 * c[i, j] + 0.4 * c[i, j + 1]) + 0.25 * (
+        0.6 * c[i + 1, j] + 0.4 * c[i + 1, j + 1]
+    )
+    kq = float(cm.k[i] + 0.25 * (cm.k[i + 1] - cm.k[i]))
+    aq = float(cm.dalpha_deg[j] + 0.4)
+    assert model.cost(kq, aq) == pytest.approx(expect, rel=1e-12)
+    # just after the junction the lower row is the corner seen from edge 2: θ = δα + shift
+    jr = int(cm.junction_rows[0])
+    theta = (float(cm.dalpha_deg[j]) + cm.corner_shift_deg[0] + 180.0) % 360.0 - 180.0
+    q = int(np.argmin(np.abs(cm.corner_alpha_deg - theta)))
+    corner = np.where(cm.corner_valid, cm.corner_cost_mm, 0.0)[0, q]
+    kq = float(cm.k[jr] + 0.5 * (cm.k[jr + 1] - cm.k[jr]))
+    assert model.cost(kq, float(cm.dalpha_deg[j])) == pytest.approx(
+        0.5 * corner + 0.5 * c[jr + 1, j], rel=1e-12
+    )
+
+
+RUN = """
+import json, sys
+from rmp.planning import plan
+from rmp.planning.synthetic import synthetic_costmap
+cm = synthetic_costmap(n_edges=2, rows_per_edge=50, n_alpha=61, dalpha_min_deg=-30.0,
+                       dalpha_max_deg=30.0, n_blobs=3, seed=2)
+p = plan(cm, "trrt", "work", seed=int(sys.argv[1]))
+print(json.dumps({"k": p.extra["vertices_k"].tolist(),
+                  "a": p.extra["vertices_coordinate_deg"].tolist(),
+                  "rows": p.dalpha_deg.tolist()}))
+"""
+
+
+def test_a_seed_reproduces_its_path_in_a_fresh_process():
+    def run(seed):
+        out = subprocess.run(
+            [sys.executable, "-c", RUN, str(seed)], capture_output=True, text=True, timeout=120
+        )
+        assert out.returncode == 0, out.stderr
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    a, b, c = run(11), run(11), run(12)
+    assert a == b
+    assert a["k"] != c["k"]  # another seed, another tree
+
+
+def test_corner_check_matches_sample_by_sample_sweeps():
+    cm = synthetic_costmap(n_edges=2, seed=1)
+    model = MapModel(prepare(cm, 2.0))
+    theta = np.asarray(cm.corner_alpha_deg)
+    cv = cm.corner_valid[0]
+    rng = np.random.default_rng(0)
+
+    def sweep_ok(a, t, d):
+        n = int(round((d * (t - a)) % 360.0))
+        idx = [
+            int(np.argmin(np.abs((theta - (a + d * i) + 180.0) % 360.0 - 180.0)))
+            for i in range(n + 1)
+        ]
+        return bool(cv[idx].all())
+
+    for a, t in rng.integers(-180, 180, size=(400, 2)).astype(float):
+        assert model.corner_ok(0, a, t) == (sweep_ok(a, t, 1) or sweep_ok(a, t, -1))
+    assert model.corner_ok(0, -1e-15, -1e-15) == bool(cv[np.argmin(np.abs(theta))])
