@@ -31,6 +31,7 @@ class PlanOptions:
     compute_optimum: bool = True
     cells_dir: Path | None = None
     plots: bool = True
+    max_lines: int = 2000
     progress: bool = False
 
     def with_(self, **changes) -> PlanOptions:

@@ -97,6 +97,7 @@ def plan_job(
             baseline=baseline,
             motion=motion,
             rmp_version=__version__,
+            max_lines=options.max_lines,
         )
     return summary, Path(out_dir)
 

@@ -64,6 +64,9 @@ def plan(
         False, "--no-optimum", help="Do not compute the grid optimum beside a T-RRT plan."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Do not write the PNG plots."),
+    max_lines: int = typer.Option(
+        2000, "--max-lines", help="Split the KRL program into parts above this many lines."
+    ),
 ) -> None:
     """Plan the stiffest tool rotation and write KRL, CSVs, summary.json and plots."""
     _check_positive(time_limit, "--time-limit")
@@ -72,6 +75,8 @@ def plan(
     _check_positive(dalpha_step, "--dalpha-step")
     if epsilon is not None and not (epsilon >= 0 and epsilon < float("inf")):
         raise InputError(f"must be a non-negative number, got {epsilon:g}", "--epsilon")
+    if max_lines < 100:
+        raise InputError(f"must be at least 100, got {max_lines}", "--max-lines")
     if workers < 1:
         raise InputError(f"must be at least 1, got {workers}", "--workers")
     interactive = sys.stderr.isatty() and not quiet
@@ -87,6 +92,7 @@ def plan(
         compute_optimum=not no_optimum,
         cells_dir=cells,
         plots=not no_plots,
+        max_lines=max_lines,
         progress=interactive,
     )
     from rmp.report import run_jobs
