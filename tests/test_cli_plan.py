@@ -12,10 +12,13 @@ DETERMINISTIC = ("costmap.csv", "path.csv")
 
 
 def _plan(job: str, out, *extra) -> dict:
+    """Plan a shipped job and check the program it wrote with ``rmp verify``."""
     proc = run_rmp("plan", JOBS / job / "job.aml", "--out", out, "--json", "--quiet", *extra)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
-    return json.loads(proc.stdout)
+    summary = json.loads(proc.stdout)
+    _verify(out, summary, job)
+    return summary
 
 
 def _verify(out, summary, job: str) -> None:
@@ -34,7 +37,6 @@ def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(job, tmp_pat
     assert summary["plan"]["mean_dev_mm"] <= summary["plan"]["max_dev_mm"]
     # the grid optimum of the default objective (work) is its own optimum
     assert summary["optimum"]["gap"] == pytest.approx(0.0, abs=1e-12)
-    _verify(out, summary, job)
 
 
 def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_path):
@@ -45,7 +47,6 @@ def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_
     assert summary["optimum"]["gap"] >= -1e-9  # T-RRT is never better than the grid optimum
     assert summary["plan"]["mechanical_work"] <= summary["baseline"]["mechanical_work"] + 1e-9
     assert {"costmap.png", "deviation.png", "summary.json"} <= {p.name for p in out.iterdir()}
-    _verify(out, summary, "paper_square")
 
 
 def test_mean_objective_beats_the_baseline_on_paper_square(tmp_path):
