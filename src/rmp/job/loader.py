@@ -32,6 +32,7 @@ from rmp.job.cells import find_cells_dir, load_cell
 from rmp.job.frames import invert_frame
 from rmp.job.model import Job
 from rmp.job.safexml import read_xml, resolve_ref
+from rmp.job.units import unit_factor
 
 STL_MIMES = ("model/stl", "model/x.stl-binary", "model/x.stl-ascii", "application/sla")
 XML_MIMES = ("application/xml", "text/xml")
@@ -165,6 +166,7 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         raise InputError(f"FrameReference '{frame_ref}' must be world or robot_base", p)
     material_name = caex.attr_str(prod_ie, "Material", p, required=True)
     model_unit = caex.attr_str(prod_ie, "ModelUnit", p, default="mm")
+    unit_factor(model_unit, "length", f"ModelUnit of {caex.describe(prod_ie)}", p)  # job's error
     stl_ref = caex.one_external_ref(prod_ie, p, STL_MIMES)
     stl_path = resolve_ref(
         stl_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="workpiece STL"
@@ -193,7 +195,12 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     selected = select_edges(edges, _edge_requests(path_ie, p), tol, p)
 
     settings = _settings(job_ie, p, warnings)
-    product = build_product_model(selected, T_base_part, settings["l"])
+    try:
+        product = build_product_model(selected, T_base_part, settings["l"])
+    except ValueError as exc:  # e.g. an edge that vanishes numerically after the placement
+        raise InputError(
+            f"the machining path cannot be placed in the robot base: {exc}", p
+        ) from None
 
     # process: XML next to the job, material from the library
     proc_ie = caex.one_with_role(job_ie, "Process", p, f"job '{name}'")

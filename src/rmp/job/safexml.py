@@ -43,13 +43,24 @@ def read_capped(path: str | PathLike, max_bytes: int, what: str = "file") -> byt
             raise InputError(f"{what} not found", p)
         if not p.is_file():
             raise InputError(f"{what} is not a regular file", p)
+        # the size on disk first: an oversized file is refused without reading it
+        if p.stat().st_size > max_bytes:
+            raise InputError(f"{what} is larger than the {format_size(max_bytes)} limit", p)
         with p.open("rb") as fh:
-            data = fh.read(max_bytes + 1)
+            data = fh.read(max_bytes + 1)  # the cap holds even if the file grows meanwhile
     except OSError as exc:
         raise InputError(f"cannot read {what}: {exc.strerror or exc}", p) from None
     if len(data) > max_bytes:
-        raise InputError(f"{what} is larger than the {max_bytes // (1024 * 1024)} MiB limit", p)
+        raise InputError(f"{what} is larger than the {format_size(max_bytes)} limit", p)
     return data
+
+
+def format_size(n_bytes: int) -> str:
+    """``16 MiB``, ``1.5 KiB``, ``100 bytes``: a byte count for messages."""
+    for factor, unit in ((1 << 30, "GiB"), (1 << 20, "MiB"), (1 << 10, "KiB")):
+        if n_bytes >= factor:
+            return f"{n_bytes / factor:g} {unit}"
+    return f"{n_bytes} bytes"
 
 
 def _parser() -> etree.XMLParser:

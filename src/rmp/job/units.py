@@ -78,6 +78,24 @@ INTERNAL_UNIT = {
     "count": "",
 }
 
+#: largest magnitude a value of each kind may have, in the internal unit: beyond it the number is
+#: not a setting of a milling job but a typo, a wrong unit or garbage (and would overflow the
+#: numerics downstream). Lengths: 1 km; angles: ten turns; documented in docs/limits.md.
+MAX_MAGNITUDE: dict[str, float] = {
+    "length": 1e6,
+    "angle": 3600.0,
+    "speed": 1e7,
+    "feed": 1e8,
+    "time": 1e6,
+    "acceleration": 1e7,
+    "rotation_rate": 1e6,
+    "count": 1e9,
+}
+
+#: whole numbers in files have at most this many digits (any setting fits; Python's int() and
+#: float formatting do not have to handle monsters)
+MAX_INTEGER_DIGITS = 15
+
 _NUMBER = re.compile(r"^[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?$")
 _INTEGER = re.compile(r"^[+-]?\d+$")
 
@@ -86,20 +104,25 @@ def parse_number(text: str | None, what: str, path: str | PathLike | None) -> fl
     """A finite decimal number (``1``, ``-2.5``, ``3e-2``); anything else is an InputError."""
     s = "" if text is None else str(text).strip()
     if not _NUMBER.match(s):
-        shown = s if len(s) <= 40 else s[:37] + "..."
-        raise InputError(f"{what}: '{shown}' is not a number", path)
+        raise InputError(f"{what}: '{_shown(s)}' is not a number", path)
     value = float(s)
     if not math.isfinite(value):
-        raise InputError(f"{what}: '{s}' is not a finite number", path)
+        raise InputError(f"{what}: '{_shown(s)}' is not a finite number", path)
     return value
+
+
+def _shown(s: str) -> str:
+    """``s`` cut to 40 characters for a message."""
+    return s if len(s) <= 40 else s[:37] + "..."
 
 
 def parse_integer(text: str | None, what: str, path: str | PathLike | None) -> int:
     """A whole number written without a decimal point or exponent (``4``, ``-1``)."""
     s = "" if text is None else str(text).strip()
     if not _INTEGER.match(s):
-        shown = s if len(s) <= 40 else s[:37] + "..."
-        raise InputError(f"{what}: '{shown}' is not a whole number", path)
+        raise InputError(f"{what}: '{_shown(s)}' is not a whole number", path)
+    if len(s.lstrip("+-").lstrip("0")) > MAX_INTEGER_DIGITS:
+        raise InputError(f"{what}: '{_shown(s)}' is too large", path)
     return int(s)
 
 
@@ -116,5 +139,21 @@ def unit_factor(unit: str | None, kind: str, what: str, path: str | PathLike | N
 def to_internal(
     value: float, unit: str | None, kind: str, what: str, path: str | PathLike | None
 ) -> float:
-    """``value`` given in ``unit`` expressed in the internal unit of ``kind``."""
-    return float(value) * unit_factor(unit, kind, what, path)
+    """``value`` given in ``unit`` expressed in the internal unit of ``kind``.
+
+    The result must lie within :data:`MAX_MAGNITUDE` of its kind (InputError otherwise).
+    """
+    return check_magnitude(float(value) * unit_factor(unit, kind, what, path), kind, what, path)
+
+
+def check_magnitude(value: float, kind: str, what: str, path: str | PathLike | None) -> float:
+    """``value`` (internal unit of ``kind``) if finite and within :data:`MAX_MAGNITUDE`."""
+    limit = MAX_MAGNITUDE[kind]
+    if not math.isfinite(value) or abs(value) > limit:
+        unit = INTERNAL_UNIT[kind]
+        shown = f"{value:g} {unit}".strip()
+        raise InputError(
+            f"{what}: {shown} is beyond the largest accepted magnitude {limit:g} {unit}".rstrip(),
+            path,
+        )
+    return value

@@ -48,6 +48,22 @@ PARAMETERS: dict[str, tuple[str, bool]] = {
 #: Listing 1 gives these units; they are wrong, rmp warns and reads the value in the right unit
 LISTING1_WRONG_UNITS = {("DeepCut", "mm/min"): "mm", ("NrToolTeeth", "mm/min"): ""}
 AXES = ("X", "Y", "Z", "A", "B", "C")
+#: accepted range of each parameter in rmp's internal unit (the value must also be > 0): beyond
+#: these a number is a typo or a wrong unit, and the force model would over- or underflow;
+#: documented in docs/limits.md
+PARAMETER_RANGES: dict[str, tuple[float, float, str]] = {
+    "SpindleSpeed": (1.0, 1e6, "1/min"),
+    "FeedRate": (1e-3, 1e6, "mm/min"),
+    "EnteringFeedRate": (1e-3, 1e6, "mm/min"),
+    "DeepCut": (1e-3, 1e3, "mm"),
+    "ToolDiameter": (1e-2, 1e3, "mm"),
+    "RadialEngagement": (1e-3, 1e3, "mm"),
+}
+#: largest number of cutting teeth
+MAX_TEETH = 1000
+#: largest Fixed X, Y, Z offset of the process frame (mm) and largest |angle| of A, B, C (deg)
+MAX_OFFSET_MM = 1e4
+MAX_ANGLE_DEG = 360.0
 MODES = ("climb", "conventional")
 
 
@@ -175,6 +191,12 @@ def _geo_parameter(el, path, warnings: list[str]) -> GeoParameter:
         if (hi - lo) * factor > 360.0 + 1e-9:
             raise InputError(f"{what}: Range spans more than 360 degrees", path)
         value = 0.0 if value is None else value
+    limit, unit_name = (MAX_OFFSET_MM, "mm") if kind == "length" else (MAX_ANGLE_DEG, "deg")
+    for label, v in (("value", value), ("min", lo), ("max", hi)):
+        if v is not None and not abs(v * factor) <= limit:
+            raise InputError(
+                f"{what}: {label} {v * factor:g} {unit_name} is beyond ±{limit:g} {unit_name}", path
+            )
     return GeoParameter(axis, typ, value * factor, _scaled(lo, factor), _scaled(hi, factor))
 
 
@@ -259,6 +281,15 @@ def _check_physics(params: dict[str, Parameter], path) -> None:
     positive("ToolDiameter", "tool diameter")
     positive("RadialEngagement", "radial engagement")
     positive("EnteringFeedRate", "entering feed rate")
+    for name, (lo, hi, unit) in PARAMETER_RANGES.items():
+        if name in params and not lo <= params[name].value <= hi:
+            raise InputError(
+                f"Parameter {name}: {params[name].value:g} {unit} outside the accepted range "
+                f"[{lo:g}, {hi:g}] {unit}",
+                path,
+            )
     teeth = params["NrToolTeeth"].value
     if teeth < 1 or not math.isclose(teeth, round(teeth)):
         raise InputError(f"Parameter NrToolTeeth: {teeth:g} is not a whole number >= 1", path)
+    if teeth > MAX_TEETH:
+        raise InputError(f"Parameter NrToolTeeth: {teeth:g} teeth, more than {MAX_TEETH}", path)

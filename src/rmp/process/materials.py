@@ -43,10 +43,10 @@ def _number(entry: dict, key: str, path, label: str, lo: float, hi: float) -> fl
     v = entry.get(key)
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise InputError(f"material '{label}': {key} must be a number", path)
-    v = float(v)
-    if not lo <= v <= hi:
-        raise InputError(f"material '{label}': {key} = {v:g} outside [{lo:g}, {hi:g}]", path)
-    return v
+    if not lo <= v <= hi:  # compared before float(): a TOML integer may have any size
+        shown = f"{v:g}" if isinstance(v, float) else str(v)[:20]
+        raise InputError(f"material '{label}': {key} = {shown} outside [{lo:g}, {hi:g}]", path)
+    return float(v)
 
 
 def load_materials(path: str | PathLike) -> dict[str, Material]:

@@ -4,6 +4,7 @@ from rmp.product.features import DEFAULT_FEATURE_ANGLE_DEG, FeatureEdge, feature
 from rmp.product.model import ProductModel, build_product_model, edge_rotation
 from rmp.product.selection import (
     DEFAULT_SNAP_TOL_MM,
+    MAX_PATH_EDGES,
     EdgeRequest,
     SelectedEdge,
     parse_face,
@@ -16,6 +17,7 @@ __all__ = [
     "DEFAULT_SNAP_TOL_MM",
     "EdgeRequest",
     "FeatureEdge",
+    "MAX_PATH_EDGES",
     "MAX_STL_BYTES",
     "MAX_TRIANGLES",
     "ProductModel",

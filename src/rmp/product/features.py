@@ -91,13 +91,14 @@ def _same_normals(a: np.ndarray, b: np.ndarray, cos_tol: float) -> bool:
 
 def _segments(mesh: trimesh.Trimesh, angle_deg: float):
     """Feature segments: (vertex pairs (s, 2), face lists, kinds)."""
-    edges_face = mesh.edges_face  # (3F,) face of each directed edge
-    inverse = mesh.edges_unique_inverse  # (3F,) unique-edge index
-    unique = mesh.edges_unique  # (U, 2)
+    # plain arrays: trimesh's cached TrackedArrays cost a hook on every small slice below
+    edges_face = np.array(mesh.edges_face)  # (3F,) face of each directed edge
+    inverse = np.array(mesh.edges_unique_inverse)  # (3F,) unique-edge index
+    unique = np.array(mesh.edges_unique)  # (U, 2)
     counts = np.bincount(inverse, minlength=len(unique))
     order = np.argsort(inverse, kind="stable")
     groups = np.split(edges_face[order], np.cumsum(counts)[:-1])
-    normals = mesh.face_normals
+    normals = np.array(mesh.face_normals)
     two = counts == 2
     idx2 = np.flatnonzero(two)
     sharp = np.zeros(len(unique), bool)
@@ -112,8 +113,8 @@ def _segments(mesh: trimesh.Trimesh, angle_deg: float):
     seg = unique[seg_idx]
     faces = [groups[i] for i in seg_idx]
     kinds = []
-    centroids = mesh.triangles_center
-    verts = mesh.vertices
+    centroids = np.array(mesh.triangles_center)
+    verts = np.array(mesh.vertices)
     for (a, _b), fs, c in zip(seg, faces, counts[seg_idx], strict=True):
         if c == 1:
             kinds.append("boundary")
@@ -134,8 +135,8 @@ def feature_edges(
     seg, seg_faces, kinds = _segments(mesh, angle_deg)
     if len(seg) == 0:
         return ()
-    verts = mesh.vertices
-    fn = mesh.face_normals
+    verts = np.array(mesh.vertices)
+    fn = np.array(mesh.face_normals)
     seg_normals = [_sort_normals(fn[np.asarray(f)]) for f in seg_faces]
     cos_col = np.cos(np.radians(COLLINEAR_TOL_DEG))
     cos_nrm = np.cos(np.radians(NORMAL_TOL_DEG))

@@ -27,6 +27,7 @@ import numpy as np
 
 from rmp.errors import InputError
 from rmp.product.features import FeatureEdge
+from rmp.product.stl import MAX_COORD_MM
 
 #: default snap tolerance between requested points and mesh edges, mm
 DEFAULT_SNAP_TOL_MM = 0.1
@@ -34,6 +35,8 @@ DEFAULT_SNAP_TOL_MM = 0.1
 TOOL_AXIS_TOL_DEG = 0.5
 #: the named face direction must be within this angle of the chosen face normal
 FACE_MATCH_MAX_DEG = 60.0
+#: most edges one machining path may select (docs/limits.md)
+MAX_PATH_EDGES = 10_000
 
 FACE_WORDS = {
     "+x": (1, 0, 0),
@@ -99,10 +102,13 @@ def parse_face(text: str, what: str, path: str | PathLike | None) -> np.ndarray:
             path,
         )
     v = np.array([float(g) for g in m.groups()])
-    n = np.linalg.norm(v)
-    if not np.isfinite(n) or n == 0.0:
+    if not np.all(np.isfinite(v)):
+        raise InputError(f"{what}: machined face vector '{text}' is not finite", path)
+    scale = float(np.abs(v).max())
+    if scale == 0.0:
         raise InputError(f"{what}: machined face vector '{text}' has zero length", path)
-    return v / n
+    v = v / scale  # no overflow or underflow in the norm
+    return v / np.linalg.norm(v)
 
 
 def _fmt(p: np.ndarray) -> str:
@@ -118,12 +124,41 @@ def _point_segment_distance(p: np.ndarray, S: np.ndarray, E: np.ndarray):
     return np.linalg.norm(p - proj, axis=1), proj
 
 
+def _check_request(req: EdgeRequest, path) -> None:
+    """The request's id is a string and its points are finite (3,) vectors."""
+    if req.edge_id is not None and not isinstance(req.edge_id, str):
+        raise InputError(f"edge '{req.label}': the edge id must be text", path)
+    for name, pt in (("start", req.start), ("end", req.end)):
+        if pt is None:
+            continue
+        try:
+            a = np.asarray(pt, dtype=float)
+        except (TypeError, ValueError):
+            a = np.full(1, np.nan)
+        if a.shape != (3,) or not np.all(np.isfinite(a)) or np.abs(a).max() > MAX_COORD_MM:
+            raise InputError(
+                f"edge '{req.label}': {name} must be three finite coordinates within "
+                f"±{MAX_COORD_MM:g} mm",
+                path,
+            )
+
+
+class _EdgeIndex:
+    """The mesh's feature edges by id and as endpoint arrays S, E (n, 3), built once."""
+
+    def __init__(self, edges):
+        self.edges = edges
+        self.by_id = {e.id: e for e in edges}
+        self.S = np.array([e.start for e in edges])
+        self.E = np.array([e.end for e in edges])
+
+
 def _locate(
-    req: EdgeRequest, edges, tol: float, path
+    req: EdgeRequest, index: _EdgeIndex, tol: float, path
 ) -> tuple[FeatureEdge, np.ndarray, np.ndarray]:
+    edges = index.edges
     if req.edge_id is not None:
-        by_id = {e.id: e for e in edges}
-        edge = by_id.get(req.edge_id.strip().upper())
+        edge = index.by_id.get(req.edge_id.strip().upper())
         if edge is None:
             span = f"E1..E{len(edges)}" if edges else "none"
             raise InputError(
@@ -134,8 +169,7 @@ def _locate(
         return edge, edge.start.copy(), edge.end.copy()
     if req.start is None or req.end is None:
         raise InputError(f"edge '{req.label}': give an Edge id or both Start and End", path)
-    S = np.array([e.start for e in edges])
-    E = np.array([e.end for e in edges])
+    S, E = index.S, index.E
     ds, ps = _point_segment_distance(np.asarray(req.start, float), S, E)
     de, pe = _point_segment_distance(np.asarray(req.end, float), S, E)
     worst = np.maximum(ds, de)
@@ -198,16 +232,29 @@ def select_edges(
     Raises
     ------
     InputError
-        No or unknown edge, a point off the mesh edges, zero length, a duplicate, edges that do
-        not join, or a change of tool axis between consecutive edges (``path`` = the job file).
+        No or unknown edge, more than :data:`MAX_PATH_EDGES` edges, a tolerance that is not a
+        positive number, a point that is not three finite coordinates or lies off the mesh
+        edges, zero length, a duplicate, edges that do not join, or a change of tool axis
+        between consecutive edges (``path`` = the job file).
     """
     if not requests:
         raise InputError("the machining path selects no edges", path)
+    if len(requests) > MAX_PATH_EDGES:
+        raise InputError(
+            f"the machining path has {len(requests)} edges, more than the limit of "
+            f"{MAX_PATH_EDGES}",
+            path,
+        )
     if not edges:
         raise InputError("the STL has no feature edges to machine", path)
+    if not (isinstance(tol_mm, int | float) and np.isfinite(tol_mm) and tol_mm > 0):
+        raise InputError(f"snap tolerance must be a positive number of mm, got {tol_mm!r}", path)
+    for req in requests:
+        _check_request(req, path)
+    index = _EdgeIndex(edges)
     out: list[SelectedEdge] = []
     for req in requests:
-        edge, start, end = _locate(req, edges, tol_mm, path)
+        edge, start, end = _locate(req, index, tol_mm, path)
         if np.linalg.norm(end - start) <= max(tol_mm, 1e-9):
             raise InputError(
                 f"edge '{req.label}' has zero length (start {_fmt(start)}, end {_fmt(end)})", path
@@ -217,20 +264,21 @@ def select_edges(
         normal = _face_normal(req, edge, path)
         out.append(SelectedEdge(req.label, edge.id, start, end, normal))
 
-    for i, a in enumerate(out):
-        for b in out[:i]:
-            same = (
-                np.linalg.norm(a.start - b.start) <= tol_mm
-                and np.linalg.norm(a.end - b.end) <= tol_mm
+    starts = np.array([a.start for a in out])  # (n, 3)
+    ends = np.array([a.end for a in out])
+    for i, a in enumerate(out[1:], start=1):  # against every earlier edge, vectorised
+        same = (np.linalg.norm(starts[:i] - a.start, axis=1) <= tol_mm) & (
+            np.linalg.norm(ends[:i] - a.end, axis=1) <= tol_mm
+        )
+        swapped = (np.linalg.norm(ends[:i] - a.start, axis=1) <= tol_mm) & (
+            np.linalg.norm(starts[:i] - a.end, axis=1) <= tol_mm
+        )
+        hit = np.flatnonzero(same | swapped)
+        if hit.size:
+            b = out[int(hit[0])]
+            raise InputError(
+                f"edge '{a.label}' selects the same edge as '{b.label}' ({a.edge_id})", path
             )
-            swapped = (
-                np.linalg.norm(a.start - b.end) <= tol_mm
-                and np.linalg.norm(a.end - b.start) <= tol_mm
-            )
-            if same or swapped:
-                raise InputError(
-                    f"edge '{a.label}' selects the same edge as '{b.label}' ({a.edge_id})", path
-                )
 
     joined = [out[0]]
     cos_axis = np.cos(np.radians(TOOL_AXIS_TOL_DEG))

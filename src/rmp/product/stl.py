@@ -31,7 +31,9 @@ MAX_TRIANGLES = 2_000_000
 #: coordinates beyond this (mm) are not a workpiece
 MAX_COORD_MM = 1e6
 
-_FLOAT = rb"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf)\w*)"
+#: a number in an ASCII STL; unambiguous (digits, then optionally '.' and digits), so a long run
+#: of digits cannot make the match backtrack quadratically
+_FLOAT = rb"([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf)\w*)"
 _VERTEX = re.compile(rb"vertex\s+" + _FLOAT + rb"\s+" + _FLOAT + rb"\s+" + _FLOAT, re.I)
 _NORMAL = re.compile(rb"facet\s+normal\s+" + _FLOAT + rb"\s+" + _FLOAT + rb"\s+" + _FLOAT, re.I)
 _BINARY = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
@@ -81,6 +83,22 @@ def _parse(data: bytes, path) -> tuple[np.ndarray, np.ndarray]:
     raise InputError("not an STL file (neither binary nor ASCII STL structure)", path)
 
 
+def _refuse_too_many_binary_triangles(p: Path, max_triangles: int) -> None:
+    """Refuse a binary STL over the triangle cap from its header, before reading its body."""
+    try:
+        if not p.is_file():  # never open a FIFO or device: read_capped refuses them
+            return
+        size = p.stat().st_size
+        with p.open("rb") as fh:
+            head = fh.read(84)
+    except OSError:
+        return  # missing or unreadable: read_capped reports it
+    if len(head) == 84:
+        n = int(np.frombuffer(head, "<u4", 1, 80)[0])
+        if 84 + 50 * n == size and n > max_triangles:
+            raise InputError(f"STL has {n} triangles, more than the limit of {max_triangles}", p)
+
+
 def _directed_edge_duplicates(faces: np.ndarray) -> bool:
     """True when some directed edge occurs twice: two neighbours wound the same way."""
     d = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
@@ -109,6 +127,7 @@ def load_stl(
     """
     p = Path(path)
     scale = unit_factor(unit, "length", "STL unit", p)
+    _refuse_too_many_binary_triangles(p, max_triangles)
     data = read_capped(p, max_bytes, "STL file")
     if not data.strip():
         raise InputError("empty STL file", p)

@@ -19,6 +19,9 @@ from rmp.resource.rotations import pose_from_xyzabc
 
 #: Robot and tool files are small; anything larger is not one.
 MAX_FILE_BYTES = 1 << 20
+#: Largest magnitude of any number in a robot or tool file: beyond it a value is garbage (a
+#: typo, a wrong unit) and the statics and compliance numerics would overflow.
+MAX_ABS_VALUE = 1e9
 
 _COMPLIANCE_KEYS = ("s_a", "s_b", "s_c", "s_d", "s_e", "s_f", "s_g", "s_h", "s_min", "s_max")
 #: Torque units accepted in ``[compliance] torque_unit`` and their size in N·mm.
@@ -59,10 +62,11 @@ class _Fields:
     def number_value(self, value, field: str) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             self.fail(field, f"expected a number, got {_kind(value)}")
-        value = float(value)
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             self.fail(field, "expected a finite number")
-        return value
+        if abs(value) > MAX_ABS_VALUE:  # before float(): a TOML integer may have any size
+            self.fail(field, f"beyond the largest accepted magnitude {MAX_ABS_VALUE:g}")
+        return float(value)
 
     def number(self, table: dict, key: str, where: str = "") -> float:
         value, field = self.get(table, key, where)
@@ -116,13 +120,18 @@ def _what(shape: tuple[int, ...]) -> str:
 def read_toml(path: str | PathLike) -> dict:
     """Parse a TOML file; unreadable, oversized or malformed files raise :class:`InputError`."""
     p = Path(path)
+    too_large = f"file is larger than the {MAX_FILE_BYTES / (1 << 20):g} MiB limit"
     try:
+        if p.exists() and not p.is_file():  # never open a FIFO or a device
+            raise InputError("not a regular file", path)
+        if p.exists() and p.stat().st_size > MAX_FILE_BYTES:
+            raise InputError(too_large, path)
         with p.open("rb") as fh:
             data = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read the file ({exc.strerror or exc})", path) from None
     if len(data) > MAX_FILE_BYTES:
-        raise InputError(f"file larger than {MAX_FILE_BYTES} bytes", path)
+        raise InputError(too_large, path)
     try:
         return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError:
