@@ -406,5 +406,11 @@ def test_grid_limit_gives_one_line():
     assert "\n" not in info.value.one_line()
     assert info.value.message == (
         f"cost map of 400001 x 361 = {400001 * 361} states exceeds the limit of {MAX_GRID_STATES} "
-        "states; use a coarser grid"
+        "states; use a coarser grid (--dk, --dalpha-step or the job's PlanningSettings)"
+    )
+    with pytest.raises(InputError) as info:
+        grid_axes(space, GridSpec(dk=1.0, dalpha_step_deg=0.2), "--dalpha-step")
+    assert info.value.one_line() == (
+        "--dalpha-step: cost map of 1801 tool rotations exceeds the limit of 1441 (0.25 deg over "
+        "a full turn); use a coarser --dalpha-step or DalphaStep"
     )

@@ -31,11 +31,6 @@ from rmp.output import verify_program
 from rmp.pipeline import plan_job
 
 COMPARED = ("costmap.csv", "path.csv")
-NONE_PLANNER_BUG = (
-    "rmp plan --planner none writes a program for an infeasible baseline and exits 0 (only a "
-    "warning 'planned path: invalid states'); that program fails rmp verify (joint limits). "
-    "The pipeline must raise InfeasibleTaskError (exit 3) for an invalid planned path."
-)
 
 
 def _one_error_line(proc) -> str:
@@ -54,10 +49,7 @@ def _verify_cli(out: Path, job: str) -> None:
 
 @pytest.mark.parametrize(
     "job",
-    [
-        pytest.param(j, marks=pytest.mark.xfail(reason=NONE_PLANNER_BUG, strict=True))
-        for j in SHIPPED_JOBS
-    ],
+    SHIPPED_JOBS,
 )
 def test_baseline_planner_is_refused_as_infeasible_or_its_program_verifies(job, tmp_path):
     out = tmp_path / "out"
@@ -246,16 +238,17 @@ JOINT_SPEED_CASE = {
 }
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the planners bound the tool rotation per mm of path, not the joint speeds: near the "
-    "wrist singularity a 1 deg step of the tool rotation turns A4 by about 9 deg, and the "
-    "program's LIN exceeds A4's 122 deg/s (rmp verify: joint speed 191 %)",
-)
 def test_grid_plan_near_the_wrist_singularity_respects_joint_speeds(tmp_path):
+    """Near the wrist singularity a 1 deg tool step turns A4 by ~9 deg: such a plan is refused
+    as infeasible at the feed (exit 3, nothing written) — never a program beyond the speeds."""
     job_file = _write_variation(JOINT_SPEED_CASE, tmp_path / "job")
     options = PlanOptions(planner="grid", plots=False, cells_dir=REPO / "cells")
-    summary, written = plan_job(job_file, tmp_path / "out", options)
+    try:
+        summary, written = plan_job(job_file, tmp_path / "out", options)
+    except InfeasibleTaskError as exc:
+        assert "deg/s" in exc.message and "edge" in exc.message
+        assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+        return
     report = verify_program(
         written / f"{summary['program']}.src", load_job(job_file, cells_dir=REPO / "cells")
     )

@@ -61,7 +61,22 @@ def print_error(text: str) -> None:
     if sys.stderr.isatty():
         from rich.console import Console
 
-        Console(stderr=True, highlight=False).print(line, style="bold red", markup=False)
+        Console(stderr=True, highlight=False, soft_wrap=True).print(
+            line, style="bold red", markup=False
+        )
+    else:
+        sys.stderr.write(line + "\n")
+
+
+def print_warning(text: str) -> None:
+    """Print one yellow ``warning: ...`` line on stderr (plain when stderr is not a terminal)."""
+    line = "warning: " + " ".join(text.split())
+    if sys.stderr.isatty():
+        from rich.console import Console
+
+        Console(stderr=True, highlight=False, soft_wrap=True).print(
+            line, style="yellow", markup=False
+        )
     else:
         sys.stderr.write(line + "\n")
 

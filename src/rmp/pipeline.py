@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp import __version__
+from rmp.errors import InfeasibleTaskError
 from rmp.options import PlanOptions
 
 DEFAULT_RATE_DEG_PER_MM = 2.0
@@ -62,7 +63,11 @@ def plan_job(
 
     with _Progress(options.progress, job.name) as progress:
         t0 = time.perf_counter()
-        costmap = build_costmap(job, space, grid, on_progress=progress.costmap)
+        given = [n for n, v in (("--dk", options.dk), ("--dalpha-step", options.dalpha_step_deg))
+                 if v is not None]  # fmt: skip
+        costmap = build_costmap(
+            job, space, grid, on_progress=progress.costmap, grid_source="/".join(given) or None
+        )
         costmap_seconds = time.perf_counter() - t0
 
         common = dict(objective=options.objective, rate_deg_per_mm=rate)
@@ -76,6 +81,10 @@ def plan_job(
             time_limit_s=options.time_limit_s,
             **common,
         )
+        if not planned.valid:
+            what = "the baseline (δα = 0)" if options.planner == "none" else "the plan"
+            reason = planned.violations[0] if planned.violations else "invalid"
+            raise InfeasibleTaskError(f"{what} is not executable: {reason}", job.path)
         optimum = None
         if options.planner == "trrt" and options.compute_optimum:
             progress.stage("grid optimum")

@@ -183,4 +183,43 @@ def build_motion(job, space, costmap, planned, approach_mm: float) -> MotionPoin
                 f"once unwrapped along the motion (at k = {ks[bad]:g}, edge {edges[bad] + 1})",
                 job.path,
             )
+    _check_joint_speeds(job, T_all, q, kinds, edges, ks)
     return MotionPoints(T_all, q, kinds, edges, ks, als)
+
+
+def _check_joint_speeds(job, T: np.ndarray, q: np.ndarray, kinds, edges, ks) -> None:
+    """Every LIN of the program within the axis speed limits at its programmed speeds.
+
+    The time of a LIN to point i is the largest of its length / ``$VEL.CP`` (the feed; the
+    entering feed for plunge and retract) and its tool swivel and turn about the tool axis /
+    ``$VEL.ORI1/2`` (the corner speed). Near the wrist singularity a small tool rotation can turn
+    A4 and A6 a lot: such a plan is infeasible at the feed (exit 3), never written.
+    """
+    from rmp.output.job_outputs import DEFAULT_CORNER_SPEED_DEG_S
+    from rmp.output.verify import orientation_change
+
+    robot = job.cell.robot
+    settings = getattr(job, "settings", None) or {}
+    ori = float(settings.get("corner_speed_deg_s") or DEFAULT_CORNER_SPEED_DEG_S)
+    feed = float(job.process.feed_mm_min) / 60.0
+    entering = float(job.process.entering_feed_mm_min) / 60.0
+    i = np.arange(1, len(q))
+    v = np.where(np.isin(kinds[i], ("plunge", "retract")), entering, feed)  # mm/s
+    d = np.linalg.norm(T[i, :3, 3] - T[i - 1, :3, 3], axis=-1)
+    swivel, turn = orientation_change(T[i - 1, :3, :3], T[i, :3, :3])
+    t = np.maximum.reduce([d / v, np.degrees(swivel) / ori, np.degrees(turn) / ori])
+    dq = np.abs(q[i] - q[i - 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed = np.where(t[:, None] > 0, dq / t[:, None], np.where(dq > 1e-9, np.inf, 0.0))
+    ratio = speed / np.asarray(robot.qdot_max, float)
+    if np.all(ratio <= 1.0):
+        return
+    m, axis = divmod(int(np.argmax(ratio)), 6)
+    n = int(i[m])
+    where = f"k = {ks[n]:g} on edge {edges[n] + 1}" if edges[n] >= 0 else f"the {kinds[n]} move"
+    raise InfeasibleTaskError(
+        f"the planned motion turns A{axis + 1} at {np.degrees(speed[m, axis]):.0f} deg/s at "
+        f"{where}, above its {np.degrees(robot.qdot_max[axis]):.0f} deg/s at the programmed "
+        "feed (near the wrist singularity: raise the wrist margin or lower the feed)",
+        job.path,
+    )

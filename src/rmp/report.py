@@ -139,7 +139,7 @@ def run_jobs(
     quiet: bool,
 ) -> int:
     """Plan every job and report; returns the exit code (the worst of the jobs)."""
-    from rmp.cli import print_error
+    from rmp.cli import print_error, print_warning
 
     err = Console(stderr=True, highlight=False)
     if len(jobs) == 1:
@@ -147,7 +147,7 @@ def run_jobs(
 
         summary, _ = plan_job(jobs[0], out, options)  # RmpError → one line in rmp.cli.main
         for warning in summary.get("warnings", []):
-            err.print(f"warning: {warning}", style="yellow", markup=False)
+            print_warning(warning)
         if json_out:
             sys.stdout.write(_json_line(summary) + "\n")
         if not quiet:

@@ -55,7 +55,7 @@ def edges(
 ) -> None:
     """List the feature (sharp) edges of a workpiece mesh with stable ids E1..En."""
     if not 1.0 <= angle <= 179.0:
-        raise InputError(f"--angle {angle:g} outside [1, 179] degrees")
+        raise InputError(f"{angle:g} outside [1, 179] degrees", "--angle")
     doc = edges_document(stl, angle, unit)
     if json_out:
         sys.stdout.write(json.dumps(doc, indent=2) + "\n")

@@ -22,7 +22,7 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 #: Deepest sub-program nesting followed.
 MAX_CALL_DEPTH = 32
 
-_NUM = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+_NUM = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _NUM_RE = re.compile(rf"^{_NUM}$")
 _IDENT = r"[A-Za-z_$][A-Za-z0-9_$]*"
 _POS_TYPES = {"E6POS": "E6POS", "POS": "E6POS", "FRAME": "E6POS"}
@@ -164,6 +164,11 @@ def _is_section(label: str) -> bool:
 # low-level text handling
 
 
+def _short(text: str, n: int = 40) -> str:
+    """``text`` cut to ``n`` characters for an error message."""
+    return text if len(text) <= n else text[:n] + "..."
+
+
 def _read_text(path: Path) -> str:
     try:
         with open(path, "rb") as fh:
@@ -198,7 +203,7 @@ def _split_comment(line: str) -> tuple[str, str | None]:
 def _number(text: str, where) -> float:
     text = text.strip()
     if not _NUM_RE.match(text):
-        raise InputError(f"line {where[1]}: expected a number, got {text!r}", where[0])
+        raise InputError(f"line {where[1]}: expected a number, got {_short(text)!r}", where[0])
     return float(text)
 
 
@@ -214,14 +219,16 @@ def _int_literal(text: str, where) -> int:
             pass
     elif re.match(r"^[+-]?\d+$", t):
         return int(t)
-    raise InputError(f"line {where[1]}: expected an integer, got {t!r}", where[0])
+    raise InputError(f"line {where[1]}: expected an integer, got {_short(t)!r}", where[0])
 
 
 def _parse_aggregate(text: str, where) -> dict[str, str]:
     """``{X 1.0, Y 2, S 'B010'}`` → ``{"X": "1.0", "Y": "2", "S": "'B010'"}`` (upper-case names)."""
     t = text.strip()
     if not (t.startswith("{") and t.endswith("}")):
-        raise InputError(f"line {where[1]}: expected an aggregate {{...}}, got {t!r}", where[0])
+        raise InputError(
+            f"line {where[1]}: expected an aggregate {{...}}, got {_short(t)!r}", where[0]
+        )
     body = t[1:-1].strip()
     out: dict[str, str] = {}
     if not body:
@@ -231,7 +238,9 @@ def _parse_aggregate(text: str, where) -> dict[str, str]:
     for item in body.split(","):
         parts = item.split()
         if len(parts) != 2:
-            raise InputError(f"line {where[1]}: malformed aggregate component {item!r}", where[0])
+            raise InputError(
+                f"line {where[1]}: malformed aggregate component {_short(item)!r}", where[0]
+            )
         key = parts[0].upper()
         if key in out:
             raise InputError(f"line {where[1]}: component {key} given twice", where[0])

@@ -19,6 +19,8 @@ from rmp.rmpspace.space import RmpSpace
 
 #: Largest grid the map builder accepts (k rows × δα columns); documented in docs/limits.md.
 MAX_GRID_STATES = 20_000_000
+#: Most δα columns (0.25° over a full turn): the corner turns cost memory ∝ columns².
+MAX_ALPHA_COLUMNS = 1441
 #: States evaluated per chunk (keeps the working set in cache and memory bounded).
 CHUNK_STATES = 8192
 
@@ -32,15 +34,19 @@ class GridSpec:
     wrist_margin_deg: float = 5.0
 
 
-def grid_axes(space: RmpSpace, grid: GridSpec) -> tuple[np.ndarray, np.ndarray]:
+def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, np.ndarray]:
     """The k and δα sample points of the map, both ends included.
+
+    ``path`` is the job file named in errors (grid steps come from its PlanningSettings or the
+    command line).
 
     Returns
     -------
     k : ndarray, shape (n_k,)
     dalpha_deg : ndarray, shape (n_a,)
     """
-    path = getattr(space.process, "path", None)
+    if path is None:
+        path = getattr(space.process, "path", None)
     if not (np.isfinite(grid.dk) and grid.dk > 0):
         raise InputError(f"grid step dk must be positive, got {grid.dk:g}", path)
     if not (np.isfinite(grid.dalpha_step_deg) and grid.dalpha_step_deg > 0):
@@ -62,7 +68,14 @@ def grid_axes(space: RmpSpace, grid: GridSpec) -> tuple[np.ndarray, np.ndarray]:
     if n_k * n_a > MAX_GRID_STATES:
         raise InputError(
             f"cost map of {n_k} x {n_a} = {n_k * n_a} states exceeds the limit of "
-            f"{MAX_GRID_STATES} states; use a coarser grid",
+            f"{MAX_GRID_STATES} states; use a coarser grid (--dk, --dalpha-step or the job's "
+            "PlanningSettings)",
+            path,
+        )
+    if n_a > MAX_ALPHA_COLUMNS:
+        raise InputError(
+            f"cost map of {n_a} tool rotations exceeds the limit of {MAX_ALPHA_COLUMNS} "
+            "(0.25 deg over a full turn); use a coarser --dalpha-step or DalphaStep",
             path,
         )
     k = np.arange(n_k) * grid.dk
@@ -136,7 +149,11 @@ def _corner_shift_deg(R_end: np.ndarray, R_next: np.ndarray) -> float:
 
 
 def build_costmap(
-    job, space: RmpSpace | None = None, grid: GridSpec | None = None, on_progress=None
+    job,
+    space: RmpSpace | None = None,
+    grid: GridSpec | None = None,
+    on_progress=None,
+    grid_source: str | None = None,
 ) -> CostMap:
     """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
 
@@ -150,6 +167,8 @@ def build_costmap(
         Grid steps and the wrist margin; defaults 1 path unit, 1 degree, 5 degrees.
     on_progress : callable, optional
         Called as ``on_progress(rows_done, n_k)`` while the map is computed.
+    grid_source : str, optional
+        Where the grid steps came from, named in grid errors (default: the job file).
 
     Returns
     -------
@@ -159,7 +178,7 @@ def build_costmap(
     """
     space = space or RmpSpace.from_job(job)
     grid = grid or GridSpec()
-    k, dalpha = grid_axes(space, grid)
+    k, dalpha = grid_axes(space, grid, grid_source or getattr(job, "path", None))
     status = choose_status(job, space, k, dalpha, grid)
     margin = np.deg2rad(grid.wrist_margin_deg)
     n_k, n_a = len(k), len(dalpha)
