@@ -2,8 +2,9 @@
 
     python benchmarks/bench_batch.py [--repeats 3]
 
-The eight jobs are the shipped ones plus generated polygonal-pocket jobs (6 to 40 edges). Prints
-the median wall time of each setting over the repeats and the speed-up (goal ≥ 1.6 on 2 cores).
+The eight jobs are the shipped ones plus generated polygonal-pocket jobs (6, 10, 14, 18 and 22
+edges). Prints the median wall time of each setting over the repeats and the speed-up (goal ≥ 1.6
+on 2 cores).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def make_jobs(root: Path) -> list[Path]:
     n = 6
     while len(jobs) < 8:
         jobs.append(write_polygon_job(root / f"poly{n}", f"poly{n}", n, 60.0))
-        n += 17
+        n += 4
     return jobs
 
 
