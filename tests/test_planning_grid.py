@@ -15,7 +15,11 @@ EPS = 1e-3
 
 
 def all_paths(cm, start, goal, rate=2.0, rotation_limit=None, epsilon=1e-3):
-    """Every valid path from ``start`` to ``goal`` (rows and corner turns) with its metrics."""
+    """Every valid path from ``start`` to ``goal`` (rows and corner turns) with its metrics.
+
+    A corner turn ends at ``θ = b + shift`` for an exit ``b`` on the δα grid of the next edge
+    within the rate limit of the next row, in either sense (θ need not be a corner sample).
+    """
     n_k, n_a = cm.n_k, cm.n_alpha
     alpha = np.asarray(cm.dalpha_deg)
     step = cm.dalpha_step_deg
@@ -27,24 +31,21 @@ def all_paths(cm, start, goal, rate=2.0, rotation_limit=None, epsilon=1e-3):
     steps_ok = np.abs(np.diff(alpha[cols], axis=1)) <= limit + 1e-9
     steps_ok[:, jr] = True
     cols = cols[ok & steps_ok.all(axis=1)]
-    c_alpha = np.asarray(cm.corner_alpha_deg)
-    n_c = c_alpha.shape[0]
     out = []
     for row_cols in cols:
         a = alpha[row_cols]
         options = []
         for n, i in enumerate(jr):
             opts = []
-            p = int(np.argmin(np.abs(((c_alpha - a[i]) + 180) % 360 - 180)))
-            for q in range(n_c):
-                for m in range(-2, 3):
-                    b = c_alpha[q] - cm.corner_shift_deg[n] + 360 * m
-                    if abs(a[i + 1] - b) > limit[i] + 1e-9:
-                        continue
-                    for d in (1, -1):
-                        t = (d * (q - p)) % n_c
-                        swept = d * t * step
-                        opts.append(CornerTurn(n, int(i), a[i], a[i] + swept, b, swept))
+            lo = int(np.ceil((a[i + 1] - limit[i] - alpha[0]) / step - 1e-9))
+            hi = int(np.floor((a[i + 1] + limit[i] - alpha[0]) / step + 1e-9))
+            for col in range(lo, hi + 1):
+                b = alpha[col] if 0 <= col < n_a else alpha[0] + step * col
+                forward = (b + cm.corner_shift_deg[n] - a[i]) % 360.0
+                if min(forward, 360.0 - forward) < 1e-9:
+                    forward = 0.0
+                for swept in [forward] + ([forward - 360.0] if forward > 0 else []):
+                    opts.append(CornerTurn(n, int(i), a[i], a[i] + swept, b, swept))
             options.append(opts)
         for turns in itertools.product(*options):
             m = path_metrics(cm, a, turns, epsilon, rate, rotation_limit)
@@ -53,19 +54,34 @@ def all_paths(cm, start, goal, rate=2.0, rotation_limit=None, epsilon=1e-3):
     return out
 
 
-CASES = [(seed, (0, 0, 0, 1, 1), None) for seed in range(10)]
-CASES += [(seed, (0, 0, 0, 1, 1), 60.0) for seed in range(10, 16)]
-CASES += [(seed, (0, 0, 1, 1, 2, 2), lim) for seed, lim in ((40, None), (41, 90.0), (42, None))]
+CASES = [(seed, (0, 0, 0, 1, 1), None, 0.0, None) for seed in range(10)]
+CASES += [(seed, (0, 0, 0, 1, 1), 60.0, 0.0, None) for seed in range(10, 16)]
+CASES += [
+    (seed, (0, 0, 1, 1, 2, 2), lim, 0.0, None) for seed, lim in ((40, None), (41, 90.0), (42, None))
+]
+# shifts off the δα grid (θ between corner samples) and rate windows below one column (20° per
+# row for 30° columns: δα can only stay constant within an edge), alone and mixed with wider ones
+CASES += [(seed, (0, 0, 0, 1, 1), None, 12.5, 10.0) for seed in (50, 52, 54, 55, 56, 57)]
+CASES += [(seed, (0, 0, 1, 1, 2), None, -7.3, 10.0) for seed in (50, 53, 54, 57, 62, 66)]
+CASES += [(seed, (0, 0, 0, 1, 1), 75.0, 12.5, 10.0) for seed in (57, 58, 60, 62)]
+CASES += [
+    (seed, (0, 0, 1, 1, 2, 2), None, 21.0, (10.0, 15.0, 30.0)) for seed in (51, 52, 54, 60, 66, 67)
+]
 
 
-@pytest.mark.parametrize(("seed", "edges", "limit"), CASES)
-def test_dp_equals_brute_force(seed, edges, limit):
-    cm = random_map(seed, edges=edges, p_invalid=0.25)
+@pytest.mark.parametrize(("seed", "edges", "limit", "offset", "mm_per_k"), CASES)
+def test_dp_equals_brute_force(seed, edges, limit, offset, mm_per_k):
+    if isinstance(mm_per_k, tuple):
+        mm_per_k = np.random.default_rng(seed).choice(mm_per_k, size=len(edges))
+    p_invalid = 0.1 if offset else 0.25
+    cm = random_map(seed, edges=edges, p_invalid=p_invalid, mm_per_k=mm_per_k)
+    cm.corner_shift_deg = cm.corner_shift_deg + offset
     try:
         start, goal = start_goal(cm)
     except InfeasibleTaskError:
         pytest.skip("random map without a valid end row")
     paths = all_paths(cm, start, goal, rotation_limit=limit, epsilon=EPS)
+    assert paths or not offset  # the off-grid cases are chosen feasible
     problem = prepare(cm, 2.0)
     for objective in ("work", "mean", "max"):
         res = solve_objective(problem, objective, EPS, start, goal, limit)
@@ -81,6 +97,9 @@ def test_dp_equals_brute_force(seed, edges, limit):
         if objective == "max":  # among the bottleneck-optimal paths, the lowest mean
             tied = [p for p in paths if p[2].max_mm <= best + 1e-12]
             assert m.mean_mm == pytest.approx(min(p[2].mean_mm for p in tied), rel=1e-12)
+    if offset:  # the optimum turns to θ between corner samples
+        frac = [(t.to_deg - cm.corner_alpha_deg[0]) / cm.dalpha_step_deg % 1.0 for t in res.corners]
+        assert np.all(np.abs(np.asarray(frac) - 0.5) < 0.5 - 1e-6)
 
 
 def test_rotation_limit_changes_the_optimum_somewhere():

@@ -52,7 +52,7 @@ def blocking_of(
     """The blocking band of a prepared problem, or None when the goal is reachable."""
     cm = problem.costmap
     zeros = np.zeros((problem.n_k, problem.n_a))
-    spec = DPSpec(mode="sum", node=zeros, corner=problem.corner_cost, mask=problem.valid)
+    spec = DPSpec(mode="sum", node=zeros, mask=problem.valid)
     trace = run_dp(problem, spec, start, rotation_limit_deg, stop_when_dead=True)
     dead = trace.dead_row
     if dead is None:

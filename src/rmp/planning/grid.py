@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.planning.corners import junction_sweeps
+from rmp.planning.corner_dp import corner_step
+from rmp.planning.corners import exit_costs, junction_sweeps
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
 
@@ -40,13 +41,12 @@ class DPSpec:
     """What the DP minimises.
 
     ``mode`` is ``"sum"`` (node costs added), ``"max"`` (node and corner costs maxed) or
-    ``"work"`` (Eq. 12); ``node`` shape (n_k, n_a), ``corner`` shape (n_j, n_c); ``mask`` the
-    allowed states (n_k, n_a); ``cap`` forbids corner samples costlier than it.
+    ``"work"`` (Eq. 12); ``node`` shape (n_k, n_a) (the corner circles' costs are the map's);
+    ``mask`` the allowed states (n_k, n_a); ``cap`` forbids corner sweeps costlier than it.
     """
 
     mode: str
     node: np.ndarray
-    corner: np.ndarray
     mask: np.ndarray
     eps: float = 0.0
     cap: float | None = None
@@ -122,79 +122,45 @@ def _edge_step(f, w, c0, c1, spec, dk, step):
     return best, off
 
 
-def _combine(f, k, mode):
-    return np.maximum(f, k) if mode == "max" else f + k
+def runs(problem: Problem) -> list[tuple[int, int, str]]:
+    """The steps of the forward pass: ``(i0, i1, kind)`` moves from row ``i0`` to ``i1``.
 
-
-def _corner_step(problem, jg, f, spec, dk, windings_on, exit_ok=None):
-    """Junction step, returns f at row i+1 and the choices for backtracking.
-
-    ``exit_ok`` (n_w, n_e) marks the corner exits within the rotation limit.
+    ``"corner"`` at a junction (``i1 = i0 + 1``), ``"edge"`` for one in-edge step with a rate
+    window of at least one column, ``"hold"`` for a run of in-edge steps whose windows are 0
+    (δα stays constant, all rows of the run at once).
     """
-    i = jg.row
-    n_w, n_a = f.shape
-    n_e = jg.exit_q.shape[0]
-    alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    cc = spec.corner[jg.index]
-    g = np.full((n_w, n_e), np.inf)
-    from_n = np.zeros((n_w, n_e), dtype=np.int64)
-    from_a = np.zeros((n_w, n_e), dtype=np.int64)
-    from_d = np.zeros((n_w, n_e), dtype=np.int8)
-    turn = np.full((n_w, n_e), np.inf)
-    need_max = spec.mode == "max" or spec.cap is not None
-    for sw in junction_sweeps(problem, jg, need_max):
-        abs_swept = np.abs(sw.swept_deg)
-        ok = sw.ok
-        if spec.cap is not None:
-            ok = ok & (sw.max_cost <= spec.cap)
-        if spec.mode == "sum":
-            kmat = np.where(ok, 0.0, np.inf)
-        elif spec.mode == "max":
-            kmat = np.where(ok, sw.max_cost, np.inf)
+    cached = problem.cache.get("runs")
+    if cached is not None:
+        return cached
+    out = []
+    i, n = 0, problem.n_k - 1
+    window, junction_at = problem.window.tolist(), problem.junction_at.tolist()
+    while i < n:
+        if junction_at[i] >= 0:
+            out.append((i, i + 1, "corner"))
+            i += 1
+        elif window[i] > 0:
+            out.append((i, i + 1, "edge"))
+            i += 1
         else:
-            enter = np.maximum(cc[problem.col_corner] - spec.node[i], 0.0)
-            kmat = enter[:, None] + sw.rise + spec.eps * np.abs(sw.swept_deg)
-            kmat = np.where(ok, kmat, np.inf)
-        if windings_on:
-            dn = sw.turns - jg.exit_m[None, :]
-            classes = np.unique(dn[ok]) if ok.any() else np.zeros(0, dtype=np.int64)
-        else:
-            dn, classes = None, np.zeros(1, dtype=np.int64)
-        for v in classes:
-            kv = kmat if dn is None else np.where(dn == v, kmat, np.inf)
-            cand = _combine(f[:, :, None], kv[None, :, :], spec.mode)  # (n_w, n_a, n_e)
-            a_best = cand.argmin(axis=1)
-            val = np.take_along_axis(cand, a_best[:, None, :], axis=1)[:, 0, :]
-            src = np.arange(n_w)
-            dst = src + int(v)
-            keep = (dst >= 0) & (dst < n_w)
-            src, dst = src[keep], dst[keep]
-            sweep = np.take_along_axis(abs_swept, a_best[src], axis=0)
-            better = (val[src] < g[dst]) | ((val[src] == g[dst]) & (sweep < turn[dst]))
-            g[dst] = np.where(better, val[src], g[dst])
-            turn[dst] = np.where(better, sweep, turn[dst])
-            from_n[dst] = np.where(better, src[:, None], from_n[dst])
-            from_a[dst] = np.where(better, a_best[src], from_a[dst])
-            from_d[dst] = np.where(better, sw.direction, from_d[dst])
-    if exit_ok is not None:
-        g = np.where(exit_ok, g, np.inf)
-    b = jg.exit_b
-    reach = np.abs(alpha[None, :] - b[:, None]) <= jg.limit_deg + _TOL  # (n_e, n_a)
-    c1 = spec.node[i + 1]
-    if spec.mode == "work":
-        rise = np.maximum(c1[None, :] - cc[jg.exit_q][:, None], 0.0)
-        length = np.sqrt(dk * dk + (alpha[None, :] - b[:, None]) ** 2)
-        xmat = np.where(reach, rise + spec.eps * length, np.inf)
-    else:
-        xmat = np.where(reach, 0.0, np.inf)
-    cand = g[:, :, None] + xmat[None]  # (n_w, n_e, n_a)
-    e_best = cand.argmin(axis=1)
-    val = np.take_along_axis(cand, e_best[:, None, :], axis=1)[:, 0, :]
+            j = i + 1
+            while j < n and junction_at[j] < 0 and window[j] == 0:
+                j += 1
+            out.append((i, j, "hold"))
+            i = j
+    problem.cache["runs"] = out
+    return out
+
+
+def _hold(f, spec, k, i0, i1):
+    """Rows ``i0 + 1 .. i1`` at the column of row ``i0`` (window 0): f at row i1 (n_w, n_a)."""
+    rows = spec.node[i0 : i1 + 1]
     if spec.mode == "sum":
-        val = val + c1[None, :]
-    elif spec.mode == "max":
-        val = np.maximum(val, c1[None, :])
-    return val, (e_best, from_n, from_a, from_d)
+        return f + rows[1:].sum(axis=0)[None, :]
+    if spec.mode == "max":
+        return np.maximum(f, rows[1:].max(axis=0)[None, :])
+    rise = np.maximum(np.diff(rows, axis=0), 0.0).sum(axis=0)
+    return f + (rise + spec.eps * float(k[i1] - k[i0]))[None, :]
 
 
 def run_dp(
@@ -218,31 +184,43 @@ def run_dp(
     if spec.mask[0, start]:
         f[-n_lo, start] = spec.node[0, start] if spec.mode != "work" else 0.0
     dead = None if np.isfinite(f).any() else 0
-    for i in range(n_k - 1):
+    for i0, i1, kind in runs(problem):
         if dead is not None and stop_when_dead:
             break
-        dk = k[i + 1] - k[i]
-        jj = problem.junction_at[i]
-        if jj >= 0:
+        if kind == "corner":
+            jj = int(problem.junction_at[i0])
             jg = problem.junctions[jj]
             exit_ok = None
             if windings_on:
                 alpha0 = float(problem.costmap.dalpha_deg[start])
-                shift = problem.cum_shift_deg[problem.segment[i + 1]]
+                shift = problem.cum_shift_deg[problem.segment[i1]]
                 rot = jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0
                 exit_ok = np.abs(rot) <= rotation_limit_deg + _TOL
-            f, choice = _corner_step(problem, jg, f, spec, dk, windings_on, exit_ok)
-            corner[int(jj)] = choice
+            f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
+            corner[jj] = choice
+            allowed = spec.mask[i1][None, :]
+        elif kind == "edge":
+            w = int(problem.window[i0])
+            dk = k[i1] - k[i0]
+            f, offsets[i1] = _edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step)
+            allowed = spec.mask[i1][None, :]
         else:
-            w = int(problem.window[i])
-            f, offsets[i + 1] = _edge_step(f, w, spec.node[i], spec.node[i + 1], spec, dk, step)
-        allowed = spec.mask[i + 1][None, :]
-        if windings_on:
-            allowed = allowed & _rotation_ok(problem, i + 1, windings, start, rotation_limit_deg)
-        np.copyto(f, np.inf, where=~allowed)
+            f = _hold(f, spec, k, i0, i1)
+            allowed = np.logical_and.reduce(spec.mask[i0 + 1 : i1 + 1], axis=0)[None, :]
+        if windings_on:  # one segment: the same rotation bound on every row of a run
+            f = np.where(_rotation_ok(problem, i1, windings, start, rotation_limit_deg), f, np.inf)
+        before = f if (stop_when_dead and kind == "hold") else None
+        f = np.where(allowed, f, np.inf)
         if stop_when_dead and dead is None and not np.isfinite(f).any():
-            dead = i + 1
+            dead = i1 if before is None else _first_dead(spec, before, i0, i1)
     return _Trace(offsets=offsets, corner=corner, f_last=f, n_lo=n_lo, dead_row=dead)
+
+
+def _first_dead(spec, f_held, i0, i1) -> int:
+    """First row of the hold run ``i0 + 1 .. i1`` after which no state is left alive."""
+    alive = np.isfinite(f_held).any(axis=0)
+    cum = np.logical_and.accumulate(spec.mask[i0 + 1 : i1 + 1], axis=0) & alive[None, :]
+    return int(i0 + 1 + np.flatnonzero(~cum.any(axis=1))[0])
 
 
 def backtrack(problem: Problem, trace: _Trace, goal: int) -> DPResult | None:
@@ -259,19 +237,17 @@ def backtrack(problem: Problem, trace: _Trace, goal: int) -> DPResult | None:
     cols[-1], wind[-1] = goal, n
     turns = []
     c = goal
-    for i in range(n_k - 2, -1, -1):
-        jj = problem.junction_at[i]
-        if jj >= 0:
-            e_best, from_n, from_a, from_d = trace.corner[int(jj)]
+    for i0, i1, kind in reversed(runs(problem)):
+        if kind == "corner":
+            jj = int(problem.junction_at[i0])
+            e_best, from_n, from_a, from_s = trace.corner[jj]
             jg = problem.junctions[jj]
             e = int(e_best[n, c])
-            a, d, n = int(from_a[n, e]), int(from_d[n, e]), int(from_n[n, e])
-            t = (d * (jg.exit_q[e] - problem.col_corner[a])) % problem.n_c
-            swept = float(d * t * problem.corner_step_deg)
+            a, swept, n = int(from_a[n, e]), float(from_s[n, e]), int(from_n[n, e])
             turns.append(
                 CornerTurn(
-                    junction=int(jj),
-                    row=int(i),
+                    junction=jj,
+                    row=int(i0),
                     from_deg=float(alpha[a]),
                     to_deg=float(alpha[a] + swept),
                     exit_deg=float(jg.exit_b[e]),
@@ -279,9 +255,9 @@ def backtrack(problem: Problem, trace: _Trace, goal: int) -> DPResult | None:
                 )
             )
             c = a
-        else:
-            c = c + int(trace.offsets[i + 1][n, c])
-        cols[i], wind[i] = c, n
+        elif kind == "edge":
+            c = c + int(trace.offsets[i1][n, c])
+        cols[i0:i1], wind[i0:i1] = c, n  # a hold run keeps the column of its last row
     return DPResult(
         value=value,
         columns=cols,
@@ -296,7 +272,6 @@ def objective_spec(problem: Problem, objective: str, eps: float, mask=None) -> D
     return DPSpec(
         mode=mode,
         node=problem.cost,
-        corner=problem.corner_cost,
         mask=problem.valid if mask is None else (problem.valid & mask),
         eps=eps,
     )
@@ -328,7 +303,6 @@ def solve_objective(
     capped = DPSpec(
         mode="sum",
         node=problem.cost,
-        corner=problem.corner_cost,
         mask=spec.mask & (problem.cost <= cap),
         cap=cap,
     )
@@ -350,22 +324,24 @@ def complete_corners(
     """
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     k = np.asarray(problem.costmap.k, dtype=float)
+    step = problem.costmap.dalpha_step_deg
     turns = []
     for jg in problem.junctions:
         i = jg.row
         a, c = int(columns[i]), int(columns[i + 1])
-        reach = np.abs(alpha[c] - jg.exit_b) <= jg.limit_deg + _TOL
+        ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
         cc = problem.corner_cost[jg.index]
+        end_cost = exit_costs(problem, jg)[0][ex]
         best = None
-        for sw in junction_sweeps(problem, jg, objective == "max", cols=[a]):
-            ok = sw.ok[0] & reach
+        for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
+            ok = sw.ok[0]
             if not ok.any():
                 continue
             swept = sw.swept_deg[0]
             if objective == "work":
                 enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
-                leave = np.maximum(problem.cost[i + 1, c] - cc[jg.exit_q], 0.0)
-                length = np.hypot(k[i + 1] - k[i], alpha[c] - jg.exit_b)
+                leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
+                length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
                 score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
             elif objective == "max":
                 score = sw.max_cost[0]
@@ -374,8 +350,8 @@ def complete_corners(
             order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))
             e = int(order[0])
             key = (float(score[e]), float(abs(swept[e])))
-            if best is None or key < best[0]:
-                best = (key, e, float(swept[e]))
+            if ok[e] and (best is None or key < best[0]):
+                best = (key, int(ex[e]), float(swept[e]))
         if best is None:
             return None
         _, e, swept = best

@@ -16,7 +16,7 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.planning.baseline import baseline_path
 from rmp.planning.feasibility import blocking_of
-from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, solve_objective
+from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, runs, solve_objective
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
 from rmp.planning.problem import PLANNERS, Problem, default_epsilon, prepare, start_goal
@@ -73,24 +73,46 @@ def _rows_feasible(problem: Problem, cols: np.ndarray) -> bool:
     return bool(step_ok.all())
 
 
+def _nearest_columns(problem: Problem, t: np.ndarray, start: int, goal: int) -> np.ndarray:
+    """The grid path of least Σ |j_i - t_i| ignoring validity and the rate windows ≥ 1.
+
+    Rows of a run with rate window 0 share one column (the integer nearest their median, the
+    better of the two around it); other rows are rounded. The first and last rows are the start
+    and goal columns (with their runs). Shape (n_k,).
+    """
+    n_a = problem.n_a
+    cols = np.clip(np.rint(t), 0, n_a - 1).astype(np.int64)
+    held = [(i0, i1) for i0, i1, kind in runs(problem) if kind == "hold"]
+    for i0, i1 in held:
+        seg = t[i0 : i1 + 1]
+        lo = int(np.clip(np.floor(np.median(seg)), 0, n_a - 1))
+        hi = min(lo + 1, n_a - 1)
+        cols[i0 : i1 + 1] = hi if np.abs(hi - seg).sum() < np.abs(lo - seg).sum() else lo
+    cols[0], cols[-1] = start, goal
+    if held and held[0][0] == 0:
+        cols[: held[0][1] + 1] = start
+    if held and held[-1][1] == problem.n_k - 1:
+        cols[held[-1][0] :] = goal
+    return cols
+
+
 def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     """A feasible grid path close to ``target_deg`` (n_k,) with its best corners; or None.
 
-    The rounded path when it is feasible (it is then the closest one); otherwise the DP path of
-    least Σ |j_i - t_i| (t the target in column units) under all constraints. Corner turns are
-    then the best ones for ``objective`` with the rows fixed (a DP over windings under a
-    rotation limit). Returns ``(columns (n_k,), corners)``.
+    The nearest grid path (``_nearest_columns``) when it is feasible (it is then the closest
+    one); otherwise the DP path of least Σ |j_i - t_i| (t the target in column units) under all
+    constraints. Corner turns are then the best ones for ``objective`` with the rows fixed (a
+    DP over windings under a rotation limit). Returns ``(columns (n_k,), corners)``.
     """
     cm = problem.costmap
     t = (np.asarray(target_deg, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
-    cols = np.clip(np.rint(t), 0, problem.n_a - 1).astype(np.int64)
-    cols[0], cols[-1] = start, goal
+    cols = _nearest_columns(problem, t, start, goal)
     corners = None
-    if limit is None and _rows_feasible(problem, cols):
+    if limit is None and cols[0] == start and _rows_feasible(problem, cols):
         corners = complete_corners(problem, cols, objective, eps)
     if corners is None:
         tracking = np.abs(np.arange(problem.n_a)[None, :] - t[:, None])
-        spec = DPSpec(mode="sum", node=tracking, corner=problem.corner_cost, mask=problem.valid)
+        spec = DPSpec(mode="sum", node=tracking, mask=problem.valid)
         near = backtrack(problem, run_dp(problem, spec, start, limit), goal)
         if near is None:
             return None
@@ -148,6 +170,8 @@ def plan(
         raise InputError(f"epsilon must be a non-negative number, got {epsilon!r}")
     if rotation_limit_deg is not None and not (rotation_limit_deg > 0):
         raise InputError(f"rotation limit must be positive, got {rotation_limit_deg!r} deg")
+    if planner == "trrt":
+        from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
     problem = prepare(costmap, rate_deg_per_mm)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
@@ -184,8 +208,8 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
 
     settings = trrt.default_settings(objective) if settings is None else settings
     seeded = trrt.seed_ompl(seed)
-    raw = trrt.solve_trrt(problem, objective, eps, start, goal, time_limit_s, settings)
-    if not raw.exact:
+    run = trrt.solve_trrt(problem, objective, eps, start, goal, time_limit_s, settings)
+    if not run.exact:
         raise _infeasible(
             problem,
             start,
@@ -194,12 +218,24 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
             f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)",
         )
     cm = problem.costmap
-    rows = trrt.resample_rows(problem, raw.k, raw.coordinate, raw.offsets)
-    snapped_path = snap_to_grid(problem, rows, objective, eps, start, goal, limit)
-    if snapped_path is None:
-        raise _infeasible(problem, start, goal, limit, "T-RRT path cannot be made feasible")
-    columns, corners = snapped_path
     alpha = np.asarray(cm.dalpha_deg, dtype=float)
+    best, values = None, []
+    for n, sol in enumerate(run.solutions):  # the best tree by the shared evaluator
+        rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
+        snapped_path = snap_to_grid(problem, rows, objective, eps, start, goal, limit)
+        if snapped_path is None:
+            values.append(float("nan"))
+            continue
+        columns, corners = snapped_path
+        m = path_metrics(cm, alpha[columns], corners, eps, problem.rate_deg_per_mm, limit)
+        value = m.value(objective) if m.valid else float("inf")
+        values.append(value)
+        if best is None or value < best[0]:
+            best = (value, n, rows, columns, corners)
+    if best is None:
+        raise _infeasible(problem, start, goal, limit, "T-RRT path cannot be made feasible")
+    _, chosen, rows, columns, corners = best
+    sol = run.solutions[chosen]
     snapped = alpha[columns]
     raw_corners = []
     for jg in problem.junctions:
@@ -210,14 +246,19 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
     extra = {
         "start_column": start,
         "goal_column": goal,
-        "vertices_k": raw.k,
-        "vertices_coordinate_deg": raw.coordinate,
-        "frame_offsets_deg": raw.offsets,
-        "n_vertices": int(raw.k.shape[0]),
-        "solve_seconds": raw.seconds,
-        "state_cost_calls": raw.state_cost_calls,
-        "motion_checks": raw.motion_checks,
-        "attempts": raw.attempts,
+        "vertices_k": sol.k,
+        "vertices_coordinate_deg": sol.coordinate,
+        "frame_offsets_deg": run.offsets,
+        "n_vertices": int(sol.k.shape[0]),
+        "trees": run.trees,
+        "solved_trees": len(run.solutions),
+        "chosen_tree": chosen,
+        "tree_values": values,
+        "solve_seconds": float(sum(s.seconds for s in run.solutions)),
+        "trrt_seconds": run.seconds,
+        "state_cost_calls": run.state_cost_calls,
+        "motion_checks": run.motion_checks,
+        "attempts": run.attempts,
         "first_seed_in_process": seeded,
         "raw_value": raw_m.value(objective),
         "raw_valid": raw_m.valid,

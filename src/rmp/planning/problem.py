@@ -4,14 +4,17 @@ A path visits every row of the map once, forward in k. Within an edge the tool r
 by at most ``rate_deg_per_mm · Δs`` between rows, ``Δs = Δk · mm_per_k`` of the edge the step
 lies on (row ``i + 1``'s edge, Algorithm 1: ``k ∈ ((m-1)l, ml]`` is edge m). At a junction row ``i``
 the tool turns in place on the corner circle to an angle θ (frame of the ending edge); it leaves
-the corner with ``b = θ - shift + 360 m`` in the next edge's frame and moves rate-limited from
-``b`` to row ``i + 1``. The exits ``b`` of a junction are all such values that can reach the δα
-range of row ``i + 1``.
+the corner with ``b = θ - shift`` in the next edge's frame and moves rate-limited from ``b`` to
+row ``i + 1``. The exits ``b`` of a junction lie on the δα grid of the next edge (every column,
+extended by the rate window on both sides): a turn ending at ``θ = b + shift`` lets the tool
+reach row ``i + 1`` holding δα = ``b``, which needs no rotation, whatever the shift. θ is
+generally off the corner circle's samples; its cost and validity come from the circle by
+linear interpolation (valid when both neighbouring samples are).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -26,20 +29,32 @@ _TOL = 1e-9
 
 @dataclass(frozen=True)
 class JunctionGeometry:
-    """Corner exits of one junction.
+    """Corner exits of one junction, all arrays shape (n_e,), ordered by ``b``.
 
-    ``exit_q[e]`` is the corner sample (index into ``corner_alpha_deg``) the turn ends on and
-    ``exit_b[e] = corner_alpha_deg[exit_q[e]] - shift + 360 · exit_m[e]`` the rotation it leaves
-    the corner with, frame of the next edge; all arrays shape (n_e,), ordered by ``(q, m)``.
+    ``exit_col[e]`` is the column index of the exit on the next edge's δα grid (it may lie up to
+    the rate window outside ``0 .. n_a - 1``), ``exit_b[e] = δα_0 + step · exit_col[e]``. The
+    turn ends at ``θ = exit_b + shift``: position ``exit_pos[e] ∈ [0, n_c)`` on the corner circle
+    (in samples from ``corner_alpha_deg[0]``; integer when θ is a sample), ``exit_q[e]`` and
+    ``exit_frac[e]`` its lower sample and fraction, and ``exit_m[e]`` the full turns with
+    ``exit_b = corner_alpha_deg[0] + exit_pos · step_c - shift + 360 · exit_m``. ``window``:
+    the columns an exit reaches in row ``i + 1`` are ``|j - exit_col| ≤ window``.
     """
 
     index: int
     row: int
     shift_deg: float
     limit_deg: float
-    exit_q: np.ndarray
+    window: int
+    exit_col: np.ndarray
     exit_b: np.ndarray
+    exit_pos: np.ndarray
+    exit_q: np.ndarray
+    exit_frac: np.ndarray
     exit_m: np.ndarray
+
+    @property
+    def n_e(self) -> int:
+        return int(self.exit_b.shape[0])
 
 
 @dataclass(frozen=True)
@@ -49,7 +64,8 @@ class Problem:
     ``cost`` is ``cost_mm`` with invalid states set to 0 (validity is carried by ``valid``);
     ``step_limit_deg[i]`` and ``window[i]`` (columns) bound ``|δα_{i+1} - δα_i|``, shape (n_k-1,);
     ``col_corner[j]`` is the corner sample of column ``j``, shape (n_a,); ``segment[i]`` the number
-    of junctions before row ``i``; ``cum_shift_deg[s]`` the sum of the shifts before segment ``s``.
+    of junctions before row ``i``; ``cum_shift_deg[s]`` the sum of the shifts before segment ``s``;
+    ``cache`` holds tables derived from the map alone (the planners fill it on first use).
     """
 
     costmap: CostMap
@@ -66,6 +82,7 @@ class Problem:
     segment: np.ndarray
     cum_shift_deg: np.ndarray
     corner_step_deg: float
+    cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def n_k(self) -> int:
@@ -141,6 +158,37 @@ def _corner_index(angles: np.ndarray, c0: float, step: float, n_c: int) -> np.nd
     return (q.astype(np.int64) % n_c).astype(np.int64)
 
 
+def _junction(jj, row, shift, limit, alpha, step, c_alpha) -> JunctionGeometry:
+    """Exits of junction ``jj``: the grid columns within ``limit`` of the next row's range."""
+    n_a = alpha.shape[0]
+    n_c = c_alpha.shape[0]
+    c_step = 360.0 / n_c
+    w = int(np.floor(limit / step + 1e-9)) if n_a > 1 else 0
+    w = min(w, n_a + n_c)  # farther exits only repeat closer ones a full turn away
+    col = np.arange(-w, n_a + w, dtype=np.int64)
+    inside = (col >= 0) & (col < n_a)
+    b = np.where(inside, alpha[np.clip(col, 0, n_a - 1)], alpha[0] + step * col)
+    u = (b + shift - c_alpha[0]) / c_step
+    near = np.rint(u)
+    u = np.where(np.abs(u - near) <= 1e-6, near, u)  # θ on a sample: exactly on it
+    pos = np.mod(u, n_c)
+    pos = np.where(pos >= n_c, 0.0, pos)
+    q = np.floor(pos).astype(np.int64)
+    return JunctionGeometry(
+        index=jj,
+        row=row,
+        shift_deg=shift,
+        limit_deg=limit,
+        window=w,
+        exit_col=col,
+        exit_b=b,
+        exit_pos=pos,
+        exit_q=q,
+        exit_frac=pos - q,
+        exit_m=np.rint((u - pos) / n_c).astype(np.int64),
+    )
+
+
 def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
     """Check ``costmap`` and precompute rate windows and corner exits.
 
@@ -186,28 +234,10 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
         corner_valid = np.zeros((0, 0), dtype=bool)
         corner_cost = np.zeros((0, 0))
 
-    junctions = []
-    for jj in range(n_j):
-        i = int(jr[jj])
-        lim = float(limit[i])
-        lo, hi = alpha[0] - lim - _TOL, alpha[-1] + lim + _TOL
-        base = c_alpha - shifts[jj]
-        m_lo = int(np.floor((lo - base.max()) / 360.0))
-        m_hi = int(np.ceil((hi - base.min()) / 360.0))
-        q_all, m_all = np.meshgrid(np.arange(n_c), np.arange(m_lo, m_hi + 1), indexing="ij")
-        b_all = base[q_all] + 360.0 * m_all
-        keep = (b_all >= lo) & (b_all <= hi)
-        junctions.append(
-            JunctionGeometry(
-                index=jj,
-                row=i,
-                shift_deg=float(shifts[jj]),
-                limit_deg=lim,
-                exit_q=q_all[keep].astype(np.int64),
-                exit_b=b_all[keep],
-                exit_m=m_all[keep].astype(np.int64),
-            )
-        )
+    junctions = tuple(
+        _junction(jj, int(jr[jj]), float(shifts[jj]), float(limit[jr[jj]]), alpha, step, c_alpha)
+        for jj in range(n_j)
+    )
     return Problem(
         costmap=cm,
         rate_deg_per_mm=float(rate_deg_per_mm),
@@ -218,7 +248,7 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
         step_limit_deg=limit,
         window=window,
         col_corner=col_corner,
-        junctions=tuple(junctions),
+        junctions=junctions,
         junction_at=junction_at,
         segment=segment,
         cum_shift_deg=cum_shift,

@@ -1,10 +1,12 @@
 """T-RRT over the RMP space (section 5.3, Algorithm 2) with OMPL 1.7's ``geometric.TRRT``.
 
-The state space is ``RealVectorStateSpace(2)``: k in path units, δα in degrees, bounds from the map
-(Eq. 14); start and goal from Eq. 15. The state cost is read from the map by bilinear
-interpolation in a Python ``stateCost`` override of the objective:
+The state space is ``RealVectorStateSpace(2)``: k in path units and the planner coordinate
+``(δα + offset) · dalpha_scale`` (degrees, see ``TRRTSettings``), bounds from the map (Eq. 14);
+start and goal from Eq. 15. The state cost is read from the map by bilinear interpolation in a
+Python ``stateCost`` override of the objective:
 
-* ``work`` → ``MechanicalWorkOptimizationObjective(si, ε)`` (Eq. 12);
+* ``work`` → ``MechanicalWorkOptimizationObjective(si, ε)`` (Eq. 12), whose ``motionCost`` (what
+  T-RRT's transition test sees) is the positive cost variation of the motion alone;
 * ``mean`` → ``StateCostIntegralObjective`` (its ``motionCost`` also overridden: the mean cost
   of the motion's ends, i.e. the integral per unit length; see ``_make_objective``);
 * ``max`` → ``MinimaxObjective``.
@@ -18,14 +20,18 @@ interpolation there uses the corner circle seen from the next edge (``θ = δα 
 lower row. The motion validator rejects ``Δk ≤ 0``, enforces ``|Δδα| ≤ rate · Δk · mm_per_k``
 within an edge and checks every grid cell the straight motion crosses (an off-grid state is valid
 when its surrounding grid points are). A motion across one junction holds δα up to the corner,
-turns in place to ``δα₂ + shift`` (either sense, every swept corner sample valid) and holds δα₂
-in the next edge; motions across two junctions are rejected.
+turns in place to ``δα₂ + shift`` (either sense, every swept corner sample valid, both
+neighbours of an end between samples) and holds δα₂ in the next edge; motions across two
+junctions are rejected.
 
-OMPL's random generator is process-global and ``util.RNG.setSeed`` only takes effect before the
-first sample of the process: a seed reproduces a plan only when it is the first plan in a fresh
-process. Planning stops at the first exact solution or at the time limit (restarting a stalled
-search, ``TRRTSettings.restart_after_s``; a restart depends on wall-clock time, so a seed
-reproduces a path only when both runs solve within the same slice).
+A plan grows ``TRRTSettings.trees`` independent trees one after the other (each from the start
+to its first exact solution); the planner keeps the best of their paths by the shared evaluator
+(``planner.plan``). OMPL's random generator is process-global and ``util.RNG.setSeed`` only takes
+effect before the first sample of the process: a seed reproduces a plan only when it is the first
+plan in a fresh process. The number of trees is fixed, so the random stream is consumed in the
+same order on every run; only a stalled search is time-dependent (``restart_after_s``: a tree
+without a solution after this long is restarted, so a seed reproduces a path only when both runs
+solve within the same slices), and trees not started when the time limit is reached are skipped.
 """
 
 from __future__ import annotations
@@ -45,7 +51,7 @@ _SEEDED = {"done": False}
 
 @dataclass(frozen=True)
 class TRRTSettings:
-    """T-RRT parameters (OMPL names); ``range_k`` is the extension length in (k, δα°) units.
+    """T-RRT parameters (OMPL names); ``range_k`` is the extension length in planner units.
 
     ``None`` values keep OMPL's defaults, except ``frontier_threshold``: None is half the range
     (OMPL's 1 % of the space extent exceeds the range on long paths, and its minimum-expansion
@@ -57,10 +63,14 @@ class TRRTSettings:
     regions meet at the corners (``frame_offsets``). T-RRT's extension length (the range)
     bounds how far δα can jump in one motion, also through a corner: without an offset that
     lines the edges up, the tree cannot pass corners whose valid bands are shifted.
+    ``dalpha_scale`` multiplies the second coordinate (OMPL's distance, range and sampling box
+    see ``(k, scale · (δα + offset))``); None: ``1 / rate`` in path units per degree, capped to
+    [0.25, 1], so the rate cone of a forward motion is at least 45° wide in the planner's metric
+    on slow-rotating maps. ``trees``: independent trees per plan, the best path is kept.
     ``restart_after_s``: a search without a solution after this long is restarted with a fresh
     tree (the random stream goes on), the next slice twice as long, up to the time limit; the
     time to a first solution of forward-only, rate-limited RRTs is heavy-tailed (a tree whose
-    frontier sits at dead ends near the goal rarely recovers). None: one search.
+    frontier sits at dead ends near the goal rarely recovers). None: one search per tree.
     """
 
     range_k: float | None = 25.0
@@ -71,22 +81,43 @@ class TRRTSettings:
     frontier_node_ratio: float = 0.1
     goal_tolerance: float = 0.5
     frame: str = "aligned"
-    restart_after_s: float | None = 0.5
+    dalpha_scale: float | None = None
+    transition: str = "rise"
+    trees: int = 8
+    restart_after: int | None = 20000
     extra: dict = field(default_factory=dict)
 
 
 @dataclass
 class RawSolution:
-    """T-RRT's path vertices (k, δα + offset of their edge) and what the search did."""
+    """One tree's path: vertices (k, δα + offset of their edge) and what its search did."""
 
     k: np.ndarray
     coordinate: np.ndarray
+    seconds: float
+    attempts: int = 1
+    iterations: int = 0
+
+
+@dataclass
+class TRRTRun:
+    """All trees of one plan: their solutions (solved trees only) and the totals.
+
+    ``seconds`` includes the set-up (frame offsets, map tables); each solution's ``seconds`` is
+    its tree's search alone.
+    """
+
+    solutions: list[RawSolution]
     offsets: np.ndarray
-    exact: bool
     seconds: float
     state_cost_calls: int
     motion_checks: int
-    attempts: int = 1
+    trees: int
+    attempts: int
+
+    @property
+    def exact(self) -> bool:
+        return bool(self.solutions)
 
 
 def default_settings(objective: str) -> TRRTSettings:
@@ -102,11 +133,26 @@ def default_settings(objective: str) -> TRRTSettings:
     return TRRTSettings(temp_change_factor=2.0 if objective == "work" else 4.0)
 
 
-def _prefix_bad(valid_rows: np.ndarray) -> list:
-    """Per row, prefix counts of invalid columns, as lists (fast scalar access)."""
-    bad = (~valid_rows).astype(np.int64)
-    pref = np.concatenate([np.zeros((bad.shape[0], 1), dtype=np.int64), np.cumsum(bad, 1)], 1)
-    return pref.tolist()
+def _prefix_bad(valid_row: np.ndarray) -> list:
+    """Prefix counts of the invalid columns of one row, as a list (fast scalar access)."""
+    return [0, *np.cumsum(~valid_row).tolist()]
+
+
+class _Rows:
+    """Rows of a table as Python lists, each converted on first use (long maps are sparse in
+    what a search touches)."""
+
+    __slots__ = ("_rows", "_make")
+
+    def __init__(self, n: int, make):
+        self._rows = [None] * n
+        self._make = make
+
+    def __getitem__(self, r: int) -> list:
+        row = self._rows[r]
+        if row is None:
+            row = self._rows[r] = self._make(r)
+        return row
 
 
 class MapModel:
@@ -126,32 +172,52 @@ class MapModel:
         cost = problem.cost
         valid = problem.valid
         self.junction_k = [float(k[jg.row]) for jg in problem.junctions]
-        n_c = problem.n_c
         vals = cost[valid]
         self.cost_floor = float(vals.min()) if vals.size else 0.0
-        self.row_cost = cost.tolist()
-        self.row_bad = _prefix_bad(valid)
-        self.upper_cost = self.row_cost[1:]
-        self.upper_bad = self.row_bad[1:]
-        self.lower_cost = self.row_cost[:-1]
-        self.lower_bad = self.row_bad[:-1]
-        self.corner_bad = []
+        n_c = problem.n_c
         c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
-        for jg in problem.junctions:
-            # the corner seen from the next edge: δα of edge m+1 is the turn θ = δα + shift
-            cc, cv = problem.corner_cost[jg.index], problem.corner_valid[jg.index]
-            u = ((alpha + jg.shift_deg - c_alpha[0]) / problem.corner_step_deg) % n_c
-            q0 = np.floor(u + 1e-9).astype(np.int64) % n_c
-            fr = np.where(np.abs(u - np.rint(u)) <= 1e-9, 0.0, u - np.floor(u))
-            q1 = (q0 + 1) % n_c
-            self.lower_cost[jg.row] = ((1 - fr) * cc[q0] + fr * cc[q1]).tolist()
-            self.lower_bad[jg.row] = _prefix_bad((cv[q0] & ((fr == 0) | cv[q1]))[None, :])[0]
-            tripled = np.concatenate([~cv, ~cv, ~cv]).astype(np.int64)
-            self.corner_bad.append(np.concatenate([[0], np.cumsum(tripled)]).tolist())
         self.c0 = float(c_alpha[0]) if n_c else 0.0
         self.n_c = n_c
         self.c_step = problem.corner_step_deg
         self.shift = [jg.shift_deg for jg in problem.junctions]
+        junction = {jg.row: jg for jg in problem.junctions}
+
+        def seen_from_next(jg):
+            # the corner seen from the next edge: δα of edge m+1 is the turn θ = δα + shift
+            cc, cv = problem.corner_cost[jg.index], problem.corner_valid[jg.index]
+            u = ((alpha + jg.shift_deg - self.c0) / self.c_step) % n_c
+            q0 = np.floor(u + 1e-9).astype(np.int64) % n_c
+            fr = np.where(np.abs(u - np.rint(u)) <= 1e-9, 0.0, u - np.floor(u))
+            q1 = (q0 + 1) % n_c
+            return (1 - fr) * cc[q0] + fr * cc[q1], cv[q0] & ((fr == 0) | cv[q1])
+
+        def lower_cost(r):
+            jg = junction.get(r)
+            return self.row_cost[r] if jg is None else seen_from_next(jg)[0].tolist()
+
+        def lower_bad(r):
+            return self.row_bad[r] if r not in junction else self.lower_pref[r].tolist()
+
+        def corner_bad(n):
+            tripled = np.tile(~problem.corner_valid[n], 3)
+            return [0, *np.cumsum(tripled).tolist()]
+
+        # prefix counts of invalid columns, shape (n_k, n_a + 1); the lower row of the interval
+        # after a junction row is the corner seen from the next edge
+        pref = np.zeros((self.n_k, self.n_a + 1), dtype=np.int32)
+        np.cumsum(~valid, axis=1, dtype=np.int32, out=pref[:, 1:])
+        lower_pref = pref[:-1].copy()
+        for jg in problem.junctions:
+            lower_pref[jg.row] = _prefix_bad(seen_from_next(jg)[1])
+        self.row_pref, self.lower_pref = pref, lower_pref
+        self.k_arr = k
+        self.row_cost = _Rows(self.n_k, lambda r: cost[r].tolist())
+        self.row_bad = _Rows(self.n_k, lambda r: pref[r].tolist())
+        self.upper_cost = _Rows(self.n_k - 1, lambda r: self.row_cost[r + 1])
+        self.upper_bad = _Rows(self.n_k - 1, lambda r: self.row_bad[r + 1])
+        self.lower_cost = _Rows(self.n_k - 1, lower_cost)
+        self.lower_bad = _Rows(self.n_k - 1, lower_bad)
+        self.corner_bad = _Rows(len(problem.junctions), corner_bad)
         mm = np.asarray(cm.mm_per_k, dtype=float)
         self.rate_per_k = (problem.rate_deg_per_mm * mm[1:]).tolist()
         n_seg = len(problem.junctions) + 1
@@ -240,6 +306,21 @@ class MapModel:
         if f2 <= 1e-12 and r2 > r1:
             r2 -= 1  # k2 on a row: the last interval is the one below it
         slope = (a2 - a1) / (k2 - k1)
+        if r2 - r1 >= 8:  # long segments: all intervals at once
+            rs = np.arange(r1, r2 + 1)
+            ka = self.k_arr[rs]
+            kb = self.k_arr[rs + 1]
+            ka[0], kb[-1] = k1, k2
+            aa = a1 + slope * (ka - k1)
+            ab = a1 + slope * (kb - k1)
+            lo = (np.minimum(aa, ab) - self.a0) / self.step
+            hi = (np.maximum(aa, ab) - self.a0) / self.step
+            j0 = np.maximum(np.floor(lo + 1e-9).astype(np.int64), 0)
+            j1 = np.minimum(np.ceil(hi - 1e-9).astype(np.int64), self.n_a - 1) + 1
+            low, row = self.lower_pref, self.row_pref
+            return not (
+                np.any(low[rs, j1] - low[rs, j0]) or np.any(row[rs + 1, j1] - row[rs + 1, j0])
+            )
         lower, upper = self.lower_bad, self.upper_bad
         for r in range(r1, r2 + 1):
             ka = k1 if r == r1 else self.k[r]
@@ -331,43 +412,73 @@ def frame_offsets(problem: Problem, frame: str) -> np.ndarray:
         raise ValueError(f"unknown T-RRT frame {frame!r}")
     step = problem.costmap.dalpha_step_deg
     n_a = problem.n_a
+    circle = full_circle(problem)
+    rows = np.asarray([jg.row for jg in problem.junctions], dtype=np.int64)
+    end = problem.valid[rows].astype(float)
+    nxt = problem.valid[rows + 1].astype(float)
+    if circle:  # circular overlap of every shift, all junctions at once
+        n_c = int(round(360.0 / step))
+        e, x = end[:, :n_c], nxt[:, :n_c]
+        spectrum = np.fft.rfft(x, axis=1) * np.conj(np.fft.rfft(e, axis=1))
+        overlaps = np.rint(np.fft.irfft(spectrum, n=n_c, axis=1)).astype(np.int64)
+        shifts = np.arange(n_c)  # overlaps[:, sh] = Σ_j end[j] nxt[(j + sh) mod n_c]
+    else:
+        shifts = np.arange(-(n_a - 1), n_a)
     off = [0.0]
-    for jg in problem.junctions:
-        end = problem.valid[jg.row].astype(np.int64)
-        nxt = problem.valid[jg.row + 1].astype(np.int64)
-        if full_circle(problem):
-            n_c = int(round(360.0 / step))
-            e, x = end[:n_c], nxt[:n_c]
-            shifts = np.arange(n_c)
-            overlap = np.array([int(np.dot(e, np.roll(x, -sh))) for sh in shifts])
-        else:
-            overlap = np.correlate(nxt, end, mode="full")  # [n]: Σ_j end[j] nxt[j + n - n_a + 1]
-            shifts = np.arange(-(n_a - 1), n_a)
+    for n, jg in enumerate(problem.junctions):
+        if circle:
+            overlap = overlaps[n]
+        else:  # [n]: Σ_j end[j] nxt[j + n - n_a + 1]
+            overlap = np.rint(np.correlate(nxt[n], end[n], mode="full")).astype(np.int64)
         cand = off[-1] - shifts * step  # t = δα_end + off = δα_next + cand
         keep = overlap >= 0.5 * max(int(overlap.max()), 1)
         physical = off[-1] + jg.shift_deg
         turn = np.abs((cand - physical + 180.0) % 360.0 - 180.0)
         order = np.lexsort((np.abs(cand), turn, ~keep))
         best = float(cand[order[0]])
-        if full_circle(problem):  # the coordinate is periodic: keep the offsets compact
+        if circle:  # the coordinate is periodic: keep the offsets compact
             best = (best + 180.0) % 360.0 - 180.0
         off.append(best)
     return np.asarray(off)
 
 
-def _make_objective(objective: str, si, model: MapModel, eps: float, counter: dict):
+def _make_objective(
+    objective: str, si, model: MapModel, eps: float, counter: dict, inv: float, transition: str
+):
+    """The OMPL objective with map-based ``stateCost``; ``inv`` undoes the coordinate scale.
+
+    ``transition`` is what OMPL's T-RRT transition test sees as a motion's cost (the objective's
+    ``motionCost``): ``"rise"`` the positive state-cost variation from the motion's start to its
+    end (Jaillet et al.'s transition test, for every objective); ``"objective"`` the objective's
+    own motion cost (work: rise + ε·length, Eq. 12; mean: the mean cost of the motion's ends,
+    the integral per unit length; max: OMPL's minimax). OMPL divides the temperature by
+    ``exp(motion cost / (0.1 · cost range))`` after an accepted transition; a motion cost well
+    above the cost range of the tree (any absolute cost level, or ε·length on a flat landscape)
+    overflows that to a temperature of exactly 0 and the tree never grows again.
+    """
     cost = model.cost
     floor = model.cost_floor
 
     def state_cost(s):
         counter["cost"] += 1
-        return base.Cost(cost(s[0], s[1]) - floor)
+        return base.Cost(cost(s[0], s[1] * inv) - floor)
 
+    def rise(s1, s2):
+        counter["cost"] += 2
+        r = cost(s2[0], s2[1] * inv) - cost(s1[0], s1[1] * inv)
+        return base.Cost(r if r > 0.0 else 0.0)
+
+    by_rise = transition == "rise"
     if objective == "work":
 
         class Work(base.MechanicalWorkOptimizationObjective):
             def stateCost(self, s):  # noqa: N802 (OMPL's name)
                 return state_cost(s)
+
+            if by_rise:
+
+                def motionCost(self, s1, s2):  # noqa: N802
+                    return rise(s1, s2)
 
         return Work(si, eps)
     if objective == "mean":
@@ -377,12 +488,13 @@ def _make_objective(objective: str, si, model: MapModel, eps: float, counter: di
                 return state_cost(s)
 
             def motionCost(self, s1, s2):  # noqa: N802
-                # the integral per unit length: T-RRT's temperature update divides by
-                # exp(motion cost / (0.1 cost range)); an integral growing with the motion
-                # length would freeze the temperature after the first accepted motion
+                if by_rise:
+                    return rise(s1, s2)
+                # the integral per unit length: one growing with the motion length would
+                # freeze the temperature after the first accepted motion
                 counter["cost"] += 2
-                c1 = cost(s1[0], s1[1]) - floor
-                c2 = cost(s2[0], s2[1]) - floor
+                c1 = cost(s1[0], s1[1] * inv) - floor
+                c2 = cost(s2[0], s2[1] * inv) - floor
                 return base.Cost(0.5 * (c1 + c2))
 
         return Integral(si, False)
@@ -391,18 +503,33 @@ def _make_objective(objective: str, si, model: MapModel, eps: float, counter: di
         def stateCost(self, s):  # noqa: N802
             return state_cost(s)
 
+        if by_rise:
+
+            def motionCost(self, s1, s2):  # noqa: N802
+                return rise(s1, s2)
+
     return Minimax(si)
 
 
 class _Validator(base.MotionValidator):
-    def __init__(self, si, model: MapModel, counter: dict):
+    def __init__(self, si, model: MapModel, counter: dict, inv: float):
         super().__init__(si)
         self._ok = model.motion_ok
         self._counter = counter
+        self._inv = inv
 
     def checkMotion(self, s1, s2, *rest):  # noqa: N802 (OMPL's name)
         self._counter["motion"] += 1
-        return self._ok(s1[0], s1[1], s2[0], s2[1])
+        inv = self._inv
+        return self._ok(s1[0], s1[1] * inv, s2[0], s2[1] * inv)
+
+
+def coordinate_scale(problem: Problem, settings: TRRTSettings) -> float:
+    """The factor of the planner's second coordinate (``TRRTSettings.dalpha_scale``)."""
+    if settings.dalpha_scale is not None:
+        return float(settings.dalpha_scale)
+    rate = float(np.median(problem.rate_deg_per_mm * np.asarray(problem.costmap.mm_per_k)))
+    return float(np.clip(1.0 / rate, 0.25, 1.0)) if rate > 0 else 1.0
 
 
 def seed_ompl(seed: int | None) -> bool:
@@ -428,48 +555,55 @@ def solve_trrt(
     goal: int,
     time_limit_s: float,
     settings: TRRTSettings,
-) -> RawSolution:
-    """Run OMPL's T-RRT from (k_0, δα_start) to (k_max, δα_goal); the raw tree path."""
+) -> TRRTRun:
+    """Grow ``settings.trees`` T-RRTs (OMPL) from (k_0, δα_start) to (k_max, δα_goal).
+
+    Each tree runs to its first exact solution (restarted when it stalls); trees not started
+    within ``time_limit_s`` are skipped. Returns every solved tree's raw path.
+    """
     cm = problem.costmap
+    t0 = time.perf_counter()
     offsets = frame_offsets(problem, settings.frame)
     model = MapModel(problem, offsets)
+    scale = coordinate_scale(problem, settings)
+    inv = 1.0 / scale
     counter = {"cost": 0, "motion": 0}
     space = base.RealVectorStateSpace(2)
     bounds = base.RealVectorBounds(2)
     bounds.setLow(0, float(cm.k[0]))
     bounds.setHigh(0, float(cm.k[-1]))
-    bounds.setLow(1, model.t_low)
-    bounds.setHigh(1, max(model.t_high, model.t_low + 1e-9))
+    bounds.setLow(1, model.t_low * scale)
+    bounds.setHigh(1, max(model.t_high, model.t_low + 1e-9) * scale)
     space.setBounds(bounds)
     si = base.SpaceInformation(space)
     valid_fn = model.state_valid
-    checker = base.StateValidityCheckerFn(lambda s: valid_fn(s[0], s[1]))
+    checker = base.StateValidityCheckerFn(lambda s: valid_fn(s[0], s[1] * inv))
     si.setStateValidityChecker(checker)
-    validator = _Validator(si, model, counter)
+    validator = _Validator(si, model, counter, inv)
     si.setMotionValidator(validator)
     si.setup()
-    s0, s1 = base.State(space), base.State(space)
-    s0[0], s0[1] = float(cm.k[0]), float(cm.dalpha_deg[start]) + offsets[0]
-    s1[0], s1[1] = float(cm.k[-1]), float(cm.dalpha_deg[goal]) + offsets[-1]
-    pdef = base.ProblemDefinition(si)
-    pdef.addStartState(s0)
-    goals = base.GoalStates(si)
-    g0 = s1[1]
+    g0 = float(cm.dalpha_deg[goal]) + offsets[-1]
     reps = [g0]
     if model.wrap:
         reps = [
             g0 + 360.0 * m for m in range(-4, 5) if model.t_low <= g0 + 360.0 * m <= model.t_high
         ]
-    goal_states = []
-    for value in reps:
-        gs = base.State(space)
-        gs[0], gs[1] = float(cm.k[-1]), value
-        goals.addState(gs)
-        goal_states.append(gs)
-    goals.setThreshold(settings.goal_tolerance)
-    pdef.setGoal(goals)
-    obj = _make_objective(objective, si, model, eps, counter)
-    pdef.setOptimizationObjective(obj)
+    obj = _make_objective(objective, si, model, eps, counter, inv, settings.transition)
+
+    def make_problem():
+        s0 = base.State(space)
+        s0[0], s0[1] = float(cm.k[0]), (float(cm.dalpha_deg[start]) + offsets[0]) * scale
+        pdef = base.ProblemDefinition(si)
+        pdef.addStartState(s0)
+        goals = base.GoalStates(si)
+        for value in reps:
+            gs = base.State(space)
+            gs[0], gs[1] = float(cm.k[-1]), value * scale
+            goals.addState(gs)
+        goals.setThreshold(settings.goal_tolerance)
+        pdef.setGoal(goals)
+        pdef.setOptimizationObjective(obj)
+        return pdef
 
     def make_planner(pdef):
         planner = geometric.TRRT(si)
@@ -488,39 +622,56 @@ def solve_trrt(
         planner.setup()
         return planner
 
-    t0 = time.perf_counter()
-    attempts, exact = 0, False
-    budget = settings.restart_after_s
-    while not exact:
-        remaining = float(time_limit_s) - (time.perf_counter() - t0)
-        if remaining <= 0.0:
+    deadline = t0 + float(time_limit_s)
+    clock = time.perf_counter
+    solutions, attempts, trees = [], 0, 0
+    for _ in range(max(int(settings.trees), 1)):
+        if clock() >= deadline:
             break
-        slice_s = remaining if budget is None else min(remaining, budget)
-        planner = make_planner(pdef)
-        planner.solve(slice_s)
-        attempts += 1
-        exact = bool(pdef.hasExactSolution())
+        trees += 1
+        t_tree = clock()
+        budget = settings.restart_after
+        exact, tries, iterations = False, 0, 0
+        while not exact and clock() < deadline:
+            slice_n = [0, budget]
+
+            def stop(slice_n=slice_n):  # evaluated once per T-RRT iteration
+                slice_n[0] += 1
+                return (slice_n[1] is not None and slice_n[0] > slice_n[1]) or clock() >= deadline
+
+            pdef = make_problem()
+            planner = make_planner(pdef)
+            stop_fn = base.PlannerTerminationConditionFn(stop)
+            planner.solve(base.PlannerTerminationCondition(stop_fn))
+            tries += 1
+            iterations += slice_n[0]
+            exact = bool(pdef.hasExactSolution())
+            if exact:
+                path = pdef.getSolutionPath()
+                states = [path.getState(n) for n in range(path.getStateCount())]
+                solutions.append(
+                    RawSolution(
+                        k=np.asarray([st[0] for st in states], dtype=float),
+                        coordinate=np.asarray([st[1] * inv for st in states], dtype=float),
+                        seconds=clock() - t_tree,
+                        attempts=tries,
+                        iterations=iterations,
+                    )
+                )
+            elif budget is not None:
+                budget = 2 * budget
+            del planner, pdef
+        attempts += tries
         if not exact:
-            pdef.clearSolutionPaths()
-            budget = None if budget is None else 2.0 * budget
+            break  # out of time
     seconds = time.perf_counter() - t0
-    ks, As = [], []
-    if exact:
-        path = pdef.getSolutionPath()
-        for n in range(path.getStateCount()):
-            st = path.getState(n)
-            ks.append(st[0])
-            As.append(st[1])
-    # keep the Python callbacks alive until OMPL is done with them
-    del planner, pdef, obj, validator, checker
-    return RawSolution(
-        k=np.asarray(ks, dtype=float),
-        coordinate=np.asarray(As, dtype=float),
+    return TRRTRun(
+        solutions=solutions,
         offsets=offsets,
-        exact=exact,
         seconds=seconds,
         state_cost_calls=counter["cost"],
         motion_checks=counter["motion"],
+        trees=trees,
         attempts=attempts,
     )
 

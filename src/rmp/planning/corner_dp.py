@@ -1,0 +1,342 @@
+"""The junction step of the dynamic programme: row ``i`` → corner turn → exit → row ``i + 1``.
+
+The corner circle is unrolled onto a line of samples, ``v = (θ - θ_0) / step`` (unwrapped, so a
+column ``a`` sits at the integer ``u_a`` and one exit ``b`` at ``x = pos + n_c · j`` for every
+full turn ``j``). A forward turn from ``u_a`` to ``x`` sweeps ``[u_a, x]`` with
+``x - n_c < u_a ≤ x``, a backward one ``[x, u_a]`` with ``x < u_a < x + n_c``; it is valid when
+every sample it covers is valid, including both neighbours of an end between samples.
+
+For the ``sum`` and ``work`` objectives the sweep's cost separates into a part of the start and
+a part of the end (Eq. 12 on the line: prefix sums ``UP``/``DOWN`` of the positive variations
+in either sense plus ``ε`` times the angle), and the valid starts of an end form a contiguous
+range of columns (bounded by the nearest invalid sample). Every end is then answered by one
+range-minimum query over the columns, O((n_a + n_e) log n_a) per junction; a cap on the swept
+costs (the second pass of ``max``) only adds blockers. The ``max`` objective itself (a
+bottleneck over the swept samples) uses the dense n_a × n_e sweep tables of
+``corners.junction_sweeps``.
+
+Ties: the lowest value, then the shortest turn, then the forward sense, then the lowest full
+turn ``j``; between columns of equal value and turn (two columns on one corner sample), the
+lowest column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.planning.corners import exit_costs, junction_sweeps
+from rmp.planning.problem import JunctionGeometry, Problem
+
+
+class RangeArgMin:
+    """Minimum and argmin over column ranges of each row of ``values`` (n_r, n): sparse table.
+
+    ``prefer="high"`` returns the highest index among equal minima, ``"low"`` the lowest.
+    """
+
+    def __init__(self, values: np.ndarray, prefer: str):
+        self.high = prefer == "high"
+        n = values.shape[1]
+        self.levels = [(values, np.broadcast_to(np.arange(n), values.shape))]
+        span = 1
+        while 2 * span <= n:
+            pv, pi = self.levels[-1]
+            m = n - 2 * span + 1
+            v1, v2 = pv[:, :m], pv[:, span : span + m]
+            second = (v2 <= v1) if self.high else (v2 < v1)
+            self.levels.append(
+                (np.where(second, v2, v1), np.where(second, pi[:, span : span + m], pi[:, :m]))
+            )
+            span *= 2
+
+    @staticmethod
+    def plan(lo: np.ndarray, hi: np.ndarray) -> list:
+        """Queries ``[lo, hi]`` (inclusive) grouped by table level, for ``query``."""
+        level = np.floor(np.log2(hi - lo + 1)).astype(np.int64)
+        out = []
+        for lv in np.unique(level):
+            sel = np.flatnonzero(level == lv)
+            out.append((int(lv), sel, lo[sel], hi[sel] - (1 << int(lv)) + 1))
+        return out
+
+    def query(self, plan: list, n_q: int) -> tuple[np.ndarray, np.ndarray]:
+        """Minima and argmins of the planned queries, each shape (n_r, n_q)."""
+        n_r = self.levels[0][0].shape[0]
+        vals = np.empty((n_r, n_q))
+        idx = np.empty((n_r, n_q), dtype=np.int64)
+        for lv, sel, lo, hi2 in plan:
+            tv, ti = self.levels[lv]
+            v1, v2 = tv[:, lo], tv[:, hi2]
+            second = (v2 <= v1) if self.high else (v2 < v1)
+            vals[:, sel] = np.where(second, v2, v1)
+            idx[:, sel] = np.where(second, ti[:, hi2], ti[:, lo])
+        return vals, idx
+
+
+@dataclass
+class _Sense:
+    """The candidate ends one sense of turn can reach, with their query plan and cost tails."""
+
+    sel: np.ndarray
+    plan: list
+    x: np.ndarray
+    rise: np.ndarray
+
+
+@dataclass
+class _Static:
+    """What a junction's separable step needs besides ``f`` (cached per problem)."""
+
+    v_lo: int
+    ua: np.ndarray
+    up: np.ndarray
+    down: np.ndarray
+    e_of: np.ndarray
+    j_of: np.ndarray
+    senses: tuple
+
+
+def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Static:
+    """The unrolled corner circle around the columns and every (exit, full turn) end on it.
+
+    A blocker of a sweep is an invalid sample, or one costlier than ``cap``; the far neighbour
+    of an end between samples needs validity alone, the end itself a cost within ``cap``.
+    """
+    n_c, n_a, n_e = problem.n_c, problem.n_a, jg.n_e
+    c_step = problem.corner_step_deg
+    c0 = float(problem.costmap.corner_alpha_deg[0])
+    u0 = int(np.rint((float(problem.costmap.dalpha_deg[0]) - c0) / c_step))
+    v_lo = u0 - n_c - 2
+    v = np.arange(v_lo, u0 + n_a + n_c + 3)
+    q = np.mod(v, n_c)
+    c = problem.corner_cost[jg.index][q]
+    bad = ~problem.corner_valid[jg.index][q]
+    block = bad if cap is None else (bad | (c > cap))
+    d = np.diff(c)
+    up = np.concatenate([[0.0], np.cumsum(np.maximum(d, 0.0))])
+    down = np.concatenate([[0.0], np.cumsum(np.maximum(-d, 0.0))])
+    n_line = v.shape[0]
+    line = np.arange(n_line)
+    prev_bad = np.maximum.accumulate(np.where(block, line, -1))
+    next_bad = np.minimum.accumulate(np.where(block, line, n_line)[::-1])[::-1]
+    ua = u0 + np.arange(n_a) - v_lo  # line index of each column
+    col0 = int(ua[0])
+    # every exit at every full turn j that has starting columns in reach
+    js = np.arange(int(np.floor((u0 - n_c) / n_c)) - 1, int(np.ceil((u0 + n_a + n_c) / n_c)) + 2)
+    x = (jg.exit_pos[:, None] + n_c * js[None, :]).ravel()  # line coordinates
+    e_of = np.repeat(np.arange(n_e), js.shape[0])
+    j_of = np.tile(js, n_e)
+    keep = (x > u0 - n_c) & (x < u0 + n_a - 1 + n_c)
+    if cap is not None:
+        keep &= (exit_costs(problem, jg)[0] <= cap)[e_of]
+    x, e_of, j_of = x[keep], e_of[keep], j_of[keep]
+    on = (jg.exit_frac == 0.0)[e_of]
+    frac = jg.exit_frac[e_of]
+    # floor(x) as a line index (x is an integer exactly when the exit is on a sample)
+    hi_s = np.where(on, np.rint(x), np.floor(x)).astype(np.int64) - v_lo
+    low_s = hi_s + np.where(on, 0, 1)  # ceil(x)
+    # forward: u_a ∈ [max(blocker before hi + 1, hi - n_c + 1), hi]; off-grid: hi + 1 valid
+    lo_f = np.maximum(np.maximum(prev_bad[hi_s] + 1, hi_s - n_c + 1) - col0, 0)
+    hi_f = np.minimum(hi_s - col0, n_a - 1)
+    ok_f = (lo_f <= hi_f) & (on | ~bad[np.minimum(hi_s + 1, n_line - 1)])
+    rise_f = up[hi_s] + frac * np.maximum(d[np.minimum(hi_s, d.shape[0] - 1)], 0.0)
+    # backward: u_a ∈ [hi + 1, min(blocker after ceil x - 1, hi + n_c - on)]; off-grid: hi valid
+    lo_b = np.maximum(hi_s + 1 - col0, 0)
+    top_b = np.minimum(next_bad[low_s] - 1, hi_s + n_c - on.astype(np.int64))
+    hi_b = np.minimum(top_b - col0, n_a - 1)
+    ok_b = (lo_b <= hi_b) & (on | ~bad[hi_s])
+    part = np.where(on, 0.0, 1.0 - frac)
+    rise_b = -down[low_s] + part * np.maximum(-d[low_s - 1], 0.0)
+    senses = []
+    for ok, lo, hi, rise in ((ok_f, lo_f, hi_f, rise_f), (ok_b, lo_b, hi_b, rise_b)):
+        sel = np.flatnonzero(ok)
+        senses.append(_Sense(sel, RangeArgMin.plan(lo[sel], hi[sel]), x[sel], rise[sel]))
+    return _Static(v_lo, ua, up, down, e_of, j_of, tuple(senses))
+
+
+def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, windings_on):
+    """Best turn into every exit for ``sum`` / ``work`` specs (with or without a cap on the
+    swept samples): ``g`` (n_w, n_e) and the choices.
+
+    Returns ``g, from_n, from_a, from_swept`` (each (n_w, n_e)): value on arriving at the exit
+    (before the move to row ``i + 1``), the source winding and column and the signed turn.
+    """
+    n_w, n_a = f.shape
+    n_e = jg.n_e
+    c_step = problem.corner_step_deg
+    if spec.cap is None:
+        key = ("separable", jg.index)
+        st = problem.cache.get(key)
+        if st is None:
+            st = problem.cache[key] = _static(problem, jg, None)
+    else:
+        st = _static(problem, jg, spec.cap)
+    ua, v_lo = st.ua, st.v_lo
+    work = spec.mode == "work"
+    if work:
+        cc = problem.corner_cost[jg.index]
+        enter = np.maximum(cc[problem.col_corner] - spec.node[jg.row], 0.0)
+        lin = spec.eps * c_step * (ua + v_lo)
+        f_fwd = f + (enter - st.up[ua] - lin)[None, :]
+        f_bwd = f + (enter + st.down[ua] + lin)[None, :]
+    else:
+        f_fwd = f_bwd = f
+    n_x = st.e_of.shape[0]
+    best_v = np.full((n_w, n_x), np.inf)
+    best_a = np.zeros((n_w, n_x), dtype=np.int64)
+    best_s = np.zeros((n_w, n_x))
+    # forward first: it keeps exact ties; within a sense the shortest turn (RangeArgMin prefer)
+    for direction, values, prefer, sense in ((1, f_fwd, "high", st.senses[0]),
+                                             (-1, f_bwd, "low", st.senses[1])):
+        if sense.sel.size == 0:
+            continue
+        val, a_sel = RangeArgMin(values, prefer).query(sense.plan, sense.sel.size)
+        if work:
+            val = val + (sense.rise + direction * spec.eps * c_step * sense.x)[None, :]
+        swept = np.abs(sense.x[None, :] - (ua[a_sel] + v_lo)) * c_step
+        cur_v, cur_s = best_v[:, sense.sel], np.abs(best_s[:, sense.sel])
+        better = (val < cur_v) | ((val == cur_v) & (swept < cur_s))
+        best_v[:, sense.sel] = np.where(better, val, cur_v)
+        best_a[:, sense.sel] = np.where(better, a_sel, best_a[:, sense.sel])
+        best_s[:, sense.sel] = np.where(better, direction * swept, best_s[:, sense.sel])
+    g = np.full((n_w, n_e), np.inf)
+    from_n = np.zeros((n_w, n_e), dtype=np.int64)
+    from_a = np.zeros((n_w, n_e), dtype=np.int64)
+    from_s = np.zeros((n_w, n_e))
+    e_of, j_of = st.e_of, st.j_of
+    if not windings_on:  # one winding: per exit the best candidate, lexicographically
+        v, s = best_v[0], best_s[0]
+        order = np.lexsort((j_of, np.abs(s), v, e_of))
+        first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
+        e = e_of[first]
+        g[0, e], from_a[0, e], from_s[0, e] = v[first], best_a[0, first], s[first]
+        return g, from_n, from_a, from_s
+    # windings shift by dn = j - m_e; per exit the best (shorter turn on ties, then lower j)
+    dn_all = j_of - jg.exit_m[e_of]
+    src_all = np.arange(n_w)
+    for jv in np.unique(j_of):
+        at_j = j_of == jv
+        for dn in np.unique(dn_all[at_j]):
+            cand = np.flatnonzero(at_j & (dn_all == dn))
+            e = e_of[cand]
+            dst = src_all + int(dn)
+            m = (dst >= 0) & (dst < n_w)
+            src, dst = src_all[m], dst[m]
+            if src.size == 0:
+                continue
+            rows, cols_ = np.ix_(dst, e)
+            v = best_v[np.ix_(src, cand)]
+            s = best_s[np.ix_(src, cand)]
+            cur, cur_s = g[rows, cols_], from_s[rows, cols_]
+            better = (v < cur) | ((v == cur) & (np.abs(s) < np.abs(cur_s)))
+            g[rows, cols_] = np.where(better, v, cur)
+            from_s[rows, cols_] = np.where(better, s, cur_s)
+            from_a[rows, cols_] = np.where(better, best_a[np.ix_(src, cand)], from_a[rows, cols_])
+            from_n[rows, cols_] = np.where(better, src[:, None], from_n[rows, cols_])
+    return g, from_n, from_a, from_s
+
+
+def dense_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, windings_on):
+    """Best turn into every exit from the dense sweep tables (any spec, ``max`` and capped).
+
+    Only columns reachable in ``f`` and exits that reach an allowed column of row ``i + 1`` are
+    tabulated. Same returns as ``separable_step``.
+    """
+    n_w, n_a = f.shape
+    n_e = jg.n_e
+    cols = np.flatnonzero(np.isfinite(f).any(axis=0))
+    g = np.full((n_w, n_e), np.inf)
+    from_n = np.zeros((n_w, n_e), dtype=np.int64)
+    from_a = np.zeros((n_w, n_e), dtype=np.int64)
+    from_s = np.zeros((n_w, n_e))
+    # only exits that reach an allowed column of row i + 1
+    allowed = np.concatenate([[0], np.cumsum(spec.mask[jg.row + 1])])
+    lo = np.clip(jg.exit_col - jg.window, 0, n_a)
+    hi = np.clip(jg.exit_col + jg.window + 1, 0, n_a)
+    ex = np.flatnonzero(allowed[hi] - allowed[lo] > 0)
+    if cols.size == 0 or ex.size == 0:
+        return g, from_n, from_a, from_s
+    fc = f[:, cols]
+    ge = np.full((n_w, ex.size), np.inf)
+    from_n_e = np.zeros((n_w, ex.size), dtype=np.int64)
+    from_a_e = np.zeros((n_w, ex.size), dtype=np.int64)
+    from_s_e = np.zeros((n_w, ex.size))
+    cc = problem.corner_cost[jg.index]
+    need_max = spec.mode == "max" or spec.cap is not None
+    for sw in junction_sweeps(problem, jg, need_max, cols=cols, exits=ex):
+        swept = sw.swept_deg
+        ok = sw.ok
+        if spec.cap is not None:
+            ok = ok & (sw.max_cost <= spec.cap)
+        if spec.mode == "sum":
+            kmat = np.where(ok, 0.0, np.inf)
+        elif spec.mode == "max":
+            kmat = np.where(ok, sw.max_cost, np.inf)
+        else:
+            enter = np.maximum(cc[problem.col_corner[cols]] - spec.node[jg.row, cols], 0.0)
+            kmat = np.where(ok, enter[:, None] + sw.rise + spec.eps * np.abs(swept), np.inf)
+        if windings_on:
+            dn = sw.turns - jg.exit_m[ex][None, :]
+            classes = np.unique(dn[ok]) if ok.any() else np.zeros(0, dtype=np.int64)
+        else:
+            dn, classes = None, np.zeros(1, dtype=np.int64)
+        for v in classes:
+            kv = kmat if dn is None else np.where(dn == v, kmat, np.inf)
+            if spec.mode == "max":
+                cand = np.maximum(fc[:, :, None], kv[None, :, :])  # (n_w, n_cols, n_e)
+            else:
+                cand = fc[:, :, None] + kv[None, :, :]
+            a_best = cand.argmin(axis=1)
+            val = np.take_along_axis(cand, a_best[:, None, :], axis=1)[:, 0, :]
+            src = np.arange(n_w)
+            dst = src + int(v)
+            keep = (dst >= 0) & (dst < n_w)
+            src, dst = src[keep], dst[keep]
+            s = np.take_along_axis(swept, a_best[src], axis=0)
+            cur, cur_s = ge[dst], from_s_e[dst]
+            better = (val[src] < cur) | ((val[src] == cur) & (np.abs(s) < np.abs(cur_s)))
+            ge[dst] = np.where(better, val[src], cur)
+            from_s_e[dst] = np.where(better, s, cur_s)
+            from_n_e[dst] = np.where(better, src[:, None], from_n_e[dst])
+            from_a_e[dst] = np.where(better, cols[a_best[src]], from_a_e[dst])
+    g[:, ex], from_n[:, ex], from_a[:, ex], from_s[:, ex] = ge, from_n_e, from_a_e, from_s_e
+    return g, from_n, from_a, from_s
+
+
+def corner_step(problem, jg, f, spec, dk, windings_on, exit_ok=None):
+    """Junction step: f at row ``i + 1`` (n_w, n_a) and the choices for backtracking.
+
+    The turn into every exit (``separable_step`` or ``dense_step``), then the rate-limited move
+    from each exit to the columns of row ``i + 1`` within its window (a band of 2w + 1 offsets;
+    ties keep the lowest exit). ``exit_ok`` (n_w, n_e) marks the exits within the rotation limit.
+    """
+    n_w, n_a = f.shape
+    if spec.mode == "max":
+        g, from_n, from_a, from_s = dense_step(problem, jg, f, spec, windings_on)
+    else:
+        g, from_n, from_a, from_s = separable_step(problem, jg, f, spec, windings_on)
+    if exit_ok is not None:
+        g = np.where(exit_ok, g, np.inf)
+    w = jg.window
+    step = problem.costmap.dalpha_step_deg
+    c1 = spec.node[jg.row + 1]
+    end_cost, _ = exit_costs(problem, jg)
+    cols = np.arange(n_a)
+    val = np.full((n_w, n_a), np.inf)
+    e_best = np.zeros((n_w, n_a), dtype=np.int64)
+    for o in range(w, -w - 1, -1):  # exit e = j - o + w reaches column j, e ascending
+        e = cols - o + w
+        cand = g[:, e]
+        if spec.mode == "work":
+            rise = np.maximum(c1 - end_cost[e], 0.0)
+            cand = cand + (rise + spec.eps * float(np.hypot(dk, step * o)))
+        better = cand < val
+        np.copyto(val, cand, where=better)
+        np.copyto(e_best, e[None, :], where=better)
+    if spec.mode == "sum":
+        val = val + c1[None, :]
+    elif spec.mode == "max":
+        val = np.maximum(val, c1[None, :])
+    return val, (e_best, from_n, from_a, from_s)
