@@ -188,8 +188,10 @@ def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, 
     best_a = np.zeros((n_w, n_x), dtype=np.int64)
     best_s = np.zeros((n_w, n_x))
     # forward first: it keeps exact ties; within a sense the shortest turn (RangeArgMin prefer)
-    for direction, values, prefer, sense in ((1, f_fwd, "high", st.senses[0]),
-                                             (-1, f_bwd, "low", st.senses[1])):
+    for direction, values, prefer, sense in (
+        (1, f_fwd, "high", st.senses[0]),
+        (-1, f_bwd, "low", st.senses[1]),
+    ):
         if sense.sel.size == 0:
             continue
         val, a_sel = RangeArgMin(values, prefer).query(sense.plan, sense.sel.size)
