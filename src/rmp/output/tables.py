@@ -40,6 +40,45 @@ def _column(x, decimals: int) -> list[str]:
     return [spec.format(v) for v in _clean(x, decimals)]
 
 
+#: Map rows formatted at a time when writing costmap.csv (bounds the memory of the text).
+CSV_BLOCK_ROWS = 256
+
+
+def _costmap_block(k, a, cost, valid, dx, r0: int, r1: int) -> str:
+    """Rows ``r0 .. r1-1`` of the map as costmap.csv lines (each ending in a newline)."""
+    n_a = a.shape[0]
+    k_txt = _column(k[r0:r1], DEC_K)
+    a_txt = _column(a, DEC_DEG)
+    k_col = [s for s in k_txt for _ in range(n_a)]
+    a_col = a_txt * (r1 - r0)
+    spec = f"%.{DEC_DEV_MM}f,%s,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f"
+    rest = [
+        spec % row
+        for row in zip(
+            _clean(cost[r0:r1], DEC_DEV_MM),
+            np.where(valid[r0:r1].ravel(), "1", "0").tolist(),
+            _clean(dx[r0:r1, :, 0], DEC_DEV_MM),
+            _clean(dx[r0:r1, :, 1], DEC_DEV_MM),
+            _clean(dx[r0:r1, :, 2], DEC_DEV_MM),
+            strict=True,
+        )
+    ]
+    return "".join(f"{ks},{als},{r}\n" for ks, als, r in zip(k_col, a_col, rest, strict=True))
+
+
+def _costmap_blocks(costmap):
+    """The header, then blocks of costmap.csv text, k-major (row i, then column j)."""
+    k = np.asarray(costmap.k, float)
+    a = np.asarray(costmap.dalpha_deg, float)
+    n_k, n_a = k.shape[0], a.shape[0]
+    cost = np.asarray(costmap.cost_mm, float).reshape(n_k, n_a)
+    valid = np.asarray(costmap.valid, bool).reshape(n_k, n_a)
+    dx = np.asarray(costmap.dx_mm, float).reshape(n_k, n_a, 3)
+    yield ",".join(COSTMAP_COLUMNS) + "\n"
+    for r0 in range(0, n_k, CSV_BLOCK_ROWS):
+        yield _costmap_block(k, a, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
+
+
 def costmap_csv_text(costmap) -> str:
     """Text of ``costmap.csv``: one row per grid state, k-major (row i, then column j).
 
@@ -54,36 +93,15 @@ def costmap_csv_text(costmap) -> str:
     str
         Header plus ``n_k · n_a`` rows.
     """
-    k = np.asarray(costmap.k, float)
-    a = np.asarray(costmap.dalpha_deg, float)
-    n_k, n_a = k.shape[0], a.shape[0]
-    cost = np.asarray(costmap.cost_mm, float).reshape(n_k, n_a)
-    valid = np.asarray(costmap.valid, bool).reshape(n_k, n_a)
-    dx = np.asarray(costmap.dx_mm, float).reshape(n_k, n_a, 3)
-    k_txt = _column(k, DEC_K)
-    a_txt = _column(a, DEC_DEG)
-    k_col = [s for s in k_txt for _ in range(n_a)]
-    a_col = a_txt * n_k
-    spec = f"%.{DEC_DEV_MM}f,%s,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f"
-    rest = [
-        spec % row
-        for row in zip(
-            _clean(cost, DEC_DEV_MM),
-            np.where(valid.ravel(), "1", "0").tolist(),
-            _clean(dx[..., 0], DEC_DEV_MM),
-            _clean(dx[..., 1], DEC_DEV_MM),
-            _clean(dx[..., 2], DEC_DEV_MM),
-            strict=True,
-        )
-    ]
-    body = "\n".join(map(",".join, zip(k_col, a_col, rest, strict=True)))
-    return ",".join(COSTMAP_COLUMNS) + "\n" + body + ("\n" if body else "")
+    return "".join(_costmap_blocks(costmap))
 
 
 def write_costmap_csv(path, costmap) -> Path:
-    """Write :func:`costmap_csv_text` to ``path``; returns the path."""
+    """Write :func:`costmap_csv_text` to ``path`` block by block (bounded memory)."""
     path = Path(path)
-    path.write_bytes(costmap_csv_text(costmap).encode("ascii"))
+    with path.open("wb") as fh:
+        for block in _costmap_blocks(costmap):
+            fh.write(block.encode("ascii"))
     return path
 
 
