@@ -1,11 +1,16 @@
 """T-RRT and grid-optimum benchmark on synthetic cost maps (no robot model needed).
 
-Maps: 401 x 361 (4 edges, 3 corners with 90° shifts, smooth valleys, invalid blobs) and
-10 001 x 361 (100 edges). For each objective it prints the grid DP time and, over the seeds,
-the median T-RRT solve time (OMPL ``solve`` alone), the median total time (set-up, snapping,
-corner completion, scoring), the median and worst gap to the grid optimum and the failures.
+Maps: 401 x 361 (4 edges, 3 corners with 90° shifts, smooth valleys, invalid blobs),
+10 001 x 361 (100 edges) and 10 001 x 361 with 100 short edges (18.8 mm at l = 100: 0.376° per
+row at 2 deg/mm, less than the 1° column step, and corner shifts of -3.6°, off the δα grid: the
+geometry of a 100-edge polygonal pocket of radius 300 mm). For each objective it prints the
+grid DP time and, over the seeds, the median T-RRT solve time (OMPL ``solve`` of all trees), the
+median total time (set-up, snapping and scoring every tree, corner completion), the median and
+worst gap to the grid optimum and the failures. ``--trees`` sets the trees per plan (default
+``TRRTSettings.trees``).
 
 Usage: python benchmarks/bench_planners_synthetic.py [--seeds 10] [--big-seeds 3] [--skip-big]
+       [--trees 8]
 """
 
 from __future__ import annotations
@@ -18,9 +23,10 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import gap, plan
 from rmp.planning.synthetic import synthetic_costmap
+from rmp.planning.trrt import TRRTSettings
 
 
-def bench(cm, label, seeds, time_limit_s):
+def bench(cm, label, seeds, time_limit_s, settings):
     print(f"\n{label}: {cm.n_k} x {cm.n_alpha}, {len(cm.junction_rows)} corners")
     print(
         f"{'objective':9} {'grid s':>7} {'trrt solve s':>12} {'trrt total s':>12} "
@@ -33,7 +39,9 @@ def bench(cm, label, seeds, time_limit_s):
         solve, total, gaps, fails = [], [], [], 0
         for seed in range(1, seeds + 1):
             try:
-                p = plan(cm, "trrt", objective, seed=seed, time_limit_s=time_limit_s)
+                p = plan(
+                    cm, "trrt", objective, seed=seed, time_limit_s=time_limit_s, settings=settings
+                )
             except InfeasibleTaskError:
                 fails += 1
                 continue
@@ -57,12 +65,19 @@ def main():
     ap.add_argument("--big-seeds", type=int, default=3)
     ap.add_argument("--map-seed", type=int, default=3)
     ap.add_argument("--time-limit", type=float, default=5.0)
+    ap.add_argument("--trees", type=int, default=None)
     ap.add_argument("--skip-big", action="store_true")
     args = ap.parse_args()
-    bench(synthetic_costmap(n_edges=4, seed=args.map_seed), "4 edges", args.seeds, args.time_limit)
+    settings = None if args.trees is None else TRRTSettings(trees=args.trees)
+    small = synthetic_costmap(n_edges=4, seed=args.map_seed)
+    bench(small, "4 edges", args.seeds, args.time_limit, settings)
     if not args.skip_big:
         big = synthetic_costmap(n_edges=100, seed=args.map_seed)
-        bench(big, "100 edges", args.big_seeds, 20 * args.time_limit)
+        bench(big, "100 edges", args.big_seeds, 20 * args.time_limit, settings)
+        short = synthetic_costmap(
+            n_edges=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=12, seed=args.map_seed
+        )
+        bench(short, "100 short edges", args.big_seeds, 20 * args.time_limit, settings)
 
 
 if __name__ == "__main__":

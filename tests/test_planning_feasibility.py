@@ -79,3 +79,18 @@ def test_baseline_outside_the_range_is_invalid_everywhere():
     )
     p = plan(cm, "none", "max")
     assert not p.valid and p.invalid_rows.size == cm.n_k
+
+
+def test_blocking_inside_a_run_of_constant_rotation():
+    """Below one column per row the rotation can only stay constant: a valid region that moves
+    by one column in mid-edge blocks exactly at the row where it moves."""
+    cm = open_map()
+    cm.valid[:, :] = True
+    cm.valid[:33, 31:] = False  # rows 0-32 valid in columns 0-30
+    cm.valid[33:, :31] = False  # from row 33 (k 66, edge 1) only in columns 31-60
+    slow = 0.2  # 0.2 deg/mm x 1.72 mm per row = 0.344 deg per row < the 1 deg step
+    b = find_blocking(cm, rate_deg_per_mm=slow)
+    assert (b.first_row, b.edge) == (33, 0) and "0.2 deg/mm" in b.reason
+    with pytest.raises(InfeasibleTaskError, match=r"at k 66 \(edge 1\)"):
+        plan(cm, "grid", rate_deg_per_mm=slow)
+    assert find_blocking(cm) is None  # 3.44 deg per row at 2 deg/mm steps over

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from rmp.errors import InfeasibleTaskError
-from rmp.planning import CornerTurn, path_metrics, plan, start_goal
+from rmp.planning import CornerTurn, corner_dp, find_blocking, path_metrics, plan, start_goal
 from rmp.planning.grid import solve_objective
 from rmp.planning.problem import prepare
 from rmp.planning.synthetic import random_costmap as random_map
+from rmp.planning.synthetic import synthetic_costmap
 
 EPS = 1e-3
 
@@ -144,3 +145,65 @@ def test_grid_is_deterministic_and_the_same_for_equal_maps():
     cm = random_map(5, p_invalid=0.1)
     a, b = plan(cm, "grid", "max"), plan(random_map(5, p_invalid=0.1), "grid", "max")
     assert np.array_equal(a.dalpha_deg, b.dalpha_deg) and a.corners == b.corners
+
+
+def short_edge_map(n_edges=8):
+    """Edges of 18.8 mm at l = 100: 0.376° per row at 2 deg/mm (< the 1° column step) and corner
+    shifts of -3.6°, off the δα grid (the polygonal pocket with 100 edges of radius 300 mm)."""
+    return synthetic_costmap(
+        n_edges=n_edges, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
+    )
+
+
+def test_short_edges_with_off_grid_shifts_have_feasible_optima():
+    cm = short_edge_map()
+    problem = prepare(cm, 2.0)
+    assert problem.window.max() == 0  # δα can only stay constant within an edge
+    assert find_blocking(cm) is None
+    edge = np.asarray(cm.edge)
+    for objective in ("work", "mean", "max"):
+        p = plan(cm, "grid", objective)
+        assert p.valid, p.violations
+        for m in range(int(edge.max()) + 1):  # one column per edge
+            assert np.ptp(p.dalpha_deg[edge == m]) == 0.0
+        for turn in p.corners:  # the tool leaves the corner at the next row's δα exactly ...
+            assert turn.exit_deg == p.dalpha_deg[turn.row + 1]
+            # ... so the turn ends at θ = b - 3.6°, 0.4° past a corner sample
+            frac = (turn.to_deg - cm.corner_alpha_deg[0]) % cm.dalpha_step_deg
+            assert frac == pytest.approx(0.4, abs=1e-6)
+
+
+def test_separable_corner_step_equals_the_dense_sweep_tables(monkeypatch):
+    """The range-minimum junction step (sum, work) against the n_a x n_e tables (max's path)."""
+    rng = np.random.default_rng(0)
+    cases = []
+    for seed in range(60):
+        n_a = int(rng.choice([7, 12, 13]))  # 12 and 13 columns of 30° cover the full circle
+        edges = tuple(np.repeat(np.arange(rng.integers(2, 5)), rng.integers(2, 5)))
+        cm = random_map(
+            seed,
+            edges=edges,
+            n_a=n_a,
+            p_invalid=0.15,
+            mm_per_k=rng.choice([5.0, 10.0, 15.0, 30.0], size=len(edges)),
+        )
+        cm.corner_shift_deg = cm.corner_shift_deg + rng.choice([0.0, 12.5, -7.3, 0.001])
+        try:
+            start, goal = start_goal(cm)
+        except InfeasibleTaskError:
+            continue
+        cases.append((cm, start, goal, [None, 60.0, 200.0][seed % 3]))
+    values = {}
+    for dense in (False, True):
+        if dense:
+            monkeypatch.setattr(corner_dp, "separable_step", corner_dp.dense_step)
+        for n, (cm, start, goal, limit) in enumerate(cases):
+            for objective in ("work", "mean"):
+                res = solve_objective(prepare(cm, 2.0), objective, EPS, start, goal, limit)
+                values.setdefault((n, objective), []).append(None if res is None else res.value)
+    feasible = [v for v in values.values() if v[0] is not None]
+    assert len(feasible) >= 40
+    for fast, slow in values.values():
+        assert (fast is None) == (slow is None)
+        if fast is not None:
+            assert fast == pytest.approx(slow, rel=1e-12, abs=1e-12)

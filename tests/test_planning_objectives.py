@@ -114,3 +114,19 @@ def test_bad_arguments_raise_input_error():
         plan(cm, "grid", rate_deg_per_mm=0.0)
     with pytest.raises(InputError):
         path_metrics(cm, np.zeros(3), ())
+
+
+def test_a_turn_ending_between_corner_samples_is_interpolated():
+    """θ = b + shift between samples (shift 75° on a 30° circle): the end state's cost is linear
+    between its two samples, and it is valid only when both are."""
+    cm = corner_map(75.0)
+    turn = CornerTurn(0, 1, 0.0, 75.0, 0.0, 75.0)  # exit b = 0 holds δα into edge 2
+    m = path_metrics(cm, np.zeros(4), [turn], epsilon=0.01)
+    assert m.valid, m.violations
+    # samples 0, 30, 60 cost 1.0, 1.1, 1.2; the end at 75° costs 1.25; back to 1.0 on row 2
+    assert m.work == pytest.approx(0.25 + 0.01 * (75.0 + 3.0))
+    assert m.max_mm == pytest.approx(1.25)
+    assert m.rotation_deg.tolist() == [0.0, 0.0, 75.0, 75.0]
+    cm.corner_valid[0, np.flatnonzero(np.isclose(cm.corner_alpha_deg, 90.0))] = False
+    bad = path_metrics(cm, np.zeros(4), [turn], epsilon=0.01)
+    assert not bad.corner_ok[0]  # the far neighbour of 75° (90°) is invalid

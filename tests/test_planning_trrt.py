@@ -7,10 +7,13 @@ import sys
 import numpy as np
 import pytest
 
+from rmp._ompl import base
 from rmp.planning import gap, path_metrics, plan
-from rmp.planning.problem import prepare
+from rmp.planning.grid import DPSpec, backtrack, run_dp
+from rmp.planning.planner import snap_to_grid
+from rmp.planning.problem import default_epsilon, prepare, start_goal
 from rmp.planning.synthetic import synthetic_costmap
-from rmp.planning.trrt import MapModel
+from rmp.planning.trrt import MapModel, TRRTSettings, _make_objective
 
 
 def small_map(seed):
@@ -120,26 +123,35 @@ RUN = """
 import json, sys
 from rmp.planning import plan
 from rmp.planning.synthetic import synthetic_costmap
+from rmp.planning.trrt import TRRTSettings
 cm = synthetic_costmap(n_edges=2, rows_per_edge=50, n_alpha=61, dalpha_min_deg=-30.0,
                        dalpha_max_deg=30.0, n_blobs=3, seed=2)
-p = plan(cm, "trrt", "work", seed=int(sys.argv[1]))
+settings = TRRTSettings(restart_after=int(sys.argv[2])) if len(sys.argv) > 2 else None
+p = plan(cm, "trrt", "work", seed=int(sys.argv[1]), settings=settings)
 print(json.dumps({"k": p.extra["vertices_k"].tolist(),
                   "a": p.extra["vertices_coordinate_deg"].tolist(),
-                  "rows": p.dalpha_deg.tolist()}))
+                  "rows": p.dalpha_deg.tolist(), "attempts": p.extra["attempts"],
+                  "trees": p.extra["tree_values"]}))
 """
 
 
-def test_a_seed_reproduces_its_path_in_a_fresh_process():
-    def run(seed):
-        out = subprocess.run(
-            [sys.executable, "-c", RUN, str(seed)], capture_output=True, text=True, timeout=120
-        )
-        assert out.returncode == 0, out.stderr
-        return json.loads(out.stdout.strip().splitlines()[-1])
+def run_fresh(*args):
+    out = subprocess.run(
+        [sys.executable, "-c", RUN, *map(str, args)], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
-    a, b, c = run(11), run(11), run(12)
+
+def test_a_seed_reproduces_its_path_in_a_fresh_process():
+    a, b, c = run_fresh(11), run_fresh(11), run_fresh(12)
     assert a == b
     assert a["k"] != c["k"]  # another seed, another tree
+
+
+def test_restarts_count_iterations_so_a_seed_still_reproduces():
+    a, b = run_fresh(5, 15), run_fresh(5, 15)  # 15 iterations: most trees restart
+    assert a["attempts"] > 8 and a == b
 
 
 def test_corner_check_matches_sample_by_sample_sweeps():
@@ -160,3 +172,77 @@ def test_corner_check_matches_sample_by_sample_sweeps():
     for a, t in rng.integers(-180, 180, size=(400, 2)).astype(float):
         assert model.corner_ok(0, a, t) == (sweep_ok(a, t, 1) or sweep_ok(a, t, -1))
     assert model.corner_ok(0, -1e-15, -1e-15) == bool(cv[np.argmin(np.abs(theta))])
+
+
+def test_trrt_keeps_the_best_of_its_trees():
+    cm = small_map(1)
+    p = plan(cm, "trrt", "mean", seed=4)
+    values = p.extra["tree_values"]
+    assert p.extra["trees"] == 8 and len(values) == p.extra["solved_trees"] == 8
+    assert p.value == pytest.approx(min(values), rel=1e-12)
+    assert values[p.extra["chosen_tree"]] == min(values)
+    one = plan(cm, "trrt", "mean", seed=4, settings=TRRTSettings(trees=1))
+    assert one.extra["trees"] == 1 and len(one.extra["tree_values"]) == 1
+
+
+def test_snapping_returns_the_closest_feasible_grid_path():
+    """The nearest grid path (one column per run of rate window 0) when it is feasible, else
+    the tracking DP: either way no feasible grid path is closer in Σ |j - t|."""
+    cm = synthetic_costmap(
+        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
+    )
+    problem = prepare(cm, 2.0)
+    start, goal = start_goal(cm)
+    eps = default_epsilon(cm)
+    rng = np.random.default_rng(1)
+    alpha = np.asarray(cm.dalpha_deg)
+    best = plan(cm, "grid", "mean").dalpha_deg
+    for scale in (0.3, 3.0, 30.0):  # near a feasible path, then further off it
+        target = best + np.cumsum(rng.normal(0.0, scale / 10, cm.n_k))
+        cols, corners = snap_to_grid(problem, target, "work", eps, start, goal, None)
+        m = path_metrics(cm, alpha[cols], corners, eps)
+        assert m.valid, m.violations
+        t = (target - alpha[0]) / cm.dalpha_step_deg
+        tracking = np.abs(np.arange(cm.n_alpha)[None, :] - t[:, None])
+        spec = DPSpec(mode="sum", node=tracking, mask=problem.valid)
+        optimum = backtrack(problem, run_dp(problem, spec, start), goal).value
+        assert np.abs(cols - t).sum() == pytest.approx(optimum, rel=1e-12)
+
+
+def test_trrt_plans_short_edges_below_one_column_per_row():
+    """The 100-edge pocket's geometry (0.376° per row, -3.6° corner shifts) on 6 edges."""
+    cm = synthetic_costmap(
+        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
+    )
+    for objective in ("work", "max"):
+        grid = plan(cm, "grid", objective)
+        p = plan(cm, "trrt", objective, seed=2)
+        assert_feasible(cm, p)
+        assert p.value >= grid.value - 1e-12
+        print(f"{objective}: short edges, T-RRT gap {gap(p.value, grid.value):.3f}")
+
+
+def test_transition_test_sees_the_cost_rise_of_a_motion():
+    """By default T-RRT's transition test gets the positive cost variation alone (no ε·length,
+    no absolute cost level); ``transition="objective"`` hands it OMPL's motion cost."""
+    cm = small_map(0)
+    model = MapModel(prepare(cm, 2.0))
+    space = base.RealVectorStateSpace(2)
+    bounds = base.RealVectorBounds(2)
+    bounds.setLow(0, 0.0)
+    bounds.setHigh(0, 200.0)
+    bounds.setLow(1, -30.0)
+    bounds.setHigh(1, 30.0)
+    space.setBounds(bounds)
+    si = base.SpaceInformation(space)
+    s1, s2 = base.State(space), base.State(space)
+    s1[0], s1[1], s2[0], s2[1] = 10.0, 0.0, 20.0, 5.0
+    c1, c2 = model.cost(10.0, 0.0), model.cost(20.0, 5.0)
+    assert c1 > c2  # downhill from s1 to s2
+    eps = default_epsilon(cm)
+    for objective in ("work", "mean", "max"):
+        obj = _make_objective(objective, si, model, eps, {"cost": 0}, 1.0, "rise")
+        assert obj.motionCost(s1(), s2()).value() == 0.0
+        assert obj.motionCost(s2(), s1()).value() == pytest.approx(c1 - c2, rel=1e-12)
+    work = _make_objective("work", si, model, eps, {"cost": 0}, 1.0, "objective")
+    assert work.motionCost(s1(), s2()).value() == pytest.approx(eps * np.hypot(10.0, 5.0))

@@ -62,13 +62,37 @@ def exit_costs(problem: Problem, jg: JunctionGeometry) -> tuple[np.ndarray, np.n
 
     Linear between the two neighbouring samples; valid when both are (one when on a sample).
     """
+    key = ("exit_costs", jg.index)
+    hit = problem.cache.get(key)
+    if hit is not None:
+        return hit
     n_c = problem.n_c
     cc = problem.corner_cost[jg.index]
     cv = problem.corner_valid[jg.index]
     q0, fr = jg.exit_q, jg.exit_frac
     q1 = (q0 + 1) % n_c
     cost = np.where(fr == 0.0, cc[q0], (1.0 - fr) * cc[q0] + fr * cc[q1])
-    return cost, cv[q0] & ((fr == 0.0) | cv[q1])
+    out = problem.cache[key] = (cost, cv[q0] & ((fr == 0.0) | cv[q1]))
+    return out
+
+
+def _circle(problem: Problem, jg: JunctionGeometry, need_max: bool):
+    """Tables over the tripled corner circle: cost, steps, invalid/rise/drop prefix sums and
+    (when asked) the range-maximum table; cached per junction."""
+    key = ("circle", jg.index)
+    hit = problem.cache.get(key)
+    if hit is None:
+        cc = problem.corner_cost[jg.index]
+        cv = problem.corner_valid[jg.index]
+        c3 = np.concatenate([cc, cc, cc])
+        d3 = np.diff(c3)
+        bad = np.concatenate([[0], np.cumsum(np.tile(~cv, 3))])
+        up = np.concatenate([[0.0], np.cumsum(np.maximum(d3, 0.0))])
+        down = np.concatenate([[0.0], np.cumsum(np.maximum(-d3, 0.0))])
+        hit = problem.cache[key] = [c3, d3, bad, up, down, None]
+    if need_max and hit[5] is None:
+        hit[5] = _range_max_table(hit[0])
+    return hit
 
 
 def junction_sweeps(
@@ -83,8 +107,6 @@ def junction_sweeps(
     columns (rows of the tables) and the exits (columns of the tables) to those given.
     """
     n_c = problem.n_c
-    cc = problem.corner_cost[jg.index]
-    cv = problem.corner_valid[jg.index]
     cols = np.arange(problem.n_a) if cols is None else np.asarray(cols, dtype=np.int64)
     p0 = problem.col_corner[cols]
     p = p0[:, None] + n_c  # start sample on the tripled circle (middle copy)
@@ -93,12 +115,7 @@ def junction_sweeps(
     ex = np.arange(jg.n_e) if exits is None else np.asarray(exits, dtype=np.int64)
     pos, frac = jg.exit_pos[ex], jg.exit_frac[ex]
     theta = float(problem.costmap.corner_alpha_deg[0]) + c_step * pos
-    c3 = np.concatenate([cc, cc, cc])
-    d3 = np.diff(c3)
-    bad = np.concatenate([[0], np.cumsum(np.tile(~cv, 3))])
-    up = np.concatenate([[0.0], np.cumsum(np.maximum(d3, 0.0))])
-    down = np.concatenate([[0.0], np.cumsum(np.maximum(-d3, 0.0))])
-    table = _range_max_table(c3) if need_max else None
+    _, d3, bad, up, down, table = _circle(problem, jg, need_max)
     end_cost = exit_costs(problem, jg)[0][ex]
     frac = frac[None, :]
     on = frac == 0.0

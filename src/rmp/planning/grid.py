@@ -2,8 +2,10 @@
 
 The state is ``(row, column, winding)``; a path takes one column per row. Within an edge the step
 from row ``i`` to ``i + 1`` is a sliding-window minimum over the rate window (numpy, vectorised
-over δα). At a junction the step is an n_a × n_e sweep (``corners.junction_sweeps``) followed by
-an n_e × n_a rate-limited move from the corner exit to row ``i + 1``.
+over δα); a run of rows whose rate windows are 0 (less than one column per row: δα stays
+constant) is one vectorised step (``runs``). At a junction the step turns in place to every
+corner exit (``corner_dp.corner_step``: range-minimum queries on the unrolled corner circle, or
+the dense sweep tables for ``max``) and moves rate-limited from the exit to row ``i + 1``.
 
 Objectives (same definitions as ``objectives.path_metrics``):
 
@@ -17,9 +19,9 @@ Windings: the accumulated tool rotation is ``δα + S_s + 360 N - δα_start`` (
 the shifts before segment ``s``). With a rotation limit ``L`` the DP carries ``N`` and keeps
 ``|rotation| ≤ L`` at every row and corner exit; without a limit all windings merge.
 
-Ties go to the lowest index in the candidate order: lowest predecessor column; between the two
-sweeps to the same exit, the shorter turn (then the forward one); lowest exit (corner sample, then
-360° multiple); lowest winding.
+Ties go to the lowest index in the candidate order: lowest predecessor column within an edge;
+at a junction the shortest turn, then the forward sense (``corner_dp``); lowest exit; lowest
+winding.
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """``plan``: Algorithm 2 on a cost map with the T-RRT, the exact grid optimum or the baseline.
 
-Every result is re-scored by ``objectives.path_metrics`` so values of all planners compare. The
-T-RRT path is resampled at every row and snapped to the grid by the closest feasible grid path
-(least total |Δcolumn| to the resampled path, same DP machinery and constraints); its corner turns
-are then the best ones for the objective given those rows. A returned T-RRT or grid path is
-always forward-only, within the rate limit and valid.
+Every result is re-scored by ``objectives.path_metrics`` so values of all planners compare. Each
+T-RRT tree's path is resampled at every row and snapped to the grid by the closest feasible grid
+path (least total |Δcolumn| to the resampled path, same DP machinery and constraints); its
+corner turns are then the best ones for the objective given those rows; the plan keeps the tree
+whose snapped path scores best. A returned T-RRT or grid path is always forward-only, within the
+rate limit and valid.
 """
 
 from __future__ import annotations

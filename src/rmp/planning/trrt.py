@@ -53,30 +53,33 @@ _SEEDED = {"done": False}
 class TRRTSettings:
     """T-RRT parameters (OMPL names); ``range_k`` is the extension length in planner units.
 
-    ``None`` values keep OMPL's defaults, except ``frontier_threshold``: None is half the range
-    (OMPL's 1 % of the space extent exceeds the range on long paths, and its minimum-expansion
-    control then rejects every extension). ``goal_tolerance`` is the distance at which a tree state
-    counts as the goal (the snapped path ends exactly on the goal column). ``frame`` is the
-    second coordinate of the state space: ``"edge"`` is δα in each edge's own frame (Eq. 14);
-    ``"continuous"`` adds the shifts of the corners passed, so holding the coordinate across a
-    junction means no physical turn; ``"aligned"`` (default) offsets each edge so the valid
-    regions meet at the corners (``frame_offsets``). T-RRT's extension length (the range)
-    bounds how far δα can jump in one motion, also through a corner: without an offset that
-    lines the edges up, the tree cannot pass corners whose valid bands are shifted.
-    ``dalpha_scale`` multiplies the second coordinate (OMPL's distance, range and sampling box
-    see ``(k, scale · (δα + offset))``); None: ``1 / rate`` in path units per degree, capped to
-    [0.25, 1], so the rate cone of a forward motion is at least 45° wide in the planner's metric
-    on slow-rotating maps. ``trees``: independent trees per plan, the best path is kept.
-    ``restart_after_s``: a search without a solution after this long is restarted with a fresh
-    tree (the random stream goes on), the next slice twice as long, up to the time limit; the
-    time to a first solution of forward-only, rate-limited RRTs is heavy-tailed (a tree whose
-    frontier sits at dead ends near the goal rarely recovers). None: one search per tree.
+    ``range_k`` None is half the mean edge length in path units (l / 2: a motion crosses one
+    junction at most). ``frontier_threshold`` None is half the range (OMPL's 1 % of the space
+    extent exceeds the range on long paths, and its minimum-expansion control then rejects every
+    extension). ``temp_change_factor`` is OMPL's: a failed transition multiplies the temperature
+    by its exponential. ``goal_tolerance`` is the distance at which a tree state counts as the
+    goal (the snapped path ends exactly on the goal column). ``frame`` is the second coordinate
+    of the state space: ``"edge"`` is δα in each edge's own frame (Eq. 14); ``"continuous"``
+    adds the shifts of the corners passed, so holding the coordinate across a junction means no
+    physical turn; ``"aligned"`` (default) offsets each edge so the valid regions meet at the
+    corners (``frame_offsets``). T-RRT's extension length (the range) bounds how far δα can jump
+    in one motion, also through a corner: without an offset that lines the edges up, the tree
+    cannot pass corners whose valid bands are shifted. ``dalpha_scale`` multiplies the second
+    coordinate (OMPL's distance, range and sampling box see ``(k, scale · (δα + offset))``);
+    None: ``1 / rate`` in path units per degree, capped to [0.25, 1]. ``transition``: what the
+    transition test sees as a motion's cost (``_make_objective``). ``trees``: independent trees
+    per plan, the best path by the evaluator is kept. ``restart_after``: a tree without a
+    solution after this many T-RRT iterations is restarted (the random stream goes on), the next
+    budget twice as large, up to the time limit; counted in iterations, not seconds, so a seed
+    reproduces its plan. The time to a first solution of forward-only, rate-limited RRTs is
+    heavy-tailed (a tree whose frontier sits at dead ends, or whose temperature dropped to 0,
+    never recovers). None: one search per tree.
     """
 
-    range_k: float | None = 25.0
+    range_k: float | None = None
     goal_bias: float = 0.2
     init_temperature: float = 1e-4
-    temp_change_factor: float = 2.0
+    temp_change_factor: float = 0.2
     frontier_threshold: float | None = None
     frontier_node_ratio: float = 0.1
     goal_tolerance: float = 0.5
@@ -84,7 +87,7 @@ class TRRTSettings:
     dalpha_scale: float | None = None
     transition: str = "rise"
     trees: int = 8
-    restart_after: int | None = 20000
+    restart_after: int | None = 2000
     extra: dict = field(default_factory=dict)
 
 
@@ -121,42 +124,26 @@ class TRRTRun:
 
 
 def default_settings(objective: str) -> TRRTSettings:
-    """Settings tuned on synthetic 401 x 361 maps (``benchmarks/bench_planners_synthetic.py``).
+    """The settings of ``objective``: the same for all three, tuned with
+    ``benchmarks/bench_planners_synthetic.py`` and on the shipped paper_square job.
 
-    ``temp_change_factor`` is OMPL's: a failed transition multiplies the temperature by its
-    exponential. OMPL divides the temperature by ``exp(motion cost / (0.1 · cost range))`` after
-    an accepted transition; while the tree's cost range is still tiny that collapses the
-    temperature by hundreds of orders of magnitude, and a small factor (OMPL's 0.1) then needs
-    thousands of failed transitions to recover (the search stalls near the start). Factors of
-    2 (work) and 4 (mean, max) recover in a few hundred tests at equal path quality.
+    T-RRT's transition test sees the cost rise of each motion; a cold search (OMPL's
+    ``temp_change_factor`` 0.2, near its default 0.1) follows the valleys of the map, and the
+    best of 8 trees by the evaluator lands within a few per cent of the grid optimum for every
+    objective on the shipped job.
     """
-    return TRRTSettings(temp_change_factor=2.0 if objective == "work" else 4.0)
-
-
-def _prefix_bad(valid_row: np.ndarray) -> list:
-    """Prefix counts of the invalid columns of one row, as a list (fast scalar access)."""
-    return [0, *np.cumsum(~valid_row).tolist()]
-
-
-class _Rows:
-    """Rows of a table as Python lists, each converted on first use (long maps are sparse in
-    what a search touches)."""
-
-    __slots__ = ("_rows", "_make")
-
-    def __init__(self, n: int, make):
-        self._rows = [None] * n
-        self._make = make
-
-    def __getitem__(self, r: int) -> list:
-        row = self._rows[r]
-        if row is None:
-            row = self._rows[r] = self._make(r)
-        return row
+    del objective  # one setting serves all three
+    return TRRTSettings()
 
 
 class MapModel:
-    """Plain-Python tables of the cost map for the OMPL callbacks (bilinear cost, validity)."""
+    """Tables of the cost map for the OMPL callbacks (bilinear cost, validity), scalar access.
+
+    ``row_pref[r]`` and ``lower_pref[r]`` are prefix counts of invalid columns (n_a + 1) of row
+    ``r`` and of the lower row of the interval ``[k_r, k_{r+1}]`` (row r, or at a junction row
+    the corner seen from the next edge, ``θ = δα + shift``); ``corner_pref[n]`` the prefix counts
+    of invalid samples of corner ``n`` over three turns.
+    """
 
     def __init__(self, problem: Problem, offsets=None):
         cm = problem.costmap
@@ -166,11 +153,13 @@ class MapModel:
         self.k0, self.dk = float(k[0]), float(k[1] - k[0])
         self.uniform_k = bool(np.allclose(np.diff(k), self.dk, rtol=1e-9, atol=1e-12))
         self.k = k.tolist()
+        self.k_arr = k
         self.n_k, self.n_a = problem.n_k, problem.n_a
         self.a0, self.step = float(alpha[0]), float(cm.dalpha_step_deg)
         self.a_max = float(alpha[-1])
         cost = problem.cost
         valid = problem.valid
+        self.cost_tab = cost
         self.junction_k = [float(k[jg.row]) for jg in problem.junctions]
         vals = cost[valid]
         self.cost_floor = float(vals.min()) if vals.size else 0.0
@@ -180,44 +169,24 @@ class MapModel:
         self.n_c = n_c
         self.c_step = problem.corner_step_deg
         self.shift = [jg.shift_deg for jg in problem.junctions]
-        junction = {jg.row: jg for jg in problem.junctions}
-
-        def seen_from_next(jg):
+        pref = np.zeros((self.n_k, self.n_a + 1), dtype=np.int32)
+        np.cumsum(~valid, axis=1, dtype=np.int32, out=pref[:, 1:])
+        lower_pref = pref[:-1].copy()
+        self.corner_lower = {}
+        for jg in problem.junctions:
             # the corner seen from the next edge: δα of edge m+1 is the turn θ = δα + shift
             cc, cv = problem.corner_cost[jg.index], problem.corner_valid[jg.index]
             u = ((alpha + jg.shift_deg - self.c0) / self.c_step) % n_c
             q0 = np.floor(u + 1e-9).astype(np.int64) % n_c
             fr = np.where(np.abs(u - np.rint(u)) <= 1e-9, 0.0, u - np.floor(u))
             q1 = (q0 + 1) % n_c
-            return (1 - fr) * cc[q0] + fr * cc[q1], cv[q0] & ((fr == 0) | cv[q1])
-
-        def lower_cost(r):
-            jg = junction.get(r)
-            return self.row_cost[r] if jg is None else seen_from_next(jg)[0].tolist()
-
-        def lower_bad(r):
-            return self.row_bad[r] if r not in junction else self.lower_pref[r].tolist()
-
-        def corner_bad(n):
-            tripled = np.tile(~problem.corner_valid[n], 3)
-            return [0, *np.cumsum(tripled).tolist()]
-
-        # prefix counts of invalid columns, shape (n_k, n_a + 1); the lower row of the interval
-        # after a junction row is the corner seen from the next edge
-        pref = np.zeros((self.n_k, self.n_a + 1), dtype=np.int32)
-        np.cumsum(~valid, axis=1, dtype=np.int32, out=pref[:, 1:])
-        lower_pref = pref[:-1].copy()
-        for jg in problem.junctions:
-            lower_pref[jg.row] = _prefix_bad(seen_from_next(jg)[1])
+            self.corner_lower[jg.row] = (1 - fr) * cc[q0] + fr * cc[q1]
+            lower_pref[jg.row, 1:] = np.cumsum(~(cv[q0] & ((fr == 0) | cv[q1])))
         self.row_pref, self.lower_pref = pref, lower_pref
-        self.k_arr = k
-        self.row_cost = _Rows(self.n_k, lambda r: cost[r].tolist())
-        self.row_bad = _Rows(self.n_k, lambda r: pref[r].tolist())
-        self.upper_cost = _Rows(self.n_k - 1, lambda r: self.row_cost[r + 1])
-        self.upper_bad = _Rows(self.n_k - 1, lambda r: self.row_bad[r + 1])
-        self.lower_cost = _Rows(self.n_k - 1, lower_cost)
-        self.lower_bad = _Rows(self.n_k - 1, lower_bad)
-        self.corner_bad = _Rows(len(problem.junctions), corner_bad)
+        corner_pref = np.zeros((len(problem.junctions), 3 * n_c + 1), dtype=np.int32)
+        if n_c:
+            np.cumsum(np.tile(~problem.corner_valid, 3), axis=1, out=corner_pref[:, 1:])
+        self.corner_pref = corner_pref
         mm = np.asarray(cm.mm_per_k, dtype=float)
         self.rate_per_k = (problem.rate_deg_per_mm * mm[1:]).tolist()
         n_seg = len(problem.junctions) + 1
@@ -258,6 +227,11 @@ class MapModel:
         """Bilinear state cost (Eq. 10 interpolated) at planner coordinates (k, δα + offset)."""
         r, fr = self.interval(kv)
         av = self.to_dalpha(tv, self.off_row[r] if fr <= 1e-12 else self.off_up[r])
+        tab = self.cost_tab
+        if self.n_a == 1:
+            low = self.corner_lower.get(r) if fr > 1e-12 else None
+            c0 = float(tab[r, 0] if low is None else low[0])
+            return c0 + fr * (float(tab[r + 1, 0]) - c0)
         v = (av - self.a0) / self.step
         j = int(v)
         if j < 0:
@@ -265,13 +239,11 @@ class MapModel:
         elif j > self.n_a - 2:
             j = self.n_a - 2
         fa = v - j
-        lo = self.row_cost[r] if fr <= 1e-12 else self.lower_cost[r]
-        up = self.upper_cost[r]
-        if self.n_a == 1:
-            c0, c1 = lo[0], up[0]
-        else:
-            c0 = lo[j] + fa * (lo[j + 1] - lo[j])
-            c1 = up[j] + fa * (up[j + 1] - up[j])
+        low = self.corner_lower.get(r) if fr > 1e-12 else None
+        lo0, lo1 = (tab[r, j], tab[r, j + 1]) if low is None else (low[j], low[j + 1])
+        c0 = float(lo0 + fa * (lo1 - lo0))
+        up0, up1 = tab[r + 1, j], tab[r + 1, j + 1]
+        c1 = float(up0 + fa * (up1 - up0))
         return c0 + fr * (c1 - c0)
 
     def _cols(self, a_lo: float, a_hi: float) -> tuple[int, int]:
@@ -286,14 +258,14 @@ class MapModel:
         if av < self.a0 - 1e-9 or av > self.a_max + 1e-9:
             return False
         j0, j1 = self._cols(av, av)
+        j1 += 1
+        row = self.row_pref
         if fr <= 1e-12:
-            return self.row_bad[r][j1 + 1] - self.row_bad[r][j0] == 0
+            return bool(row[r, j1] == row[r, j0])
         if fr >= 1 - 1e-12:
-            return self.upper_bad[r][j1 + 1] - self.upper_bad[r][j0] == 0
-        return (
-            self.lower_bad[r][j1 + 1] - self.lower_bad[r][j0] == 0
-            and self.upper_bad[r][j1 + 1] - self.upper_bad[r][j0] == 0
-        )
+            return bool(row[r + 1, j1] == row[r + 1, j0])
+        low = self.lower_pref
+        return bool(low[r, j1] == low[r, j0] and row[r + 1, j1] == row[r + 1, j0])
 
     def segment_valid(self, k1: float, a1: float, k2: float, a2: float) -> bool:
         """Every grid cell the straight segment crosses is valid (one edge frame, k1 < k2).
@@ -321,14 +293,14 @@ class MapModel:
             return not (
                 np.any(low[rs, j1] - low[rs, j0]) or np.any(row[rs + 1, j1] - row[rs + 1, j0])
             )
-        lower, upper = self.lower_bad, self.upper_bad
+        low, row = self.lower_pref, self.row_pref
         for r in range(r1, r2 + 1):
             ka = k1 if r == r1 else self.k[r]
             kb = k2 if r == r2 else self.k[r + 1]
             aa = a1 + slope * (ka - k1)
             ab = a1 + slope * (kb - k1)
             j0, j1 = self._cols(aa, ab) if aa <= ab else self._cols(ab, aa)
-            if lower[r][j1 + 1] - lower[r][j0] or upper[r][j1 + 1] - upper[r][j0]:
+            if low[r, j1 + 1] != low[r, j0] or row[r + 1, j1 + 1] != row[r + 1, j0]:
                 return False
         return True
 
@@ -340,14 +312,14 @@ class MapModel:
             pa -= self.n_c
         if delta >= self.n_c:
             delta -= self.n_c
-        pref = self.corner_bad[n]
+        pref = self.corner_pref[n]
         lo = int(math.floor(pa + 1e-9))
         hi = int(math.ceil(pa + delta - 1e-9))
-        if pref[hi + 1] - pref[lo] == 0:
+        if pref[hi + 1] == pref[lo]:
             return True
         lo_b = int(math.floor(pa - (self.n_c - delta) + 1e-9)) + self.n_c
         hi_b = int(math.ceil(pa - 1e-9)) + self.n_c
-        return pref[hi_b + 1] - pref[lo_b] == 0
+        return bool(pref[hi_b + 1] == pref[lo_b])
 
     def motion_ok(self, k1: float, t1: float, k2: float, t2: float) -> bool:
         """Forward, rate-limited, valid motion; one junction at most (turn at the corner).
@@ -605,19 +577,19 @@ def solve_trrt(
         pdef.setOptimizationObjective(obj)
         return pdef
 
+    reach = settings.range_k
+    if reach is None:
+        reach = 0.5 * float(cm.k[-1] - cm.k[0]) / (len(problem.junctions) + 1)
+    frontier = 0.5 * reach if settings.frontier_threshold is None else settings.frontier_threshold
+
     def make_planner(pdef):
         planner = geometric.TRRT(si)
         planner.setProblemDefinition(pdef)
-        if settings.range_k is not None:
-            planner.setRange(settings.range_k)
+        planner.setRange(reach)
         planner.setGoalBias(settings.goal_bias)
         planner.setInitTemperature(settings.init_temperature)
         planner.setTempChangeFactor(settings.temp_change_factor)
-        frontier = settings.frontier_threshold
-        if frontier is None and settings.range_k is not None:
-            frontier = 0.5 * settings.range_k
-        if frontier is not None:
-            planner.setFrontierThreshold(frontier)
+        planner.setFrontierThreshold(frontier)
         planner.setFrontierNodeRatio(settings.frontier_node_ratio)
         planner.setup()
         return planner
