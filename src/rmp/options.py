@@ -36,3 +36,12 @@ class PlanOptions:
 
     def with_(self, **changes) -> PlanOptions:
         return replace(self, **changes)
+
+
+def job_setting(job, key: str, default: float, override: float | None = None) -> float:
+    """``override`` (a command-line option) if given, else the job's setting ``key``, else
+    ``default``."""
+    if override is not None:
+        return float(override)
+    value = (getattr(job, "settings", None) or {}).get(key)
+    return float(default if value is None else value)

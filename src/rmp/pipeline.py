@@ -18,16 +18,9 @@ import numpy as np
 
 from rmp import __version__
 from rmp.errors import InfeasibleTaskError
-from rmp.options import PlanOptions
+from rmp.options import PlanOptions, job_setting
 
 DEFAULT_RATE_DEG_PER_MM = 2.0
-
-
-def _setting(options_value, job, key, default):
-    if options_value is not None:
-        return options_value
-    value = (getattr(job, "settings", None) or {}).get(key)
-    return default if value is None else value
 
 
 def plan_job(
@@ -51,14 +44,12 @@ def plan_job(
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     space = RmpSpace.from_job(job)
     grid = GridSpec(
-        dk=float(_setting(options.dk, job, "dk", 1.0)),
-        dalpha_step_deg=float(_setting(options.dalpha_step_deg, job, "dalpha_step_deg", 1.0)),
-        wrist_margin_deg=float(_setting(options.wrist_margin_deg, job, "wrist_margin_deg", 5.0)),
+        dk=job_setting(job, "dk", 1.0, options.dk),
+        dalpha_step_deg=job_setting(job, "dalpha_step_deg", 1.0, options.dalpha_step_deg),
+        wrist_margin_deg=job_setting(job, "wrist_margin_deg", 5.0, options.wrist_margin_deg),
     )
-    rate = float(
-        _setting(
-            options.rate_deg_per_mm, job, "max_rotation_rate_deg_per_mm", DEFAULT_RATE_DEG_PER_MM
-        )
+    rate = job_setting(
+        job, "max_rotation_rate_deg_per_mm", DEFAULT_RATE_DEG_PER_MM, options.rate_deg_per_mm
     )
 
     with _Progress(options.progress, job.name) as progress:

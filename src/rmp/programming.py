@@ -195,22 +195,17 @@ def _check_joint_speeds(job, T: np.ndarray, q: np.ndarray, kinds, edges, ks) -> 
     ``$VEL.ORI1/2`` (the corner speed). Near the wrist singularity a small tool rotation can turn
     A4 and A6 a lot: such a plan is infeasible at the feed (exit 3), never written.
     """
+    from rmp.options import job_setting
     from rmp.output.job_outputs import DEFAULT_CORNER_SPEED_DEG_S
-    from rmp.output.verify import orientation_change
+    from rmp.output.verify import lin_joint_speeds
 
     robot = job.cell.robot
-    settings = getattr(job, "settings", None) or {}
-    ori = float(settings.get("corner_speed_deg_s") or DEFAULT_CORNER_SPEED_DEG_S)
+    ori = job_setting(job, "corner_speed_deg_s", DEFAULT_CORNER_SPEED_DEG_S)
     feed = float(job.process.feed_mm_min) / 60.0
     entering = float(job.process.entering_feed_mm_min) / 60.0
     i = np.arange(1, len(q))
     v = np.where(np.isin(kinds[i], ("plunge", "retract")), entering, feed)  # mm/s
-    d = np.linalg.norm(T[i, :3, 3] - T[i - 1, :3, 3], axis=-1)
-    swivel, turn = orientation_change(T[i - 1, :3, :3], T[i, :3, :3])
-    t = np.maximum.reduce([d / v, np.degrees(swivel) / ori, np.degrees(turn) / ori])
-    dq = np.abs(q[i] - q[i - 1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        speed = np.where(t[:, None] > 0, dq / t[:, None], np.where(dq > 1e-9, np.inf, 0.0))
+    speed = lin_joint_speeds(T[i - 1], T[i], q[i] - q[i - 1], v, ori, ori)
     ratio = speed / np.asarray(robot.qdot_max, float)
     if np.all(ratio <= 1.0):
         return

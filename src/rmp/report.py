@@ -102,15 +102,10 @@ def batch_table(summaries: list[dict], title: str) -> Table:
 
 def _job_name(path: Path) -> str | None:
     """The job's name (its output folder) from the job file alone; None if it cannot be read."""
-    from rmp.job import caex
-    from rmp.job.safexml import read_xml
+    from rmp.job.loader import read_job_element
 
     try:
-        root = read_xml(path, what="job file")
-        tops = caex.instance_elements(root)
-        if len(tops) != 1:
-            return None
-        return tops[0].get("Name") or Path(root.get("FileName") or path).stem
+        return read_job_element(Path(path))[1]
     except (RmpError, OSError, ValueError, TypeError):
         return None
 

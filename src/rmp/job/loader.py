@@ -99,6 +99,27 @@ def _edge_requests(path_ie, path: Path):
     return reqs
 
 
+def read_job_element(path: Path):
+    """The job's top-level InternalElement and its checked name (it names the output folder)."""
+    root = read_xml(path, what="job file")
+    caex.check_caex_root(root, path)
+    tops = caex.instance_elements(root)
+    if len(tops) != 1:
+        raise InputError(
+            f"a job file needs exactly one top-level InternalElement (the job), has {len(tops)}",
+            path,
+        )
+    job_ie = tops[0]
+    name = job_ie.get("Name") or Path(root.get("FileName")).stem
+    if not _JOB_NAME.match(name):
+        raise InputError(
+            f"job name '{name}' must be 1-64 letters, digits, '_', '-' or '.' (it names the "
+            "output folder)",
+            path,
+        )
+    return job_ie, name
+
+
 def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
     """Read and interpret an AutomationML job (all poses in the robot base frame).
 
@@ -128,22 +149,7 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     )
 
     p = Path(path)
-    root = read_xml(p, what="job file")
-    caex.check_caex_root(root, p)
-    tops = caex.instance_elements(root)
-    if len(tops) != 1:
-        raise InputError(
-            f"a job file needs exactly one top-level InternalElement (the job), has {len(tops)}",
-            p,
-        )
-    job_ie = tops[0]
-    name = job_ie.get("Name") or Path(root.get("FileName")).stem
-    if not _JOB_NAME.match(name):
-        raise InputError(
-            f"job name '{name}' must be 1-64 letters, digits, '_', '-' or '.' (it names the "
-            "output folder)",
-            p,
-        )
+    job_ie, name = read_job_element(p)
     job_dir = p.resolve().parent
     warnings: list[str] = []
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rmp.options import job_setting
 from rmp.output.krl import DEFAULT_MAX_LINES, krl_file_patterns, write_krl
 from rmp.output.outdir import atomic_output_dir
 from rmp.output.program import RobotProgram, make_program_name
@@ -23,11 +24,6 @@ DEFAULT_CDIS_MM = 0.5
 FIXED_FILES = ("costmap.csv", "path.csv", "summary.json", "costmap.png", "deviation.png")
 
 _CUT = ("plunge", "path", "corner")
-
-
-def _setting(job, key: str, default: float) -> float:
-    value = (getattr(job, "settings", None) or {}).get(key)
-    return float(default if value is None else value)
 
 
 def robot_program(job, motion, planned, options, rmp_version: str) -> RobotProgram:
@@ -53,8 +49,8 @@ def robot_program(job, motion, planned, options, rmp_version: str) -> RobotProgr
         home_deg=np.degrees(np.asarray(robot.home if home is None else home, float)),
         feed_m_s=float(process.feed_mm_min) / 60000.0,
         entering_feed_m_s=float(process.entering_feed_mm_min) / 60000.0,
-        ori_speed_deg_s=_setting(job, "corner_speed_deg_s", DEFAULT_CORNER_SPEED_DEG_S),
-        cdis_mm=_setting(job, "cdis_mm", DEFAULT_CDIS_MM),
+        ori_speed_deg_s=job_setting(job, "corner_speed_deg_s", DEFAULT_CORNER_SPEED_DEG_S),
+        cdis_mm=job_setting(job, "cdis_mm", DEFAULT_CDIS_MM),
         T_base_tcp=motion.T_base_tcp,
         q=motion.q,
         status=status,

@@ -664,6 +664,35 @@ def _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg):
     return [pos, axis], cov
 
 
+def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
+    """Axis speeds of LIN motions from ``T0`` to ``T1`` at their programmed speeds, rad/s.
+
+    The time of a LIN is the largest of its length / ``$VEL.CP``, its tool swivel /
+    ``$VEL.ORI1`` and its turn about the tool axis / ``$VEL.ORI2``.
+
+    Parameters
+    ----------
+    T0, T1 : ndarray, shape (m, 4, 4)
+        TCP frames at the start and the end of each motion.
+    dq : ndarray, shape (m, 6)
+        Joint change of each motion, rad.
+    vel_mm_s, ori1_deg_s, ori2_deg_s : array-like, shape (m,) or scalar
+
+    Returns
+    -------
+    ndarray, shape (m, 6)
+        |dq| / time (inf for a joint change in zero time).
+    """
+    d = np.linalg.norm(T1[:, :3, 3] - T0[:, :3, 3], axis=-1)
+    swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
+    t = np.maximum.reduce(
+        [d / vel_mm_s, np.degrees(swivel) / ori1_deg_s, np.degrees(rotation) / ori2_deg_s]
+    )
+    dq = np.abs(dq)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(t[:, None] > 0, dq / t[:, None], np.where(dq > 1e-9, np.inf, 0.0))
+
+
 def _speed_check(motions, T_tcp, q, solved, qdot_max) -> Check:
     n = len(motions)
     lin = np.array([i for i in range(1, n) if motions[i].command == "LIN"], int)
@@ -674,15 +703,10 @@ def _speed_check(motions, T_tcp, q, solved, qdot_max) -> Check:
     lin = np.array([i for i in lin if i not in set(no_vel) | set(unsolved)], int)
     worst_ratio, where = 0.0, ""
     if lin.size:
-        d = np.linalg.norm(T_tcp[lin, :3, 3] - T_tcp[lin - 1, :3, 3], axis=-1)  # mm
-        swivel, rotation = orientation_change(T_tcp[lin - 1, :3, :3], T_tcp[lin, :3, :3])
         v = np.array([motions[i].vel_cp for i in lin]) * 1000.0  # mm/s
         o1 = np.array([motions[i].vel_ori1 or np.inf for i in lin])
         o2 = np.array([motions[i].vel_ori2 or np.inf for i in lin])
-        t = np.maximum.reduce([d / v, np.degrees(swivel) / o1, np.degrees(rotation) / o2])
-        dq = np.abs(q[lin] - q[lin - 1])  # (m, 6)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            speed = np.where(t[:, None] > 0, dq / t[:, None], np.where(dq > 1e-9, np.inf, 0.0))
+        speed = lin_joint_speeds(T_tcp[lin - 1], T_tcp[lin], q[lin] - q[lin - 1], v, o1, o2)
         ratio = speed / qdot_max
         flat = int(np.argmax(ratio))
         i_w, j_w = divmod(flat, 6)

@@ -12,9 +12,6 @@ import numpy as np
 
 from rmp.errors import InputError
 
-#: The DoF names rmp can plan over, in the order of the RMP space axes.
-SUPPORTED_DOFS = ("k", "dalpha")
-
 
 def determine_dim(product, process, resource=None) -> int:
     """Eq. 13: dim_RMP = dim_product + dim_process + dim_resource.
@@ -24,17 +21,16 @@ def determine_dim(product, process, resource=None) -> int:
     redundancy is resolved by one fixed arm configuration).
     """
     dim_product = 1 if product.n_edges > 0 else 0
-    free = tuple(getattr(process, "free_dofs", ("A",)))
-    dim_process = len(free)
+    # the process reader admits exactly one free DoF, the A Range (δα); any other Range is
+    # rejected there (rmp.process.listing)
+    dim_process = 1
     dim_resource = 0
-    dim = dim_product + dim_process + dim_resource
-    if dim_product != 1 or dim_process != 1:
+    if dim_product != 1:
         raise InputError(
-            f"the RMP space needs exactly the path parameter k and one free process rotation; "
-            f"got {dim_product} product and {dim_process} process DoFs "
-            f"({', '.join(free) or 'none'})",
+            "the RMP space needs the path parameter k: the job selects no edge",
             getattr(process, "path", None),
         )
+    dim = dim_product + dim_process + dim_resource
     return dim
 
 
