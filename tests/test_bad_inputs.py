@@ -304,8 +304,8 @@ def _doc_line(text: str, needle: str) -> str:
 
 
 def test_limits_page_states_the_values_of_the_code():
-    from rmp.job.safexml import MAX_XML_BYTES, format_size
-    from rmp.job.units import MAX_INTEGER_DIGITS, MAX_MAGNITUDE
+    from rmp.io.safexml import MAX_XML_BYTES, format_size
+    from rmp.io.units import MAX_INTEGER_DIGITS, MAX_MAGNITUDE
     from rmp.process.listing import MAX_ANGLE_DEG, MAX_OFFSET_MM, MAX_TEETH, PARAMETER_RANGES
     from rmp.process.materials import MAX_MATERIALS_BYTES
     from rmp.product import MAX_PATH_EDGES, MAX_STL_BYTES, MAX_TRIANGLES
@@ -316,7 +316,7 @@ def test_limits_page_states_the_values_of_the_code():
 
     doc = (REPO / "docs" / "limits.md").read_text(encoding="utf-8")
     sizes = {
-        "rmp.job.safexml.MAX_XML_BYTES": MAX_XML_BYTES,
+        "rmp.io.safexml.MAX_XML_BYTES": MAX_XML_BYTES,
         "rmp.product.stl.MAX_STL_BYTES": MAX_STL_BYTES,
         "rmp.process.materials.MAX_MATERIALS_BYTES": MAX_MATERIALS_BYTES,
         "rmp.resource.files.MAX_FILE_BYTES": MAX_TOML_BYTES,
@@ -328,7 +328,11 @@ def test_limits_page_states_the_values_of_the_code():
     assert f"At most {MAX_GRID_STATES:,} states" in doc
     assert f"the limit of {MAX_GRID_STATES} states" in doc
     for kind, value in MAX_MAGNITUDE.items():
-        label = {"speed": "spindle speed", "rotation_rate": "rotation rate"}.get(kind, kind)
+        label = {
+            "speed": "spindle speed",
+            "rotation_rate": "rotation rate",
+            "angular_speed": "angular speed",
+        }.get(kind, kind)
         assert f"| {label} | {value:g} |" in doc, kind
     assert f"at most {MAX_INTEGER_DIGITS} digits" in doc
     assert f"limited to {MAX_COORD_MM:g} mm" in doc
@@ -376,7 +380,7 @@ def _ascii_copy(binary: Path, out: Path) -> Path:
 
 
 def test_size_caps_are_checked_before_reading(tmp_path):
-    from rmp.job.safexml import format_size, read_capped
+    from rmp.io.safexml import format_size, read_capped
 
     big = tmp_path / "big.xml"
     big.write_bytes(b"<r/>")

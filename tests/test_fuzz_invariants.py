@@ -26,9 +26,9 @@ from lxml import etree
 
 from rmp.errors import InfeasibleTaskError
 from rmp.job import load_job
-from rmp.options import PlanOptions
-from rmp.output import verify_program
 from rmp.pipeline import plan_job
+from rmp.settings import PlanOptions
+from rmp.verify import verify_program
 
 COMPARED = ("costmap.csv", "path.csv")
 

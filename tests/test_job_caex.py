@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from rmp.errors import InputError
-from rmp.job import caex
-from rmp.job.frames import frame_matrix, invert_frame, rotation_zyx
-from rmp.job.safexml import parse_xml_bytes
-from rmp.resource import matrix_from_abc
+from rmp.io import caex
+from rmp.io.safexml import parse_xml_bytes
+from rmp.job import frame_pose
+from rmp.resource import invert_pose, matrix_from_abc, pose_from_xyzabc
 
 NS = 'xmlns="http://www.dke.de/CAEX"'
 
@@ -24,7 +24,7 @@ def _frame(**kw):
         for k, v in kw.items()
         if not k.endswith("_unit")
     )
-    return caex.frame_attr(_ie(f'<Attribute Name="Frame">{subs}</Attribute>'), "j.aml")
+    return frame_pose(_ie(f'<Attribute Name="Frame">{subs}</Attribute>'), "j.aml")
 
 
 def test_frame_rotation_order_is_rz_ry_rx_extrinsic_xyz():
@@ -43,7 +43,7 @@ def test_frame_rotation_order_is_rz_ry_rx_extrinsic_xyz():
 def test_frame_rotation_matches_kuka_abc_of_the_resource_model():
     rng = np.random.default_rng(3)
     for rx, ry, rz in rng.uniform(-180, 180, (20, 3)):
-        T = frame_matrix(0, 0, 0, rx, ry, rz)
+        T = _frame(rx=rx, ry=ry, rz=rz)
         np.testing.assert_allclose(T[:3, :3], matrix_from_abc([rz, ry, rx]), atol=1e-12)
         # product of elementary rotations, applied x first
         cx, sx = np.cos(np.radians(rx)), np.sin(np.radians(rx))
@@ -55,13 +55,11 @@ def test_frame_rotation_matches_kuka_abc_of_the_resource_model():
         np.testing.assert_allclose(T[:3, :3], Rz @ Ry @ Rx, atol=1e-12)
 
 
-def test_rotation_zyx_vectorised_and_invert_frame():
-    a = np.linspace(-170, 170, 7)
-    R = rotation_zyx(a, 10.0, -20.0)
-    assert R.shape == (7, 3, 3)
-    np.testing.assert_allclose(R[3], rotation_zyx(a[3], 10, -20))
-    T = frame_matrix(10, -20, 30, 5, 6, 7)
-    np.testing.assert_allclose(invert_frame(T) @ T, np.eye(4), atol=1e-12)
+def test_frame_values_and_inverse():
+    assert caex.frame_values(_ie(""), "j.aml") is None
+    T = _frame(x=10, y=-20, z=30, rx=5, ry=6, rz=7)
+    np.testing.assert_allclose(T, pose_from_xyzabc([10, -20, 30, 7, 6, 5]), atol=1e-12)
+    np.testing.assert_allclose(invert_pose(T) @ T, np.eye(4), atol=1e-12)
 
 
 def test_frame_units_are_read_from_each_attribute():
@@ -88,7 +86,7 @@ def test_frame_units_are_read_from_each_attribute():
 )
 def test_bad_frame_components(body, words):
     with pytest.raises(InputError) as exc:
-        caex.frame_attr(_ie(f'<Attribute Name="Frame">{body}</Attribute>'), "j.aml")
+        caex.frame_values(_ie(f'<Attribute Name="Frame">{body}</Attribute>'), "j.aml")
     assert words in exc.value.message and exc.value.path == "j.aml"
 
 

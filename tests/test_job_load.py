@@ -9,8 +9,7 @@ from lxml import etree
 
 from rmp.errors import InputError
 from rmp.job import find_cells_dir, load_job
-from rmp.job.frames import frame_matrix
-from rmp.resource import ik_tcp_for_status, within_limits
+from rmp.resource import ik_tcp_for_status, pose_from_xyzabc, within_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 JOBS = ROOT / "jobs"
@@ -85,7 +84,7 @@ def test_paper_square_job():
     assert (cell.tool_number, cell.base_number, cell.spindle_output) == (1, 1, 1)
     assert cell.spindle_dwell_s == 3 and cell.approach_mm == 50
     np.testing.assert_allclose(np.degrees(cell.home_rad), [0, -90, 90, 0, 0, 0])
-    np.testing.assert_allclose(cell.T_base_krl_base, np.eye(4))
+    np.testing.assert_allclose(cell.T_base_krlbase, np.eye(4))
     assert cell.cutter.diameter_mm == 8 and cell.cutter.teeth == 4
 
 
@@ -93,7 +92,7 @@ def test_inclined_job_frames_follow_the_inclined_face():
     job = load_job(JOBS / "inclined_pocket" / "job.aml")
     theta = np.arctan2(60.0, 160.0)  # wedge: 40 mm high at x = -80, 100 mm at x = +80
     n_part = np.array([-np.sin(theta), 0.0, np.cos(theta)])  # outward normal of the incline
-    T = frame_matrix(1750, -300, 700, 0, 0, 30)  # the job's placement, in the robot base
+    T = pose_from_xyzabc([1750, -300, 700, 30, 0, 0])  # the job's placement, in the robot base
     n_base = T[:3, :3] @ n_part
     p = job.product
     assert abs(n_base[2]) < 0.95  # the tool axis is not vertical

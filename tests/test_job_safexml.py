@@ -5,7 +5,7 @@ import os
 import pytest
 
 from rmp.errors import InputError
-from rmp.job.safexml import parse_xml_bytes, read_xml, resolve_ref
+from rmp.io.safexml import parse_xml_bytes, read_xml, resolve_ref
 
 OK = b'<?xml version="1.0" encoding="UTF-8"?>\n<Process name="x"><a>1</a></Process>\n'
 

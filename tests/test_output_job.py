@@ -8,16 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("rmp.job")
-pytest.importorskip("rmp.planning")
-pytest.importorskip("rmp.programming")
-
-from rmp import planning  # noqa: E402
-from rmp.job import load_job  # noqa: E402
-from rmp.options import PlanOptions  # noqa: E402
-from rmp.output import read_krl, validate_summary, verify_program, write_job_outputs  # noqa: E402
-from rmp.programming import build_motion  # noqa: E402
-from rmp.rmpspace import GridSpec, RmpSpace, build_costmap  # noqa: E402
+from rmp import planning
+from rmp.job import load_job
+from rmp.krl import read_krl
+from rmp.motion import CUTTING, build_motion
+from rmp.output import validate_summary
+from rmp.pipeline import Plans, write_outputs
+from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
+from rmp.settings import PlanOptions, resolve_settings
+from rmp.verify import verify_program
 
 ROOT = Path(__file__).resolve().parents[1]
 JOB = ROOT / "jobs/paper_square/job.aml"
@@ -31,17 +30,17 @@ def planned_job():
     common = dict(objective="work", rate_deg_per_mm=2.0)
     planned = planning.plan(costmap, planner="grid", **common)
     baseline = planning.plan(costmap, planner="none", **common)
-    motion = build_motion(job, space, costmap, planned, job.cell.approach_mm)
+    settings = resolve_settings(job, PlanOptions(planner="grid", objective="work"))
+    motion = build_motion(job, space, costmap, planned, settings)
     return dict(
-        job=job, costmap=costmap, costmap_seconds=0.1, planned=planned, optimum=planned,
-        baseline=baseline, motion=motion, rmp_version="test",
-        options=PlanOptions(planner="grid", objective="work"),
+        job=job, settings=settings, costmap=costmap, costmap_seconds=0.1,
+        plans=Plans(planned, planned, baseline), motion=motion,
     )  # fmt: skip
 
 
 def test_outputs_are_complete_consistent_and_verify(planned_job, tmp_path):
     out = tmp_path / "paper_square"
-    summary = write_job_outputs(out_dir=out, **planned_job)
+    summary = write_outputs(out_dir=out, **planned_job)
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted(summary["files"]) == sorted([
         "paper_square.src", "paper_square.dat", "costmap.csv", "path.csv", "summary.json",
@@ -52,7 +51,7 @@ def test_outputs_are_complete_consistent_and_verify(planned_job, tmp_path):
     cm, motion = planned_job["costmap"], planned_job["motion"]
     assert doc["costmap"]["states"] == cm.n_k * cm.n_alpha
     assert len((out / "costmap.csv").read_text().splitlines()) == 1 + cm.n_k * cm.n_alpha
-    in_cut = np.isin(motion.kind, ("plunge", "path", "corner")).sum()
+    in_cut = np.isin(motion.kind, CUTTING).sum()
     assert len((out / "path.csv").read_text().splitlines()) == 1 + in_cut
     assert doc["plan"]["points"] == len(motion.kind)
     krl = read_krl(out / "paper_square.src")
@@ -65,8 +64,8 @@ def test_outputs_are_complete_consistent_and_verify(planned_job, tmp_path):
 def test_outputs_are_reproducible(planned_job, tmp_path):
     a = tmp_path / "a"
     b = tmp_path / "b"
-    write_job_outputs(out_dir=a, **planned_job)
-    write_job_outputs(out_dir=b, **planned_job)
+    write_outputs(out_dir=a, **planned_job)
+    write_outputs(out_dir=b, **planned_job)
     for name in ("paper_square.src", "paper_square.dat", "costmap.csv", "path.csv",
                  "summary.json"):  # fmt: skip
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
@@ -74,15 +73,15 @@ def test_outputs_are_reproducible(planned_job, tmp_path):
 
 def test_failure_while_writing_leaves_the_old_outputs(planned_job, tmp_path, monkeypatch):
     out = tmp_path / "paper_square"
-    write_job_outputs(out_dir=out, **planned_job)
+    write_outputs(out_dir=out, **planned_job)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(*args, **kwargs):
         raise RuntimeError("disk full while plotting")
 
     monkeypatch.setattr("rmp.output.plots.plot_deviation", broken)
-    changed = dict(planned_job, rmp_version="other")
+    changed = dict(planned_job, costmap_seconds=0.2)
     with pytest.raises(RuntimeError, match="disk full"):
-        write_job_outputs(out_dir=out, **changed)
+        write_outputs(out_dir=out, **changed)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["paper_square"]

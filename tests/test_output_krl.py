@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rmp.errors import InputError
-from rmp.output import (
+from rmp.krl import (
     RobotProgram,
     is_krl_name,
     make_program_name,
@@ -16,8 +16,6 @@ from rmp.output import (
     render_krl,
     write_krl,
 )
-
-pytest.importorskip("rmp.resource")
 
 
 def _rz(t):
@@ -41,7 +39,7 @@ def _kuka(abc_deg):
     return _rz(a) @ _ry(b) @ _rx(c)
 
 
-def square_program(n_per_edge=12, name="paper_square", T_base_BASE=None, rng_seed=0):
+def square_program(n_per_edge=12, name="paper_square", T_base_krlbase=None, rng_seed=0):
     """A synthetic 4-edge square program with corner turns, approach and retract.
 
     Poses only matter here (the writer does not use q); Status/Turn vary so their round trip is
@@ -127,7 +125,7 @@ def square_program(n_per_edge=12, name="paper_square", T_base_BASE=None, rng_see
         edge=np.array(edge),
         k=np.array(k),
         dalpha_deg=np.array(dal),
-        T_base_BASE=np.eye(4) if T_base_BASE is None else T_base_BASE,
+        T_base_krlbase=np.eye(4) if T_base_krlbase is None else T_base_krlbase,
     )
 
 
@@ -257,13 +255,13 @@ def test_split_calls_every_part_and_loses_nothing(tmp_path):
 
 
 def test_base_frame_expresses_points_in_base(tmp_path):
-    T_bB = np.eye(4)
-    T_bB[:3, :3] = _kuka([30.0, 0.0, 0.0])
-    T_bB[:3, 3] = [1000.0, -200.0, 300.0]
-    prog = square_program(n_per_edge=3, T_base_BASE=T_bB)
+    T_base_krlbase = np.eye(4)
+    T_base_krlbase[:3, :3] = _kuka([30.0, 0.0, 0.0])
+    T_base_krlbase[:3, 3] = [1000.0, -200.0, 300.0]
+    prog = square_program(n_per_edge=3, T_base_krlbase=T_base_krlbase)
     back = read_krl(write_krl(prog, tmp_path)[0])
     for m, T in zip(back.motions[1:-1], prog.T_base_tcp, strict=True):
-        np.testing.assert_allclose(T_bB @ _pose(np.array(m.values)), T, atol=1e-4)
+        np.testing.assert_allclose(T_base_krlbase @ _pose(np.array(m.values)), T, atol=1e-4)
 
 
 @pytest.mark.parametrize(

@@ -23,10 +23,11 @@ pytest.importorskip("rmp.process")
 pytest.importorskip("rmp.job.model")
 
 from rmp.job.model import Cell, Job  # noqa: E402
-from rmp.output import RobotProgram, verify_program, write_krl  # noqa: E402
+from rmp.krl import RobotProgram, write_krl  # noqa: E402
 from rmp.process import ProcessModel  # noqa: E402
 from rmp.product import ProductModel  # noqa: E402
 from rmp.product.model import edge_rotation  # noqa: E402
+from rmp.verify import verify_program  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 L = 100
@@ -62,7 +63,7 @@ def square_job():
         name="test cell", path=ROOT / "cells", robot=robot, end_effector=ee,
         T_world_base=np.eye(4), gravity_base_mm_s2=np.array([0, 0, -9810.0]), tool_number=4,
         base_number=2, spindle_output=7, spindle_dwell_s=2.0, cutter=None,
-        T_base_krl_base=T_base_B, home_rad=np.asarray(robot.home, float),
+        T_base_krlbase=T_base_B, home_rad=np.asarray(robot.home, float),
     )  # fmt: skip
     return Job("square", ROOT / "square.aml", cell, product, process, "ST-37", {})
 
@@ -140,7 +141,7 @@ def program(square_job):
         spindle_dwell_s=2.0, home_deg=np.degrees(robot.home), feed_m_s=0.005,
         entering_feed_m_s=0.001, ori_speed_deg_s=ORI_SPEED, cdis_mm=0.5, T_base_tcp=T, q=q,
         status=S, turn=Tn, kind=kinds, edge=edges, k=ks, dalpha_deg=als,
-        T_base_BASE=job.cell.T_base_krl_base,
+        T_base_krlbase=job.cell.T_base_krlbase,
     )  # fmt: skip
 
 
@@ -327,7 +328,7 @@ def test_unreadable_program_is_input_error(square_job, tmp_path):
 
 
 def test_select_turn_matches_a_brute_force_choice():
-    from rmp.output.verify import select_turn
+    from rmp.verify.program import select_turn
 
     rng = np.random.default_rng(3)
     q_min = np.radians([-185, -140, -120, -350, -122.5, -350.0])
@@ -354,7 +355,7 @@ def test_select_turn_matches_a_brute_force_choice():
 
 
 def test_orientation_change_separates_swivel_and_rotation():
-    from rmp.output.verify import orientation_change
+    from rmp.motion import orientation_change
 
     rng = np.random.default_rng(5)
     A = resource.matrix_from_abc(rng.uniform(-180, 180, (50, 3)))

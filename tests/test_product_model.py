@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from rmp.job.frames import frame_matrix
 from rmp.product import ProductModel, build_product_model, edge_rotation
 from rmp.product.selection import SelectedEdge
+from rmp.resource import pose_from_xyzabc
 
 SQUARE = np.array([[0, 0, 0], [86, 0, 0], [86, 86, 0], [0, 86, 0]], float)
 
@@ -89,7 +89,7 @@ def test_build_product_model_places_edges_in_the_robot_base():
             "b", "E2", np.array([10.0, 0, 0]), np.array([10.0, 5, 0]), np.array([0.0, 0, 1])
         ),
     ]
-    T = frame_matrix(1000, -200, 700, 0, 0, 90)  # part turned 90 deg about z
+    T = pose_from_xyzabc([1000, -200, 700, 90, 0, 0])  # part turned 90 deg about z
     p = build_product_model(sel, T, l=20)
     np.testing.assert_allclose(p.starts_mm, [[1000, -200, 700], [1000, -190, 700]], atol=1e-9)
     np.testing.assert_allclose(p.ends_mm[1], [995, -190, 700], atol=1e-9)

@@ -235,7 +235,7 @@ def test_error_line_and_exit_code_in_a_subprocess(tmp_path):
     bad = _write(tmp_path, doc)
     code = (
         "import sys\n"
-        "from rmp.cli import print_error\n"
+        "from rmp.console import print_error\n"
         "from rmp.errors import RmpError\n"
         "from rmp.resource import load_robot\n"
         "try:\n"

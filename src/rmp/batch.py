@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rmp.errors import EXIT_BAD_INPUT, EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, RmpError
-from rmp.options import PlanOptions
+from rmp.settings import PlanOptions
 
 #: Ranking of exit codes for "the worst of the jobs": infeasible and bad input outrank success.
 _SEVERITY = {EXIT_OK: 0, EXIT_INFEASIBLE: 1, EXIT_BAD_INPUT: 2, EXIT_INTERNAL: 3}

@@ -14,6 +14,7 @@ import sys
 import typer
 
 from rmp import __version__
+from rmp.console import print_error
 from rmp.errors import EXIT_INTERNAL, RmpError
 
 app = typer.Typer(
@@ -53,32 +54,6 @@ app.command("edges")(_edges.edges)
 app.command("inspect")(_inspect.inspect)
 app.command("plan")(_plan.plan)
 app.command("verify")(_verify.verify)
-
-
-def print_error(text: str) -> None:
-    """Print one red ``error: ...`` line on stderr (plain when stderr is not a terminal)."""
-    line = "error: " + " ".join(text.split())
-    if sys.stderr.isatty():
-        from rich.console import Console
-
-        Console(stderr=True, highlight=False, soft_wrap=True).print(
-            line, style="bold red", markup=False
-        )
-    else:
-        sys.stderr.write(line + "\n")
-
-
-def print_warning(text: str) -> None:
-    """Print one yellow ``warning: ...`` line on stderr (plain when stderr is not a terminal)."""
-    line = "warning: " + " ".join(text.split())
-    if sys.stderr.isatty():
-        from rich.console import Console
-
-        Console(stderr=True, highlight=False, soft_wrap=True).print(
-            line, style="yellow", markup=False
-        )
-    else:
-        sys.stderr.write(line + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:

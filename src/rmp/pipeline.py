@@ -1,26 +1,75 @@
 """One job from file to program: Algorithm 2 end to end, then the outputs of ``rmp plan``.
 
-1. Interpret the job (product, process, resource) and the RMP space (Eq. 13-14).
+1. Interpret the job (product, process, resource), resolve the run's settings once, and build
+   the RMP space (Eq. 13-14).
 2. The deviation cost map on the (k, δα) grid (Eq. 7-11) with its validity layers.
 3. Start and goal (Eq. 15) and the planner: T-RRT (the paper), the exact grid optimum, or the
    non-optimised baseline; the optimum and the baseline are reported beside every plan.
 4. The motion that executes the plan (joint solutions, corner turns, approach and retract), the
-   joint torques and deflections along it, and the files: KRL, CSVs, summary.json, plots — written
-   to a temporary folder and moved into place only when everything succeeded.
+   joint torques and deflections along it, and the files: KRL, CSVs, summary.json, plots —
+   written to a temporary folder and moved into place only when everything succeeded.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from contextlib import AbstractContextManager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from rmp import __version__
+from rmp import __version__, planning
 from rmp.errors import InfeasibleTaskError
-from rmp.options import PlanOptions, job_setting
+from rmp.job import Job, load_job
+from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
+from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
+from rmp.output import (
+    atomic_output_dir,
+    build_summary,
+    costmap_stats,
+    write_costmap_csv,
+    write_path_csv,
+    write_summary,
+)
+from rmp.planning import PlannedPath
+from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
+from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 
-DEFAULT_RATE_DEG_PER_MM = 2.0
+#: The files every run writes besides the KRL program (for removing outputs of earlier runs).
+FIXED_FILES = ("costmap.csv", "path.csv", "summary.json", "costmap.png", "deviation.png")
+
+
+class NoProgress:
+    """The progress reporter of a run that shows none (the interface :func:`plan_job` calls:
+    ``costmap(rows_done, n_k)`` and ``stage(text)``, as a context manager)."""
+
+    def __enter__(self) -> NoProgress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def costmap(self, done: int, total: int) -> None:
+        """Cost-map rows done of total."""
+
+    def stage(self, text: str) -> None:
+        """The next stage of the run begins."""
+
+
+#: Makes the progress reporter of a job from its name.
+ProgressFactory = Callable[[str], AbstractContextManager]
+
+
+@dataclass(frozen=True)
+class Plans:
+    """The planned path and, beside it, the grid optimum (None when not computed) and the
+    δα = 0 baseline."""
+
+    planned: PlannedPath
+    optimum: PlannedPath | None
+    baseline: PlannedPath
 
 
 def plan_job(
@@ -28,137 +77,180 @@ def plan_job(
     out_dir: Path | None,
     options: PlanOptions,
     out_parent: Path | None = None,
+    progress: ProgressFactory | None = None,
 ) -> tuple[dict, Path]:
     """Plan ``job_file`` and write its outputs; returns (summary, the folder written).
 
     ``out_dir`` is the job's own folder; when it is None the folder is ``out_parent/<job name>``
-    (``build/<job name>`` by default).
+    (``build/<job name>`` by default). ``progress(job_name)`` makes the run's progress reporter
+    (see :class:`NoProgress`); none by default.
     """
-    from rmp import output, planning
-    from rmp.job import load_job
-    from rmp.programming import build_motion
-    from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
-
     job = load_job(job_file, cells_dir=options.cells_dir)
+    settings = resolve_settings(job, options)
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     space = RmpSpace.from_job(job)
-    grid = GridSpec(
-        dk=job_setting(job, "dk", 1.0, options.dk),
-        dalpha_step_deg=job_setting(job, "dalpha_step_deg", 1.0, options.dalpha_step_deg),
-        wrist_margin_deg=job_setting(job, "wrist_margin_deg", 5.0, options.wrist_margin_deg),
-    )
-    rate = job_setting(
-        job, "max_rotation_rate_deg_per_mm", DEFAULT_RATE_DEG_PER_MM, options.rate_deg_per_mm
-    )
-
-    with _Progress(options.progress, job.name) as progress:
+    with (progress or (lambda name: NoProgress()))(job.name) as reporter:
         t0 = time.perf_counter()
-        given = [n for n, v in (("--dk", options.dk), ("--dalpha-step", options.dalpha_step_deg))
-                 if v is not None]  # fmt: skip
         costmap = build_costmap(
-            job, space, grid, on_progress=progress.costmap, grid_source="/".join(given) or None
+            job,
+            space,
+            GridSpec(settings.dk, settings.dalpha_step_deg, settings.wrist_margin_deg),
+            on_progress=reporter.costmap,
+            grid_source=settings.grid_source,
+            status=settings.status,
         )
         costmap_seconds = time.perf_counter() - t0
-
-        common = dict(objective=options.objective, rate_deg_per_mm=rate)
-        if options.epsilon is not None:
-            common["epsilon"] = options.epsilon
-        progress.stage(f"planning ({options.planner}, {options.objective})")
-        planned = planning.plan(
-            costmap,
-            planner=options.planner,
-            seed=options.seed,
-            time_limit_s=options.time_limit_s,
-            **common,
-        )
-        if not planned.valid:
-            what = "the baseline (δα = 0)" if options.planner == "none" else "the plan"
-            reason = planned.violations[0] if planned.violations else "invalid"
-            raise InfeasibleTaskError(f"{what} is not executable: {reason}", job.path)
-        optimum = None
-        if options.planner == "trrt" and options.compute_optimum:
-            progress.stage("grid optimum")
-            optimum = planning.plan(costmap, planner="grid", **common)
-        elif options.planner == "grid":
-            optimum = planned
-        baseline = planning.plan(costmap, planner="none", **common)
-
-        progress.stage("writing program and files")
-        motion = build_motion(job, space, costmap, planned, job.cell.approach_mm)
-        summary = output.write_job_outputs(
-            job=job,
-            out_dir=Path(out_dir),
-            options=options,
-            costmap=costmap,
-            costmap_seconds=costmap_seconds,
-            planned=planned,
-            optimum=optimum,
-            baseline=baseline,
-            motion=motion,
-            rmp_version=__version__,
-            max_lines=options.max_lines,
+        plans = run_planners(job, costmap, settings, reporter)
+        reporter.stage("writing program and files")
+        motion = build_motion(job, space, costmap, plans.planned, settings)
+        summary = write_outputs(
+            job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion
         )
     return summary, Path(out_dir)
 
 
-class _Progress:
-    """rich progress bars on stderr for one job (a no-op when disabled)."""
+def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) -> Plans:
+    """The plan of the chosen planner, the grid optimum beside it, and the baseline.
 
-    def __init__(self, enabled: bool, name: str):
-        self.enabled = enabled
-        self.name = name
-        self._bar = None
-        self._stage = None
-
-    def __enter__(self) -> _Progress:
-        if self.enabled:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                Progress,
-                SpinnerColumn,
-                TaskProgressColumn,
-                TimeElapsedColumn,
-            )
-
-            self._bar = Progress(
-                SpinnerColumn(),
-                "[progress.description]{task.description}",
-                BarColumn(),
-                TaskProgressColumn(),
-                TimeElapsedColumn(),
-                console=Console(stderr=True),
-                transient=True,
-            )
-            self._bar.__enter__()
-            self._map = self._bar.add_task(f"{self.name}: cost map", total=None)
-        return self
-
-    def costmap(self, done: int, total: int) -> None:
-        if self._bar is not None:
-            self._bar.update(self._map, completed=done, total=total)
-
-    def stage(self, text: str) -> None:
-        if self._bar is not None:
-            if self._stage is not None:
-                self._bar.update(self._stage, completed=1, total=1)
-            self._stage = self._bar.add_task(f"{self.name}: {text}", total=None)
-
-    def __exit__(self, *exc) -> None:
-        if self._bar is not None:
-            self._bar.__exit__(*exc)
+    Raises InfeasibleTaskError when the chosen plan is not executable.
+    """
+    progress = progress or NoProgress()
+    common = dict(objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm)
+    if settings.epsilon is not None:
+        common["epsilon"] = settings.epsilon
+    progress.stage(f"planning ({settings.planner}, {settings.objective})")
+    planned = planning.plan(
+        costmap,
+        planner=settings.planner.value,
+        seed=settings.seed,
+        time_limit_s=settings.time_limit_s,
+        **common,
+    )
+    if not planned.valid:
+        what = "the baseline (δα = 0)" if settings.planner is Planner.none else "the plan"
+        reason = planned.violations[0] if planned.violations else "invalid"
+        raise InfeasibleTaskError(f"{what} is not executable: {reason}", job.path)
+    optimum = None
+    if settings.planner is Planner.trrt and settings.compute_optimum:
+        progress.stage("grid optimum")
+        optimum = planning.plan(costmap, planner=Planner.grid.value, **common)
+    elif settings.planner is Planner.grid:
+        optimum = planned
+    baseline = planning.plan(costmap, planner=Planner.none.value, **common)
+    return Plans(planned, optimum, baseline)
 
 
-def path_loads(job, motion) -> dict[str, np.ndarray]:
-    """Joint torques, deflections and TCP deviation at every motion point (for path.csv)."""
-    from rmp.resource import joint_deflection, joint_torques, tcp_deviation
+def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarray, np.ndarray]:
+    """Deviation (n_k, 3) and validity (n_k,) of the baseline's states on the map (NaN where
+    its rotation is off the grid)."""
+    j = np.asarray(baseline.j, int)
+    rows = np.arange(j.size)
+    col = np.clip(j, 0, None)
+    dx = np.where((j >= 0)[:, None], np.asarray(costmap.dx_mm, float)[rows, col], np.nan)
+    valid = (j >= 0) & np.asarray(costmap.valid, bool)[rows, col]
+    return dx, valid
 
-    robot, ee = job.cell.robot, job.cell.end_effector
-    force = motion.T_base_tcp[:, :3, :3] @ np.asarray(job.process.force_vector_N, float)
-    in_cut = np.isin(motion.kind, ("plunge", "path", "corner"))
-    force = np.where(in_cut[:, None], force, 0.0)  # no process force outside the material
-    tau = joint_torques(robot, ee, motion.q, job.cell.gravity_base_mm_s2, force)
-    dq = joint_deflection(robot.compliance, tau)
-    dx = tcp_deviation(robot, ee, motion.q, dq)
-    return {"tau_Nmm": tau, "dq_rad": dq, "dx_mm": dx}
+
+def _warnings(job: Job, plans: Plans) -> list[str]:
+    out = [str(w) for w in job.warnings]
+    out += [str(w) for w in job.process.warnings]
+    if not plans.planned.valid:
+        out += [f"planned path: {v}" for v in plans.planned.violations]
+    if not plans.baseline.valid:
+        first = plans.baseline.violations[0] if plans.baseline.violations else "infeasible"
+        out.append(f"the non-optimised baseline is not feasible ({first})")
+    return out
+
+
+def _write_tables(tmp: Path, costmap: CostMap, program: RobotProgram, loads: PathLoads) -> None:
+    cut = is_kind(program.kind, CUTTING)
+    write_costmap_csv(tmp / "costmap.csv", costmap)
+    write_path_csv(
+        tmp / "path.csv",
+        k=program.k[cut],
+        dalpha_deg=program.dalpha_deg[cut],
+        T_base_tcp=program.T_base_tcp[cut],
+        q=program.q[cut],
+        status=program.status[cut],
+        turn=program.turn[cut],
+        tau_Nmm=loads.tau_Nmm[cut],
+        dq_rad=loads.dq_rad[cut],
+        dx_mm=loads.dx_mm[cut],
+    )
+
+
+def _write_plots(tmp, job, settings, costmap, plans, program, loads) -> None:
+    from rmp.output.plots import plot_costmap, plot_deviation
+
+    labels = tuple(job.product.labels) or tuple(job.product.edge_ids)
+    title = f"{job.name}: {settings.planner} / {settings.objective}"
+    planned, baseline = plans.planned, plans.baseline
+    on_path = is_kind(program.kind, ON_PATH)
+    base_dx, base_valid = _baseline_on_map(costmap, baseline)
+    plot_costmap(
+        tmp / "costmap.png", costmap, planned.k, planned.dalpha_deg,
+        baseline.k, baseline.dalpha_deg, edge_labels=labels, title=title,
+    )  # fmt: skip
+    plot_deviation(
+        tmp / "deviation.png", program.k[on_path], loads.dx_mm[on_path],
+        baseline.k, base_dx, costmap=costmap, edge_labels=labels, title=title,
+        baseline_valid=base_valid,
+    )  # fmt: skip
+
+
+def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> dict:
+    planned, baseline = plans.planned, plans.baseline
+    return build_summary(
+        job=job.name,
+        program=program.name,
+        planner=settings.planner.value,
+        objective=settings.objective.value,
+        seed=planned.seed,
+        rmp_version=__version__,
+        costmap=costmap_stats(costmap, costmap_seconds),
+        plan={
+            "seconds": float(planned.seconds),
+            "points": program.n_points,
+            "mean_dev_mm": float(planned.mean_mm),
+            "max_dev_mm": float(planned.max_mm),
+            "mechanical_work": float(planned.work),
+            "objective_value": float(planned.value),
+        },
+        baseline={
+            "valid": bool(baseline.valid),
+            "mean_dev_mm": float(baseline.mean_mm),
+            "max_dev_mm": float(baseline.max_mm),
+            "mechanical_work": float(baseline.work),
+        },
+        files=files,
+        optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
+        warnings=_warnings(job, plans),
+    )
+
+
+def write_outputs(
+    job: Job,
+    out_dir: Path,
+    settings: Settings,
+    costmap: CostMap,
+    costmap_seconds: float,
+    plans: Plans,
+    motion: Motion,
+) -> dict:
+    """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
+    summary."""
+    program = program_from_motion(job, motion, settings, plans.planned.seed, __version__)
+    loads = path_loads(job, motion)
+    patterns = [*krl_file_patterns(program.name), *FIXED_FILES]
+    with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
+        files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
+        _write_tables(tmp, costmap, program, loads)
+        files += ["costmap.csv", "path.csv"]
+        if settings.plots:
+            _write_plots(tmp, job, settings, costmap, plans, program, loads)
+            files += ["costmap.png", "deviation.png"]
+        files.append("summary.json")
+        summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files)
+        write_summary(tmp / "summary.json", summary)
+    return summary

@@ -116,7 +116,7 @@ def inspect_document(job) -> dict:
             "controller": cell.controller,
             "tool_number": cell.tool_number,
             "base_number": cell.base_number,
-            "T_base_krl_base": _r(cell.T_base_krl_base),
+            "T_base_krlbase": _r(cell.T_base_krlbase),
             "spindle_output": cell.spindle_output,
             "spindle_dwell_s": cell.spindle_dwell_s,
             "home_deg": _r(np.degrees(cell.home_rad)),

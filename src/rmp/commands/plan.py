@@ -9,25 +9,19 @@ The exit code is the worst of the jobs: 0 done, 2 bad input, 3 infeasible task, 
 from __future__ import annotations
 
 import sys
-from enum import StrEnum
 from pathlib import Path
 
 import typer
 
 from rmp.errors import InputError
-from rmp.options import DEFAULT_SEED, DEFAULT_TIME_LIMIT_S, PlanOptions
-
-
-class Planner(StrEnum):
-    trrt = "trrt"
-    grid = "grid"
-    none = "none"
-
-
-class Objective(StrEnum):
-    work = "work"
-    mean = "mean"
-    max = "max"
+from rmp.settings import (
+    DEFAULT_MAX_LINES,
+    DEFAULT_SEED,
+    DEFAULT_TIME_LIMIT_S,
+    Objective,
+    Planner,
+    PlanOptions,
+)
 
 
 def _check_positive(value: float | None, option: str) -> None:
@@ -65,7 +59,9 @@ def plan(
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Do not write the PNG plots."),
     max_lines: int = typer.Option(
-        2000, "--max-lines", help="Split the KRL program into parts above this many lines."
+        DEFAULT_MAX_LINES,
+        "--max-lines",
+        help="Split the KRL program into parts above this many lines.",
     ),
 ) -> None:
     """Plan the stiffest tool rotation and write KRL, CSVs, summary.json and plots."""
@@ -95,7 +91,7 @@ def plan(
         max_lines=max_lines,
         progress=interactive,
     )
-    from rmp.report import run_jobs
+    from rmp.commands.report import run_jobs
 
     code = run_jobs([Path(j) for j in jobs], out, options, workers, json_out, quiet)
     raise typer.Exit(code)

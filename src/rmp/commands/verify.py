@@ -20,8 +20,8 @@ def verify(
 ) -> None:
     """Check a KRL program against its job: limits, accuracy, Status, joint speeds."""
     from rmp.job import load_job
-    from rmp.output.krl_read import read_krl
-    from rmp.output.verify import verify_program
+    from rmp.krl.reader import read_krl
+    from rmp.verify.program import verify_program
 
     krl = read_krl(program)  # an unreadable program is bad input (exit 2) before the job loads
     the_job = load_job(job, cells_dir=cells)

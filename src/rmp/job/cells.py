@@ -28,9 +28,11 @@ from pathlib import Path
 import numpy as np
 
 from rmp.errors import InputError
-from rmp.job import caex
+from rmp.io import caex
+from rmp.io.safexml import read_xml, resolve_ref
+from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Cutter, Table
-from rmp.job.safexml import read_xml, resolve_ref
+from rmp.resource import load_end_effector, load_robot
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
 DEFAULT_GRAVITY_MM_S2 = np.array([0.0, 0.0, -9810.0])
@@ -88,8 +90,6 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         Hostile or malformed XML, missing elements or attributes, references outside the
         library, bad values, or a robot/tool file the resource loaders reject.
     """
-    from rmp.resource import load_end_effector, load_robot
-
     p = Path(path)
     root_dir = Path(cells_root).resolve()
     root = read_xml(p, what="cell file")
@@ -103,7 +103,7 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     name = cell_ie.get("Name") or p.parent.name
 
     robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
-    T_world_base = caex.frame_attr(robot_ie, p)
+    T_world_base = frame_pose(robot_ie, p)
     T_world_base = np.eye(4) if T_world_base is None else T_world_base
     robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
     robot = load_robot(robot_path)
@@ -139,7 +139,7 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     approach = caex.attr_quantity(ctrl, "SafeApproachHeight", "length", p, default=50.0)
     if not 0.0 < approach <= 2000.0:
         raise InputError(f"SafeApproachHeight {approach:g} mm outside (0, 2000] mm", p)
-    T_base_krl = caex.frame_attr(ctrl, p, name="BaseFrame")
+    T_base_krl = frame_pose(ctrl, p, name="BaseFrame")
     T_base_krl = np.eye(4) if T_base_krl is None else T_base_krl
     home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
     home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
@@ -159,7 +159,7 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         raise InputError("a cell may have one table (role StaticObject)", p)
     if tables:
         t = tables[0]
-        T_table = caex.frame_attr(t, p)
+        T_table = frame_pose(t, p)
         size = caex.vector_attr(t, "Size", "length", p)
         if size is not None and np.any(size <= 0):
             raise InputError("table Size must be positive", p)
@@ -183,7 +183,7 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         spindle_output=spindle_output,
         spindle_dwell_s=float(dwell),
         cutter=cutter,
-        T_base_krl_base=T_base_krl,
+        T_base_krlbase=T_base_krl,
         home_rad=home,
         approach_mm=float(approach),
         controller=controller,

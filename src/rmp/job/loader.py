@@ -14,8 +14,9 @@ it — holding three PPR elements found by role:
 * role ``Process``: ``ExternalDataReference`` to the process XML (Listing 1 form).
 
 Optional ``PlanningSettings`` on the job element: ``l``, ``dk``, ``DalphaStep``,
-``MaxRotationRate``, ``Status``, ``WristMargin``. The job's STL and process XML must lie in the
-job's folder (or below it). The format is documented in full in docs/job-format.md.
+``MaxRotationRate``, ``Status``, ``WristMargin``, ``CornerSpeed``, ``BlendDistance``. The
+job's STL and process XML must lie in the job's folder (or below it). The format is documented
+in full in docs/job-format.md.
 """
 
 from __future__ import annotations
@@ -27,12 +28,23 @@ from pathlib import Path
 import numpy as np
 
 from rmp.errors import InputError
-from rmp.job import caex
+from rmp.io import caex
+from rmp.io.safexml import read_xml, resolve_ref
+from rmp.io.units import unit_factor
 from rmp.job.cells import find_cells_dir, load_cell
-from rmp.job.frames import invert_frame
+from rmp.job.frames import frame_pose
 from rmp.job.model import Job
-from rmp.job.safexml import read_xml, resolve_ref
-from rmp.job.units import unit_factor
+from rmp.process import build_process_model, find_material, load_materials, read_process_xml
+from rmp.product import (
+    DEFAULT_FEATURE_ANGLE_DEG,
+    DEFAULT_SNAP_TOL_MM,
+    EdgeRequest,
+    build_product_model,
+    feature_edges,
+    load_stl,
+    select_edges,
+)
+from rmp.resource.rotations import invert_pose
 
 STL_MIMES = ("model/stl", "model/x.stl-binary", "model/x.stl-ascii", "application/sla")
 XML_MIMES = ("application/xml", "text/xml")
@@ -46,6 +58,8 @@ SETTINGS = {
     "MaxRotationRate": ("max_rotation_rate_deg_per_mm", "rotation_rate", 1e-6, 360.0),
     "Status": ("status", "int", 0, 7),
     "WristMargin": ("wrist_margin_deg", "angle", 0.0, 45.0),
+    "CornerSpeed": ("corner_speed_deg_s", "angular_speed", 0.1, 500.0),
+    "BlendDistance": ("blend_mm", "length", 0.0, 10.0),
 }
 
 
@@ -74,8 +88,6 @@ def _settings(job_ie, path: Path, warnings: list[str]) -> dict:
 
 
 def _edge_requests(path_ie, path: Path):
-    from rmp.product import EdgeRequest
-
     reqs = []
     for el in caex.children(path_ie, "InternalElement"):
         label = el.get("Name") or f"edge {len(reqs) + 1}"
@@ -137,17 +149,6 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         Anything wrong in the job, the cell, the STL, the edge selection, the process XML or the
         material, naming the file it is in.
     """
-    # imported here: rmp.process reads its XML with rmp.job.safexml
-    from rmp.process import build_process_model, find_material, load_materials, read_process_xml
-    from rmp.product import (
-        DEFAULT_FEATURE_ANGLE_DEG,
-        DEFAULT_SNAP_TOL_MM,
-        build_product_model,
-        feature_edges,
-        load_stl,
-        select_edges,
-    )
-
     p = Path(path)
     job_ie, name = read_job_element(p)
     job_dir = p.resolve().parent
@@ -162,10 +163,10 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
 
     # product: workpiece placement, STL, material, edges
     prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
-    T_ref_part = caex.frame_attr(prod_ie, p, required=True)
+    T_ref_part = frame_pose(prod_ie, p, required=True)
     frame_ref = (caex.attr_str(prod_ie, "FrameReference", p, default="world") or "").lower()
     if frame_ref == "world":
-        T_base_part = invert_frame(cell.T_world_base) @ T_ref_part
+        T_base_part = invert_pose(cell.T_world_base) @ T_ref_part
     elif frame_ref in ("robot_base", "robotbase", "base"):
         T_base_part = T_ref_part
     else:

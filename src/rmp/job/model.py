@@ -54,7 +54,7 @@ class Cell:
         Gravity in the robot base frame (floor mount: (0, 0, −9810)).
     tool_number, base_number : int
         KRL ``TOOL_DATA[tool_number]`` and ``BASE_DATA[base_number]``.
-    T_base_krl_base : (4, 4)
+    T_base_krlbase : (4, 4)
         The frame ``BASE_DATA[base_number]`` holds, in the robot base (identity = robot base).
     spindle_output : int
         ``$OUT[spindle_output]`` switches the spindle.
@@ -79,7 +79,7 @@ class Cell:
     spindle_output: int
     spindle_dwell_s: float
     cutter: Cutter | None
-    T_base_krl_base: np.ndarray = field(default_factory=lambda: np.eye(4))
+    T_base_krlbase: np.ndarray = field(default_factory=lambda: np.eye(4))
     home_rad: np.ndarray = field(default_factory=lambda: np.zeros(6))
     approach_mm: float = 50.0
     controller: str = "KR C4"
@@ -93,8 +93,9 @@ class Job:
     """A milling job: product (Algorithm 1), process (Eq. 2, force) and the cell (resource).
 
     ``settings`` always has the keys ``l``, ``dk``, ``dalpha_step_deg``,
-    ``max_rotation_rate_deg_per_mm``, ``status`` and ``wrist_margin_deg``; a value is None when
-    the job leaves it to the planner's default (``l`` is always set, default 100).
+    ``max_rotation_rate_deg_per_mm``, ``status``, ``wrist_margin_deg``, ``corner_speed_deg_s``
+    and ``blend_mm``; a value is None when the job leaves it to the default
+    (:func:`rmp.settings.resolve_settings`; ``l`` is always set, default 100).
     ``warnings`` are the job's own (cell, material, table, settings); the process XML's are in
     ``process.warnings``; :meth:`all_warnings` gives both.
     """

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rmp.resource import abc_from_matrix
+
 COSTMAP_COLUMNS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "dy_mm", "dz_mm")
 
 PATH_COLUMNS = (
@@ -124,7 +126,6 @@ def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad
     dx_mm : array-like, shape (N, 3)
         TCP deviation vector (Eq. 9); ``dev_mm`` is its norm (Eq. 10).
     """
-    from rmp.resource import abc_from_matrix
 
     T = np.asarray(T_base_tcp, float).reshape(-1, 4, 4)
     n = T.shape[0]

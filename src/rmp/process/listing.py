@@ -32,8 +32,8 @@ from pathlib import Path
 from lxml import etree
 
 from rmp.errors import InputError
-from rmp.job.safexml import read_xml
-from rmp.job.units import parse_number, unit_factor
+from rmp.io.safexml import read_xml
+from rmp.io.units import parse_number, unit_factor
 
 #: name -> (kind of quantity, required)
 PARAMETERS: dict[str, tuple[str, bool]] = {

@@ -14,7 +14,7 @@ from os import PathLike
 from pathlib import Path
 
 from rmp.errors import InputError
-from rmp.job.safexml import read_capped
+from rmp.io.safexml import read_capped
 
 MAX_MATERIALS_BYTES = 1024 * 1024
 _KEYS = {"name", "aliases", "kc11_N_mm2", "mc", "kr_kt", "ka_kt", "source", "assumption", "note"}

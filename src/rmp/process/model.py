@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from os import PathLike
+from pathlib import Path
 
 import numpy as np
 
 from rmp.errors import InputError
-from rmp.job.frames import rotation_zyx
 from rmp.process.force import (
     engagement_angle_deg,
     engagement_arc_rad,
@@ -25,6 +25,7 @@ from rmp.process.force import (
 )
 from rmp.process.listing import ProcessDescription, read_process_xml
 from rmp.process.materials import Material
+from rmp.resource.rotations import matrix_from_abc
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,13 +63,15 @@ class ProcessModel:
     cutting_speed_m_min: float = 0.0
     cutting_power_W: float = 0.0
     warnings: tuple[str, ...] = field(default=())
+    path: Path | None = None  # the process XML, named in errors about the process
 
     def frames(self, dalpha_deg) -> np.ndarray:
         """``T_p^proc(δα)``: ``dalpha_deg`` array-like (...,) degrees -> (..., 4, 4)."""
         da = np.asarray(dalpha_deg, float)
         a, b, c = self.offset_abc_deg
         T = np.zeros(da.shape + (4, 4))
-        T[..., :3, :3] = rotation_zyx(a + da, b, c)
+        abc = np.stack(np.broadcast_arrays(a + da, float(b), float(c)), axis=-1)
+        T[..., :3, :3] = matrix_from_abc(abc)
         T[..., :3, 3] = self.offset_mm
         T[..., 3, 3] = 1.0
         return T
@@ -164,6 +167,7 @@ def build_process_model(
         cutting_speed_m_min=float(v_c),
         cutting_power_W=float(power),
         warnings=tuple(warnings),
+        path=None if path is None else Path(path),
     )
 
 

@@ -21,8 +21,8 @@ import numpy as np
 import trimesh
 
 from rmp.errors import InputError
-from rmp.job.safexml import read_capped
-from rmp.job.units import unit_factor
+from rmp.io.safexml import read_capped
+from rmp.io.units import unit_factor
 
 #: size cap for an STL file
 MAX_STL_BYTES = 256 * 1024 * 1024

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
+from rmp.job.model import Job
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.space import RmpSpace
 
@@ -46,7 +47,7 @@ def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, n
     dalpha_deg : ndarray, shape (n_a,)
     """
     if path is None:
-        path = getattr(space.process, "path", None)
+        path = space.process.path
     if not (np.isfinite(grid.dk) and grid.dk > 0):
         raise InputError(f"grid step dk must be positive, got {grid.dk:g}", path)
     if not (np.isfinite(grid.dalpha_step_deg) and grid.dalpha_step_deg > 0):
@@ -83,7 +84,7 @@ def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, n
     return k, dalpha
 
 
-def _evaluate(job, T: np.ndarray, status: int, wrist_margin_rad: float):
+def _evaluate(job: Job, T: np.ndarray, status: int, wrist_margin_rad: float):
     """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` in chunks.
 
     Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,).
@@ -115,13 +116,20 @@ def _evaluate(job, T: np.ndarray, status: int, wrist_margin_rad: float):
     return cost, dx, reach, limits, wrist
 
 
-def choose_status(job, space: RmpSpace, k: np.ndarray, dalpha: np.ndarray, grid: GridSpec) -> int:
+def choose_status(
+    job: Job,
+    space: RmpSpace,
+    k: np.ndarray,
+    dalpha: np.ndarray,
+    grid: GridSpec,
+    named: int | None = None,
+) -> int:
     """The arm configuration valid over most of the map (sampled on a coarse sub-grid).
 
-    The job may name one (``job.settings["status"]``); otherwise every Status 0-7 is tried on
-    about 40 × 36 states and the one with the most valid states wins (lowest Status on a tie).
+    The job may name one (``named``, its ``Status`` setting); otherwise every Status 0-7 is
+    tried on about 40 × 36 states and the one with the most valid states wins (lowest Status on
+    a tie).
     """
-    named = (getattr(job, "settings", None) or {}).get("status")
     if named is not None:
         return int(named)
     ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
@@ -137,7 +145,7 @@ def choose_status(job, space: RmpSpace, k: np.ndarray, dalpha: np.ndarray, grid:
         raise InfeasibleTaskError(
             "no arm configuration reaches any state of the task within the joint limits "
             "(is the workpiece placed within the robot's reach?)",
-            getattr(job, "path", None),
+            job.path,
         )
     return best
 
@@ -149,11 +157,12 @@ def _corner_shift_deg(R_end: np.ndarray, R_next: np.ndarray) -> float:
 
 
 def build_costmap(
-    job,
+    job: Job,
     space: RmpSpace | None = None,
     grid: GridSpec | None = None,
     on_progress=None,
     grid_source: str | None = None,
+    status: int | None = None,
 ) -> CostMap:
     """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
 
@@ -169,6 +178,8 @@ def build_costmap(
         Called as ``on_progress(rows_done, n_k)`` while the map is computed.
     grid_source : str, optional
         Where the grid steps came from, named in grid errors (default: the job file).
+    status : int, optional
+        The KUKA Status to plan in (the job's setting); chosen from the map when None.
 
     Returns
     -------
@@ -178,8 +189,8 @@ def build_costmap(
     """
     space = space or RmpSpace.from_job(job)
     grid = grid or GridSpec()
-    k, dalpha = grid_axes(space, grid, grid_source or getattr(job, "path", None))
-    status = choose_status(job, space, k, dalpha, grid)
+    k, dalpha = grid_axes(space, grid, grid_source or job.path)
+    status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
     n_k, n_a = len(k), len(dalpha)
 
@@ -189,10 +200,9 @@ def build_costmap(
     limits = np.empty((n_k, n_a), bool)
     wrist = np.empty((n_k, n_a), bool)
     rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
-    T_proc = space.process.frames(dalpha)
     for r0 in range(0, n_k, rows_per_chunk):
         r1 = min(n_k, r0 + rows_per_chunk)
-        T = (space.product.frames(k[r0:r1])[:, None] @ T_proc[None, :]).reshape(-1, 4, 4)
+        T = space.grid_transform(k[r0:r1], dalpha).reshape(-1, 4, 4)
         c, d, re, li, wr = _evaluate(job, T, status, margin)
         cost[r0:r1] = c.reshape(r1 - r0, n_a)
         dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
@@ -217,9 +227,7 @@ def build_costmap(
     corner_valid = np.empty((n_j, n_c), bool)
     corner_shift = np.empty(n_j)
     if n_j:
-        T_corner_proc = space.process.frames(corner_alpha)
-        T_rows = space.product.frames(k[junction_rows])
-        T = (T_rows[:, None] @ T_corner_proc[None, :]).reshape(-1, 4, 4)
+        T = space.grid_transform(k[junction_rows], corner_alpha).reshape(-1, 4, 4)
         c, _, _, li, wr = _evaluate(job, T, status, margin)
         corner_cost[:] = c.reshape(n_j, n_c)
         corner_valid[:] = (li & wr).reshape(n_j, n_c)

@@ -28,7 +28,7 @@ def determine_dim(product, process, resource=None) -> int:
     if dim_product != 1:
         raise InputError(
             "the RMP space needs the path parameter k: the job selects no edge",
-            getattr(process, "path", None),
+            process.path,
         )
     dim = dim_product + dim_process + dim_resource
     return dim
@@ -65,7 +65,7 @@ class RmpSpace:
         k_min, k_max, a_min, a_max = determine_bounds(job.product, job.process)
         return cls(job.product, job.process, dim, k_min, k_max, a_min, a_max)
 
-    def transform(self, k, dalpha_deg) -> np.ndarray:
+    def transform(self, k, dalpha_deg, offset_turn_deg=None) -> np.ndarray:
         """Eq. 7: f(k, δα) = T_W^p(k) · T_p^proc(δα), broadcast over k and δα.
 
         Parameters
@@ -74,6 +74,9 @@ class RmpSpace:
             Path parameter.
         dalpha_deg : array-like, shape (...)
             Tool rotation in degrees, broadcastable against k.
+        offset_turn_deg : array-like, shape (...), optional
+            Turn of the process's lateral (tool-radius) offset about the tool axis: the tool
+            centre on an arc around a corner vertex (0 = Eq. 7 as written).
 
         Returns
         -------
@@ -81,7 +84,14 @@ class RmpSpace:
             The commanded TCP frame in the robot base frame.
         """
         k, dalpha_deg = np.broadcast_arrays(np.asarray(k, float), np.asarray(dalpha_deg, float))
-        return self.product.frames(k) @ self.process.frames(dalpha_deg)
+        T_proc = self.process.frames(dalpha_deg)
+        if offset_turn_deg is not None:
+            phi = np.radians(np.broadcast_to(np.asarray(offset_turn_deg, float), k.shape))
+            c, s = np.cos(phi), np.sin(phi)
+            off = np.asarray(self.process.offset_mm, float)
+            T_proc[..., 0, 3] = c * off[0] - s * off[1]
+            T_proc[..., 1, 3] = s * off[0] + c * off[1]
+        return self.product.frames(k) @ T_proc
 
     def grid_transform(self, k, dalpha_deg) -> np.ndarray:
         """Eq. 7 on the grid ``k (n_k,)`` × ``dalpha_deg (n_a,)`` → shape (n_k, n_a, 4, 4)."""
@@ -96,11 +106,11 @@ def determine_bounds(product, process) -> tuple[float, float, float, float]:
     if not a_min < a_max:
         raise InputError(
             f"the free rotation range [{a_min:g}, {a_max:g}] deg is empty",
-            getattr(process, "path", None),
+            process.path,
         )
     if a_max - a_min > 360.0 + 1e-9:
         raise InputError(
             f"the free rotation range [{a_min:g}, {a_max:g}] deg spans more than one turn",
-            getattr(process, "path", None),
+            process.path,
         )
     return 0.0, float(product.k_max), a_min, a_max

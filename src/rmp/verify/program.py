@@ -29,7 +29,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rmp.output.krl_read import KrlMotion, KrlProgram, read_krl
+from rmp.krl.reader import KrlMotion, KrlProgram, read_krl
+from rmp.motion.kinds import CUTTING
+from rmp.motion.timing import angle_between, lin_joint_speeds
+from rmp.resource import abc_from_matrix, ik_for_status, pose_from_xyzabc, status_turn, tcp_pose
 
 #: Default tolerances of the path checks.
 TOL_MM = 0.01
@@ -131,31 +134,6 @@ class VerifyReport:
         }
 
 
-def base_frame_of(cell) -> np.ndarray:
-    """The ``$BASE`` frame in the robot base frame for a cell, shape (4, 4).
-
-    The cell's ``T_base_krl_base`` (the frame ``BASE_DATA[base_number]`` holds, in the robot
-    base); the identity when the cell has none (``BASE_DATA[n]`` equals the robot base).
-    """
-    T = getattr(cell, "T_base_krl_base", None)
-    if T is None:
-        T = getattr(cell, "T_base_BASE", None)
-    if T is not None:
-        return np.asarray(T, float)
-    T_wB = getattr(cell, "T_world_BASE", None)
-    if T_wB is not None:
-        T_wb = np.asarray(getattr(cell, "T_world_base", np.eye(4)), float)
-        return np.linalg.inv(T_wb) @ np.asarray(T_wB, float)
-    return np.eye(4)
-
-
-def pose_matrix(xyzabc) -> np.ndarray:
-    """KUKA X, Y, Z, A, B, C → homogeneous matrices, shape (..., 6) → (..., 4, 4)."""
-    from rmp.resource import pose_from_xyzabc
-
-    return pose_from_xyzabc(xyzabc)
-
-
 def select_turn(q, turn, q_min, q_max, q_start) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Choose every joint among ``q + 2πj`` (j = −1, 0, 1) by the programmed Turn.
 
@@ -231,41 +209,6 @@ def point_segment_distance(p, a, b) -> tuple[np.ndarray, np.ndarray]:
     return np.linalg.norm(p - closest, axis=-1), s
 
 
-def _angle(u, v) -> np.ndarray:
-    """Angle between unit vectors, rad (robust near 0 and π), shape (..., 3) → (...)."""
-    cross = np.linalg.norm(np.cross(u, v), axis=-1)
-    return np.arctan2(cross, np.sum(u * v, axis=-1))
-
-
-def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
-    """Swivel (tool-axis direction change) and rotation about the tool axis between frames, rad.
-
-    Parameters
-    ----------
-    R0, R1 : ndarray, shape (N, 3, 3)
-
-    Returns
-    -------
-    swivel, rotation : ndarray, shape (N,)
-        ``rotation`` is the turn of the x axis about the new tool axis after the shortest swivel.
-    """
-    z0, z1 = R0[..., :, 2], R1[..., :, 2]
-    x0, x1 = R0[..., :, 0], R1[..., :, 0]
-    swivel = _angle(z0, z1)
-    axis = np.cross(z0, z1)
-    norm = np.linalg.norm(axis, axis=-1)
-    # axis of the shortest swivel (any perpendicular when z0 ∥ z1 — the angle is 0 or π then)
-    fallback = np.cross(z0, np.where(np.abs(z0[..., :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    axis = np.where(norm[..., None] > 1e-12, axis, fallback)
-    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
-    c, s = np.cos(swivel)[..., None], np.sin(swivel)[..., None]
-    x0r = x0 * c + np.cross(axis, x0) * s + axis * np.sum(axis * x0, -1, keepdims=True) * (1 - c)
-    rotation = np.abs(
-        np.arctan2(np.sum(np.cross(x0r, x1) * z1, axis=-1), np.sum(x0r * x1, axis=-1))
-    )
-    return swivel, rotation
-
-
 def _fmt(value: float, spec: str) -> str:
     return "n/a" if value is None or not np.isfinite(value) else format(value, spec)
 
@@ -279,7 +222,7 @@ def verify_program(
     src_path,
     job,
     *,
-    T_base_BASE=None,
+    T_base_krlbase=None,
     tol_mm: float = TOL_MM,
     tol_deg: float = TOL_DEG,
     krl: KrlProgram | None = None,
@@ -292,25 +235,26 @@ def verify_program(
         Main ``.src`` file.
     job : Job
         The job it was planned for (``job.cell``, ``job.product``, ``job.process``).
-    T_base_BASE : array-like, shape (4, 4), optional
-        ``$BASE`` in the robot base frame; default :func:`base_frame_of` the cell.
+    T_base_krlbase : array-like, shape (4, 4), optional
+        ``$BASE`` in the robot base frame; default: the cell's ``T_base_krlbase``.
     tol_mm, tol_deg : float
         Tolerances of the path position and tool-axis checks.
     krl : KrlProgram, optional
-        ``src_path`` already read with :func:`~rmp.output.krl_read.read_krl`.
+        ``src_path`` already read with :func:`~rmp.krl.reader.read_krl`.
 
     Raises
     ------
     InputError
         The program cannot be read.
     """
-    from rmp.resource import ik_for_status, status_turn, tcp_pose
 
     prog = read_krl(src_path) if krl is None else krl
     motions = prog.motions
     cell = job.cell
     robot, ee = cell.robot, cell.end_effector
-    T_bB = base_frame_of(cell) if T_base_BASE is None else np.asarray(T_base_BASE, float)
+    if T_base_krlbase is None:
+        T_base_krlbase = cell.T_base_krlbase
+    T_base_krlbase = np.asarray(T_base_krlbase, float)
     n = len(motions)
     q_min, q_max = np.asarray(robot.q_min, float), np.asarray(robot.q_max, float)
     qdot_max = np.asarray(robot.qdot_max, float)
@@ -331,7 +275,7 @@ def verify_program(
         T_tcp[~is_pos] = tcp_pose(robot, ee, q[~is_pos])
     pos_idx = np.flatnonzero(is_pos)
     if pos_idx.size:
-        T_tcp[pos_idx] = T_bB @ pose_matrix(values[pos_idx])
+        T_tcp[pos_idx] = T_base_krlbase @ pose_from_xyzabc(values[pos_idx])
         T_flange = T_tcp[pos_idx] @ np.linalg.inv(np.asarray(ee.T_flange_tcp, float))
         q_ik = np.full((pos_idx.size, 6), np.nan)
         ok_ik = np.zeros(pos_idx.size, bool)
@@ -368,10 +312,8 @@ def verify_program(
         )
     tool_hdr = prog.header_frames.get("TOOL_DATA")
     if tool_hdr is not None:
-        from rmp.resource import abc_from_matrix
-
         T_ft = np.asarray(ee.T_flange_tcp, float)
-        hdr = pose_matrix(np.array(tool_hdr[1]))
+        hdr = pose_from_xyzabc(np.array(tool_hdr[1]))
         d_pos = float(np.linalg.norm(hdr[:3, 3] - T_ft[:3, 3]))
         d_rot = float(np.degrees(np.arccos(np.clip((np.trace(hdr[:3, :3].T @ T_ft[:3, :3]) - 1)
                                                    / 2, -1, 1))))  # fmt: skip
@@ -494,7 +436,7 @@ def _path_geometry(job):
     offset = T_proc[0, :3, 3]
     shift = R @ offset  # (n, 3)
     v0, v90 = T_proc[0, :3, 2], T_proc[1, :3, 2]
-    fixed_axis = bool(_angle(v0, v90) < 1e-9)  # δα turns about the tool axis itself
+    fixed_axis = bool(angle_between(v0, v90) < 1e-9)  # δα turns about the tool axis itself
     return starts + shift, ends + shift, R, v0, fixed_axis
 
 
@@ -529,9 +471,6 @@ def _with_arcs(dist, points, edge_sets, arcs):
         if np.any(sel):
             dist[sel] = np.minimum(dist[sel], _arc_distance(points[sel], centre, axis, radius))
     return dist
-
-
-_CUTTING = ("plunge", "path", "corner")
 
 
 def _nearest_on_edges(points, edge_sets, a, b):
@@ -581,7 +520,7 @@ def _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg):
     # the middle of every LIN between two cutting targets stays on the path too (no corner cut)
     seg = np.array(
         [i for i in range(1, len(motions)) if motions[i].command == "LIN"
-         and kinds[i] in _CUTTING and kinds[i - 1] in _CUTTING],
+         and kinds[i] in CUTTING and kinds[i - 1] in CUTTING],
         int,
     )  # fmt: skip
     if seg.size:
@@ -602,10 +541,10 @@ def _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg):
             continue
         z_p = z[sel] @ R[e]  # tool axis in the edge's product frame
         if fixed_axis:
-            ae = _angle(z_p, v0[None])
+            ae = angle_between(z_p, v0[None])
         else:  # δα turns about the product z: only the polar angle is fixed
             ez = np.array([0.0, 0.0, 1.0])
-            ae = np.abs(_angle(z_p, ez[None]) - _angle(v0, ez))
+            ae = np.abs(angle_between(z_p, ez[None]) - angle_between(v0, ez))
         ang[sel] = np.minimum(ang[sel], ae)
     ang_deg = np.degrees(ang)
 
@@ -638,7 +577,7 @@ def _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg):
     )
     # coverage: every cutting target counts for each edge it lies on (a junction point ends one
     # edge and starts the next; the plunge target starts the first)
-    cov_idx = np.array([i for i, k in enumerate(kinds) if k in _CUTTING], int)
+    cov_idx = np.array([i for i, k in enumerate(kinds) if k in CUTTING], int)
     cov_sets = [every] * cov_idx.size
     _, dist_e, along = _nearest_on_edges(T_tcp[cov_idx, :3, 3], cov_sets, a, b)
     gaps = np.empty(n_edges)
@@ -662,35 +601,6 @@ def _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg):
         "mm",
     )
     return [pos, axis], cov
-
-
-def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
-    """Axis speeds of LIN motions from ``T0`` to ``T1`` at their programmed speeds, rad/s.
-
-    The time of a LIN is the largest of its length / ``$VEL.CP``, its tool swivel /
-    ``$VEL.ORI1`` and its turn about the tool axis / ``$VEL.ORI2``.
-
-    Parameters
-    ----------
-    T0, T1 : ndarray, shape (m, 4, 4)
-        TCP frames at the start and the end of each motion.
-    dq : ndarray, shape (m, 6)
-        Joint change of each motion, rad.
-    vel_mm_s, ori1_deg_s, ori2_deg_s : array-like, shape (m,) or scalar
-
-    Returns
-    -------
-    ndarray, shape (m, 6)
-        |dq| / time (inf for a joint change in zero time).
-    """
-    d = np.linalg.norm(T1[:, :3, 3] - T0[:, :3, 3], axis=-1)
-    swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
-    t = np.maximum.reduce(
-        [d / vel_mm_s, np.degrees(swivel) / ori1_deg_s, np.degrees(rotation) / ori2_deg_s]
-    )
-    dq = np.abs(dq)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(t[:, None] > 0, dq / t[:, None], np.where(dq > 1e-9, np.inf, 0.0))
 
 
 def _speed_check(motions, T_tcp, q, solved, qdot_max) -> Check:
@@ -729,7 +639,7 @@ def _speed_check(motions, T_tcp, q, solved, qdot_max) -> Check:
 
 
 def _spindle_check(motions, output: int, dwell_s: float) -> Check:
-    cutting = [m for m in motions if m.kind in ("plunge", "path", "corner")]
+    cutting = [m for m in motions if m.kind in CUTTING]
     if not cutting:
         return Check("spindle", False, "no cutting motions found", None, "s")
     off = [m for m in cutting if m.output_on(output) is None]

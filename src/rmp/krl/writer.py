@@ -1,7 +1,7 @@
 """KUKA KRL writer for a KR C4 (KSS 8.x): ``<NAME>.src`` (motion) and ``<NAME>.dat`` (points).
 
 Program structure (every block is a ``;FOLD`` so the KUKA editor shows it folded, and
-:mod:`rmp.output.krl_read` can tell the sections apart)::
+:mod:`rmp.krl.reader` can tell the sections apart)::
 
     DEF NAME( )
     ;FOLD RMP HEADER     job, planner, objective, seed, rmp version, TOOL/BASE data to hold
@@ -34,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp.output.program import KRL_NAME_MAX, RobotProgram, is_krl_name
+from rmp.krl.program import KRL_NAME_MAX, RobotProgram, is_krl_name
+from rmp.resource import abc_from_matrix
+from rmp.settings import DEFAULT_MAX_LINES
 
-#: Default line limit of one ``.src`` module before the program is split.
-DEFAULT_MAX_LINES = 2000
 #: Smallest accepted line limit (a part needs room for its header and a few motions).
 MIN_MAX_LINES = 100
 #: Line end of KRL files (the KR C4's Windows convention).
@@ -213,10 +213,8 @@ class _Module:
 
 
 def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
-    from rmp.resource import abc_from_matrix
-
-    T_world_BASE = program.T_world_base @ program.T_base_BASE
-    base = frame_aggregate(T_world_BASE[:3, 3], abc_from_matrix(T_world_BASE[:3, :3]))
+    T_world_krlbase = program.T_world_base @ program.T_base_krlbase
+    base = frame_aggregate(T_world_krlbase[:3, 3], abc_from_matrix(T_world_krlbase[:3, :3]))
     root = frame_aggregate(
         program.T_world_base[:3, 3], abc_from_matrix(program.T_world_base[:3, :3])
     )
@@ -281,9 +279,7 @@ def _dat_text(module: _Module, program: RobotProgram, pose_text: list[str]) -> s
 
 def _pose_texts(program: RobotProgram) -> list[str]:
     """E6POS aggregates of every point, expressed in $BASE."""
-    from rmp.resource import abc_from_matrix
-
-    T = np.linalg.inv(program.T_base_BASE) @ program.T_base_tcp
+    T = np.linalg.inv(program.T_base_krlbase) @ program.T_base_tcp
     if not np.all(np.isfinite(T)):
         raise ValueError("motion points contain non-finite values")
     abc = np.asarray(abc_from_matrix(T[:, :3, :3]), float)

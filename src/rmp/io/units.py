@@ -2,7 +2,8 @@
 
 Every value a file gives is converted to rmp's internal units on reading: lengths mm, angles deg
 (names ending ``_deg``), rotational speed 1/min, feed mm/min, time s, acceleration mm/s²,
-rotation rate deg/mm. Unit strings are matched case-insensitively after trimming.
+rotation rate deg/mm, angular speed deg/s. Unit strings are matched case-insensitively after
+trimming.
 """
 
 from __future__ import annotations
@@ -63,6 +64,12 @@ UNITS: dict[str, dict[str, float]] = {
         "rad/mm": 180.0 / math.pi,
         "deg/m": 1e-3,
     },
+    "angular_speed": {  # -> deg/s
+        "deg/s": 1.0,
+        "degree/s": 1.0,
+        "°/s": 1.0,
+        "rad/s": 180.0 / math.pi,
+    },
     "count": {"": 1.0, "1": 1.0, "-": 1.0},
 }
 
@@ -75,6 +82,7 @@ INTERNAL_UNIT = {
     "time": "s",
     "acceleration": "mm/s^2",
     "rotation_rate": "deg/mm",
+    "angular_speed": "deg/s",
     "count": "",
 }
 
@@ -89,6 +97,7 @@ MAX_MAGNITUDE: dict[str, float] = {
     "time": 1e6,
     "acceleration": 1e7,
     "rotation_rate": 1e6,
+    "angular_speed": 1e6,
     "count": 1e9,
 }
 

@@ -7,103 +7,20 @@ import sys
 from pathlib import Path
 
 from rich.console import Console
-from rich.table import Table
 
 from rmp.batch import JobOutcome, run_many, worst_exit_code
+from rmp.console import batch_table, job_table, print_error, print_warning
 from rmp.errors import EXIT_BAD_INPUT, RmpError
-from rmp.options import PlanOptions
+from rmp.job import read_job_element
+from rmp.settings import PlanOptions
 
 
 def _json_line(record: dict) -> str:
     return json.dumps(record, sort_keys=True, separators=(", ", ": "))
 
 
-def _fmt(value, spec: str = ".4f") -> str:
-    return "—" if value is None else format(value, spec)
-
-
-def job_table(summary: dict) -> Table:
-    """One job: the plan beside the baseline (δα = 0) and the grid optimum."""
-    plan, base = summary.get("plan", {}), summary.get("baseline", {})
-    opt = summary.get("optimum") or {}
-    cm = summary.get("costmap", {})
-    title = (
-        f"{summary.get('job')}: {summary.get('planner')} / {summary.get('objective')}"
-        f" → {summary.get('program')}.src"
-    )
-    table = Table(title=title, title_style="bold", header_style="bold")
-    table.add_column("")
-    table.add_column("plan", justify="right")
-    table.add_column("baseline δα = 0", justify="right")
-    table.add_column("grid optimum", justify="right")
-    valid = base.get("valid", True)
-    table.add_row(
-        "mean deviation mm",
-        _fmt(plan.get("mean_dev_mm")),
-        _fmt(base.get("mean_dev_mm")),
-        "",
-    )
-    table.add_row(
-        "max deviation mm", _fmt(plan.get("max_dev_mm")), _fmt(base.get("max_dev_mm")), ""
-    )
-    table.add_row(
-        "mechanical work",
-        _fmt(plan.get("mechanical_work")),
-        _fmt(base.get("mechanical_work")),
-        "",
-    )
-    table.add_row(
-        "objective value",
-        _fmt(plan.get("objective_value")),
-        "",
-        _fmt(opt.get("objective_value")),
-    )
-    table.add_row("executable", "yes", "yes" if valid else "no", "")
-    imp = summary.get("improvement_pct")
-    gap = opt.get("gap")
-    table.caption = (
-        f"improvement over baseline {'—' if imp is None else f'{imp:.1f} %'}; "
-        f"gap to optimum {'—' if gap is None else f'{100 * gap:.2f} %'}; "
-        f"cost map {cm.get('n_k')} × {cm.get('n_alpha')} in {_fmt(cm.get('seconds'), '.2f')} s, "
-        f"plan {_fmt(plan.get('seconds'), '.2f')} s"
-    )
-    return table
-
-
-def batch_table(summaries: list[dict], title: str) -> Table:
-    """Several jobs: one row each, mean deviation of plan and baseline, improvement, gap."""
-    table = Table(title=title, title_style="bold", header_style="bold")
-    for name, justify in [
-        ("job", "left"),
-        ("mean mm", "right"),
-        ("base mm", "right"),
-        ("better", "right"),
-        ("gap", "right"),
-        ("time s", "right"),
-    ]:
-        table.add_column(name, justify=justify)
-    for s in summaries:
-        plan, base = s.get("plan", {}), s.get("baseline", {})
-        gap = (s.get("optimum") or {}).get("gap")
-        imp = s.get("improvement_pct")
-        seconds = (s.get("costmap", {}).get("seconds") or 0.0) + (plan.get("seconds") or 0.0)
-        table.add_row(
-            str(s.get("job", "?")),
-            _fmt(plan.get("mean_dev_mm"), ".3f"),
-            _fmt(base.get("mean_dev_mm"), ".3f") + ("" if base.get("valid", True) else "*"),
-            "—" if imp is None else f"{imp:.1f}%",
-            "—" if gap is None else f"{100 * gap:.1f}%",
-            f"{seconds:.2f}",
-        )
-    if any(not s.get("baseline", {}).get("valid", True) for s in summaries):
-        table.caption = "* baseline (δα = 0) not executable"
-    return table
-
-
 def _job_name(path: Path) -> str | None:
     """The job's name (its output folder) from the job file alone; None if it cannot be read."""
-    from rmp.job.loader import read_job_element
-
     try:
         return read_job_element(Path(path))[1]
     except (RmpError, OSError, ValueError, TypeError):
@@ -134,13 +51,15 @@ def run_jobs(
     quiet: bool,
 ) -> int:
     """Plan every job and report; returns the exit code (the worst of the jobs)."""
-    from rmp.cli import print_error, print_warning
 
     err = Console(stderr=True, highlight=False)
     if len(jobs) == 1:
         from rmp.pipeline import plan_job
 
-        summary, _ = plan_job(jobs[0], out, options)  # RmpError → one line in rmp.cli.main
+        bars = (lambda name: Progress(True, name)) if options.progress else None
+        summary, _ = plan_job(
+            jobs[0], out, options, progress=bars
+        )  # RmpError → one line in rmp.cli.main
         for warning in summary.get("warnings", []):
             print_warning(warning)
         if json_out:

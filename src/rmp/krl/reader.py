@@ -1,6 +1,6 @@
 """KUKA KRL reader: a ``.src``/``.dat`` program back into its motion sequence.
 
-Reads what :mod:`rmp.output.krl` writes and reasonable hand-edited KRL: keywords in any case,
+Reads what :mod:`rmp.krl.writer` writes and reasonable hand-edited KRL: keywords in any case,
 any spacing, comments after ``;``, ``&`` header lines, folds, local sub-programs (further ``DEF``
 blocks of a file), calls of other modules in the same folder, inline targets (``LIN {X 10, Y 20}``,
 missing components taken from the previous target), binary/hex Status and Turn (``S 'B010'``).

@@ -1,4 +1,4 @@
-"""A thin reader for CAEX 3.0 (AutomationML) documents parsed by :mod:`rmp.job.safexml`.
+"""A thin reader for CAEX 3.0 (AutomationML) documents parsed by :mod:`rmp.io.safexml`.
 
 Elements are matched by local name, so files with the CAEX 3.0 namespace
 (``http://www.dke.de/CAEX``) and files without a namespace read the same. Only what rmp needs is
@@ -15,8 +15,7 @@ import numpy as np
 from lxml import etree
 
 from rmp.errors import InputError
-from rmp.job.frames import frame_matrix
-from rmp.job.units import parse_integer, parse_number, to_internal
+from rmp.io.units import parse_integer, parse_number, to_internal
 
 CAEX_NS = "http://www.dke.de/CAEX"
 EXTERNAL_DATA_REFERENCE = (
@@ -196,11 +195,13 @@ def vector_attr(
     )
 
 
-def frame_attr(el, path: Path_, name: str = "Frame", required: bool = False) -> np.ndarray | None:
-    """AutomationML ``Frame`` attribute (x, y, z, rx, ry, rz with units) -> ``T`` (4, 4).
+def frame_values(
+    el, path: Path_, name: str = "Frame", required: bool = False
+) -> tuple[float, float, float, float, float, float] | None:
+    """AutomationML ``Frame`` attribute -> its components ``(x, y, z, rx, ry, rz)`` (mm, deg).
 
-    Rotation ``R = Rz(rz)·Ry(ry)·Rx(rx)`` (extrinsic x, then y, then z); see
-    :mod:`rmp.job.frames`. Missing components are 0; every component present needs a Unit.
+    Missing components are 0; every component present needs a Unit. The pose they describe
+    (``R = Rz(rz)·Ry(ry)·Rx(rx)``) is built by :func:`rmp.job.frames.frame_pose`.
     """
     a = attribute(el, name, path, required=required)
     if a is None:
@@ -220,7 +221,7 @@ def frame_attr(el, path: Path_, name: str = "Frame", required: bool = False) -> 
         vals[k] = (
             0.0 if sub is None else quantity_of(sub, kind, path, f"{name}.{k} of {describe(el)}")
         )
-    return frame_matrix(vals["x"], vals["y"], vals["z"], vals["rx"], vals["ry"], vals["rz"])
+    return (vals["x"], vals["y"], vals["z"], vals["rx"], vals["ry"], vals["rz"])
 
 
 @dataclass(frozen=True)

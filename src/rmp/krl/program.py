@@ -2,7 +2,8 @@
 
 :class:`RobotProgram` is the plain data the KRL writer turns into ``<NAME>.src``/``<NAME>.dat``.
 Poses are TCP frames in the robot base frame; the writer expresses them in ``$BASE`` with
-``T_base_BASE``. :func:`make_program_name` turns a job name into a KRL module name.
+``T_base_krlbase``. :func:`make_program_name` turns a job name into a KRL module name;
+:func:`program_from_motion` fills a program from a job, its settings and the planned motion.
 """
 
 from __future__ import annotations
@@ -13,8 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Motion kinds of a program point, in the order they appear in a program.
-KINDS = ("approach", "plunge", "path", "corner", "retract")
+from rmp.job.model import Job
+from rmp.motion import KINDS, Motion
+from rmp.resource import status_turn, xyzabc_from_pose
+from rmp.settings import Settings
 
 #: Longest module name a KR C4 accepts.
 KRL_NAME_MAX = 24
@@ -93,7 +96,7 @@ class RobotProgram:
         Header field; the header holds no timestamp so the output is reproducible.
     tool_number, base_number : int
         ``TOOL_DATA[n]`` and ``BASE_DATA[n]`` the program selects.
-    T_base_BASE : ndarray, shape (4, 4)
+    T_base_krlbase : ndarray, shape (4, 4)
         The ``$BASE`` frame in the robot base frame; E6POS are expressed in it.
     T_world_base : ndarray, shape (4, 4)
         The robot base (``$ROBROOT``) in ``$WORLD``, for the ``BASE_DATA`` value in the header.
@@ -153,7 +156,7 @@ class RobotProgram:
     edge: np.ndarray
     k: np.ndarray
     dalpha_deg: np.ndarray
-    T_base_BASE: np.ndarray = field(default_factory=lambda: np.eye(4))
+    T_base_krlbase: np.ndarray = field(default_factory=lambda: np.eye(4))
     T_world_base: np.ndarray = field(default_factory=lambda: np.eye(4))
     retract_feed_m_s: float | None = None
     ptp_vel_pct: float = 20.0
@@ -178,7 +181,7 @@ class RobotProgram:
         bad = sorted(set(self.kind.tolist()) - set(KINDS))
         if bad:
             raise ValueError(f"unknown motion kinds {bad}; expected {KINDS}")
-        for attr in ("T_base_BASE", "T_world_base"):
+        for attr in ("T_base_krlbase", "T_world_base"):
             value = np.array(getattr(self, attr), float)
             if value.shape != (4, 4):
                 raise ValueError(f"{attr} must have shape (4, 4)")
@@ -196,3 +199,40 @@ class RobotProgram:
     @property
     def n_points(self) -> int:
         return int(self.T_base_tcp.shape[0])
+
+
+def program_from_motion(
+    job: Job, motion: Motion, settings: Settings, seed: int | None, rmp_version: str
+) -> RobotProgram:
+    """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion."""
+    cell, process = job.cell, job.process
+    robot, ee = cell.robot, cell.end_effector
+    status, turn = status_turn(robot, motion.q)
+    return RobotProgram(
+        name=make_program_name(job.name),
+        job=job.name,
+        planner=settings.planner.value,
+        objective=settings.objective.value,
+        seed=seed,
+        rmp_version=rmp_version,
+        tool_number=int(cell.tool_number),
+        base_number=int(cell.base_number),
+        tool_xyzabc=xyzabc_from_pose(np.asarray(ee.T_flange_tcp, float)),
+        spindle_output=int(cell.spindle_output),
+        spindle_dwell_s=float(cell.spindle_dwell_s),
+        home_deg=np.degrees(np.asarray(cell.home_rad, float)),
+        feed_m_s=float(process.feed_mm_min) / 60000.0,
+        entering_feed_m_s=float(process.entering_feed_mm_min) / 60000.0,
+        ori_speed_deg_s=settings.corner_speed_deg_s,
+        cdis_mm=settings.blend_mm,
+        T_base_tcp=motion.T_base_tcp,
+        q=motion.q,
+        status=status,
+        turn=turn,
+        kind=motion.kind,
+        edge=motion.edge,
+        k=motion.k,
+        dalpha_deg=motion.dalpha_deg,
+        T_base_krlbase=np.asarray(cell.T_base_krlbase, float),
+        T_world_base=np.asarray(cell.T_world_base, float),
+    )

@@ -1,0 +1,32 @@
+"""KUKA KRL: the program model rmp writes, the ``.src``/``.dat`` writer and the reader.
+
+:class:`RobotProgram` is filled from the planned motion (:func:`program_from_motion`);
+:func:`write_krl` writes it, split into parts above a line limit; :func:`read_krl` reads a
+program back (rmp's own or a hand-written one) into :class:`KrlProgram` for ``rmp verify``.
+"""
+
+from rmp.krl.program import (
+    KRL_NAME_MAX,
+    RobotProgram,
+    is_krl_name,
+    make_program_name,
+    program_from_motion,
+)
+from rmp.krl.reader import KrlMotion, KrlProgram, read_krl, section_kind
+from rmp.krl.writer import DEFAULT_MAX_LINES, krl_file_patterns, render_krl, write_krl
+
+__all__ = [
+    "DEFAULT_MAX_LINES",
+    "KRL_NAME_MAX",
+    "KrlMotion",
+    "KrlProgram",
+    "RobotProgram",
+    "is_krl_name",
+    "krl_file_patterns",
+    "make_program_name",
+    "program_from_motion",
+    "read_krl",
+    "render_krl",
+    "section_kind",
+    "write_krl",
+]

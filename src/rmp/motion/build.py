@@ -1,0 +1,220 @@
+"""From a planned path in the RMP space to the robot motion that executes it.
+
+The planned path gives δα at every k row of the cost map and the in-place corner turns at the
+edge junctions. Here it becomes a sequence of TCP frames (Eq. 7, :meth:`RmpSpace.transform`),
+joint solutions in the map's arm configuration with A4/A6 unwrapped continuously (and kept
+within the robot's limits, ±350° on the KR 270), and the approach, plunge and retract moves
+around it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError, InputError
+from rmp.job.model import Job
+from rmp.motion.kinds import KIND_DTYPE, MotionKind
+from rmp.motion.timing import check_joint_speeds
+from rmp.planning import PlannedPath
+from rmp.resource import Robot, ik_for_status
+from rmp.rmpspace import CostMap, RmpSpace
+from rmp.settings import Settings
+from rmp.tolerances import ANGLE_STEP_TOL_DEG, LIMIT_TOL_RAD, OFFSET_MIN_MM
+
+#: Largest orientation change of one programmed corner step (LIN with #VAR orientation
+#: interpolates along the shorter rotation, so steps must stay well below 180°).
+CORNER_STEP_DEG = 45.0
+#: Largest chord error of the programmed arc around an outside corner (tool-radius offset), mm.
+CORNER_CHORD_MM = 0.004
+
+
+@dataclass(frozen=True)
+class Motion:
+    """The ordered motion of a job: every commanded TCP frame and its joint solution.
+
+    Attributes
+    ----------
+    T_base_tcp : ndarray, shape (N, 4, 4)
+    q : ndarray, shape (N, 6)
+        Joint values in rad, A4/A6 unwrapped along the sequence.
+    kind : ndarray of str, shape (N,)
+        A :class:`~rmp.motion.kinds.MotionKind` value per point.
+    edge : ndarray of int, shape (N,)
+        0-based edge of path and corner points, −1 elsewhere.
+    k, dalpha_deg : ndarray, shape (N,)
+        RMP state of each point (NaN for approach/retract; corner points carry the δα of the turn
+        in the frame of the ending edge).
+    """
+
+    T_base_tcp: np.ndarray
+    q: np.ndarray
+    kind: np.ndarray
+    edge: np.ndarray
+    k: np.ndarray
+    dalpha_deg: np.ndarray
+
+
+@dataclass(frozen=True)
+class RmpStates:
+    """The planned path as RMP states with the corner turns inserted, M points.
+
+    ``arc_deg`` is the turn of the lateral tool offset about the tool axis (the tool centre on
+    an arc around the corner vertex), 0 on the edges.
+    """
+
+    k: np.ndarray
+    dalpha_deg: np.ndarray
+    arc_deg: np.ndarray
+    kind: np.ndarray
+    edge: np.ndarray
+
+
+def corner_steps(swept_deg: float, shift_deg: float, radius_mm: float) -> int:
+    """Number of programmed steps of a corner: orientation steps ≤ 45°, arc chord ≤ 4 µm."""
+    n = int(np.ceil(abs(swept_deg) / CORNER_STEP_DEG - ANGLE_STEP_TOL_DEG))
+    if radius_mm > OFFSET_MIN_MM and abs(shift_deg) > ANGLE_STEP_TOL_DEG:
+        half = np.arccos(max(-1.0, 1.0 - CORNER_CHORD_MM / radius_mm))
+        n = max(n, int(np.ceil(np.radians(abs(shift_deg)) / (2 * half) - ANGLE_STEP_TOL_DEG)))
+    return n
+
+
+def rmp_states(costmap: CostMap, planned: PlannedPath, radius_mm: float = 0.0) -> RmpStates:
+    """The path as RMP states with the corner turns inserted.
+
+    Every map row is a ``path`` point; after each junction row come the ``corner`` points: the
+    tool rotation in the frame of the ending edge goes from the arriving δα through the planned
+    sweep, and, when the process has a lateral (tool-radius) offset, the tool centre moves on an
+    arc around the vertex by ``arc_deg`` (0 … the frame change of the corner) at the same time.
+    """
+    ks, als, arcs, kinds, edges = [], [], [], [], []
+    corners = {int(c.row): (jj, c) for jj, c in enumerate(planned.corners)}
+    for i in range(costmap.n_k):
+        ks.append(costmap.k[i])
+        als.append(planned.dalpha_deg[i])
+        arcs.append(0.0)
+        kinds.append(MotionKind.path.value)
+        edges.append(int(costmap.edge[i]))
+        if i in corners:
+            jj, c = corners[i]
+            shift = float(costmap.corner_shift_deg[jj])
+            n = corner_steps(c.swept_deg, shift, radius_mm)
+            t = np.arange(1, n + 1) / max(n, 1)
+            for a, phi in zip(c.from_deg + c.swept_deg * t, shift * t, strict=True):
+                ks.append(costmap.k[i])
+                als.append(((a + 180.0) % 360.0) - 180.0)
+                arcs.append(phi)
+                kinds.append(MotionKind.corner.value)
+                edges.append(int(costmap.edge[i]))
+    return RmpStates(
+        np.array(ks), np.array(als), np.array(arcs), np.array(kinds, KIND_DTYPE), np.array(edges)
+    )
+
+
+def lateral_offset_mm(job: Job, space: RmpSpace, costmap: CostMap) -> float:
+    """The lateral tool offset (mm); an inside corner with such an offset is bad input.
+
+    With a tool-radius offset the offset edges of an inside corner cross before the vertex, so
+    following Algorithm 1's edges to the vertex would cut into the part.
+    """
+    offset = np.asarray(space.process.offset_mm, float)
+    lateral = offset.copy()
+    lateral[2] = 0.0
+    radius = float(np.linalg.norm(lateral))
+    if radius < OFFSET_MIN_MM:
+        return 0.0
+    R = np.asarray(space.product.rotations, float)
+    for i in costmap.junction_rows:
+        m, n = int(costmap.edge[i]), int(costmap.edge[i + 1])
+        if float(R[n][:, 0] @ (R[m] @ lateral)) > OFFSET_MIN_MM:
+            raise InputError(
+                f"edges {m + 1} and {n + 1} form an inside corner; with the tool offset of "
+                f"{radius:g} mm the tool would cut into the part there (rmp programs outside "
+                f"corners as arcs; split the contour at inside corners)",
+                space.process.path or job.path,
+            )
+    return radius
+
+
+def lift(T: np.ndarray, distance_mm: float) -> np.ndarray:
+    """The frame ``T (4, 4)`` backed out along its tool axis (z) by ``distance_mm``."""
+    out = T.copy()
+    out[:3, 3] = T[:3, 3] - distance_mm * T[:3, 2]
+    return out
+
+
+def centre_wrist_turns(robot: Robot, q: np.ndarray, ks: np.ndarray, edges: np.ndarray):
+    """Unwrap A4 and A6 along the motion, then centre each in its range by one 2π shift.
+
+    Returns a copy of ``q (N, 6)``; raises InfeasibleTaskError when an axis cannot stay within
+    its limits.
+    """
+    q = q.copy()
+    for axis in (3, 5):
+        q[:, axis] = np.unwrap(q[:, axis])
+        lo, hi = robot.q_min[axis], robot.q_max[axis]
+        mid = 0.5 * (lo + hi)
+        span_mid = 0.5 * (q[:, axis].min() + q[:, axis].max())
+        q[:, axis] += 2 * np.pi * np.round((mid - span_mid) / (2 * np.pi))
+        out = (q[:, axis] < lo - LIMIT_TOL_RAD) | (q[:, axis] > hi + LIMIT_TOL_RAD)
+        if np.any(out):
+            bad = int(np.flatnonzero(out)[0])
+            raise InfeasibleTaskError(
+                f"A{axis + 1} would leave its range [{np.degrees(lo):g}, {np.degrees(hi):g}] deg "
+                f"once unwrapped along the motion (at k = {ks[bad]:g}, edge {edges[bad] + 1})",
+                None,
+            )
+    return q
+
+
+def build_motion(
+    job: Job, space: RmpSpace, costmap: CostMap, planned: PlannedPath, settings: Settings
+) -> Motion:
+    """Solve the whole motion: approach, plunge, the planned path with corner turns, retract.
+
+    Raises
+    ------
+    InfeasibleTaskError
+        When a point has no joint solution in the map's arm configuration, A4/A6 leave their
+        range once unwrapped along the motion, or an axis would turn faster than its limit.
+    """
+    robot, ee = job.cell.robot, job.cell.end_effector
+    radius = lateral_offset_mm(job, space, costmap)
+    st = rmp_states(costmap, planned, radius)
+    # Path points: Eq. 7. Corner points: the ending edge's frame at the vertex (Algorithm 1:
+    # k = m·l belongs to edge m), the tool rotated by the planned sweep and the process offset
+    # carried round the vertex by the arc angle.
+    T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
+    approach = job.cell.approach_mm
+    T_all = np.concatenate(
+        [lift(T_path[0], approach)[None], T_path, lift(T_path[-1], approach)[None]]
+    )
+    kinds = np.concatenate([[MotionKind.approach], st.kind, [MotionKind.retract]])
+    kinds = kinds.astype(KIND_DTYPE)
+    kinds[1] = MotionKind.plunge  # the first path point is reached by the plunge
+    edges = np.concatenate([[-1], st.edge, [-1]])
+    ks = np.concatenate([[np.nan], st.k, [np.nan]])
+    als = np.concatenate([[np.nan], st.dalpha_deg, [np.nan]])
+
+    T_flange = T_all @ np.linalg.inv(ee.T_flange_tcp)
+    q, ok = ik_for_status(robot, T_flange, costmap.status)
+    if not np.all(ok):
+        bad = int(np.flatnonzero(~ok)[0])
+        where = (
+            f"at k = {ks[bad]:g} on edge {edges[bad] + 1}"
+            if edges[bad] >= 0
+            else f"at the {kinds[bad]} point"
+        )
+        raise InfeasibleTaskError(
+            f"the robot cannot reach the {kinds[bad]} pose {where} in arm configuration "
+            f"S {costmap.status}",
+            job.path,
+        )
+    try:
+        q = centre_wrist_turns(robot, q, ks, edges)
+    except InfeasibleTaskError as exc:
+        raise InfeasibleTaskError(exc.message, job.path) from None
+    motion = Motion(T_all, q, kinds, edges, ks, als)
+    check_joint_speeds(job, motion, settings.corner_speed_deg_s)
+    return motion

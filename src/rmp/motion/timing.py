@@ -1,0 +1,119 @@
+"""The LIN timing model of the KUKA controller: how long a programmed motion takes and how fast
+it turns the axes.
+
+A LIN from ``T0`` to ``T1`` takes the longest of its length / ``$VEL.CP``, its tool swivel /
+``$VEL.ORI1`` and its turn about the tool axis / ``$VEL.ORI2``; its axis speeds are the joint
+changes over that time. The planner's motion (``check_joint_speeds``) and ``rmp verify`` use the
+same model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError
+from rmp.motion.kinds import ENTERING, is_kind
+from rmp.tolerances import AXIS_NORMAL_MIN, JOINT_STILL_RAD
+
+
+def angle_between(u, v) -> np.ndarray:
+    """Angle between unit vectors, rad (robust near 0 and π), shape (..., 3) → (...)."""
+    cross = np.linalg.norm(np.cross(u, v), axis=-1)
+    return np.arctan2(cross, np.sum(u * v, axis=-1))
+
+
+def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
+    """Swivel (tool-axis direction change) and rotation about the tool axis between frames, rad.
+
+    Parameters
+    ----------
+    R0, R1 : ndarray, shape (N, 3, 3)
+
+    Returns
+    -------
+    swivel, rotation : ndarray, shape (N,)
+        ``rotation`` is the turn of the x axis about the new tool axis after the shortest swivel.
+    """
+    z0, z1 = R0[..., :, 2], R1[..., :, 2]
+    x0, x1 = R0[..., :, 0], R1[..., :, 0]
+    swivel = angle_between(z0, z1)
+    axis = np.cross(z0, z1)
+    norm = np.linalg.norm(axis, axis=-1)
+    # axis of the shortest swivel (any perpendicular when z0 ∥ z1 — the angle is 0 or π then)
+    fallback = np.cross(z0, np.where(np.abs(z0[..., :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
+    axis = np.where(norm[..., None] > AXIS_NORMAL_MIN, axis, fallback)
+    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    c, s = np.cos(swivel)[..., None], np.sin(swivel)[..., None]
+    x0r = x0 * c + np.cross(axis, x0) * s + axis * np.sum(axis * x0, -1, keepdims=True) * (1 - c)
+    rotation = np.abs(
+        np.arctan2(np.sum(np.cross(x0r, x1) * z1, axis=-1), np.sum(x0r * x1, axis=-1))
+    )
+    return swivel, rotation
+
+
+def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
+    """Axis speeds of LIN motions from ``T0`` to ``T1`` at their programmed speeds, rad/s.
+
+    The time of a LIN is the largest of its length / ``$VEL.CP``, its tool swivel /
+    ``$VEL.ORI1`` and its turn about the tool axis / ``$VEL.ORI2``.
+
+    Parameters
+    ----------
+    T0, T1 : ndarray, shape (m, 4, 4)
+        TCP frames at the start and the end of each motion.
+    dq : ndarray, shape (m, 6)
+        Joint change of each motion, rad.
+    vel_mm_s, ori1_deg_s, ori2_deg_s : array-like, shape (m,) or scalar
+
+    Returns
+    -------
+    ndarray, shape (m, 6)
+        |dq| / time (inf for a joint change in zero time).
+    """
+    d = np.linalg.norm(T1[:, :3, 3] - T0[:, :3, 3], axis=-1)
+    swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
+    t = np.maximum.reduce(
+        [d / vel_mm_s, np.degrees(swivel) / ori1_deg_s, np.degrees(rotation) / ori2_deg_s]
+    )
+    dq = np.abs(dq)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(
+            t[:, None] > 0, dq / t[:, None], np.where(dq > JOINT_STILL_RAD, np.inf, 0.0)
+        )
+
+
+def check_joint_speeds(job, motion, corner_speed_deg_s: float) -> None:
+    """Every LIN of the program within the axis speed limits at its programmed speeds.
+
+    The time of a LIN to point i is the largest of its length / ``$VEL.CP`` (the feed; the
+    entering feed for plunge and retract) and its tool swivel and turn about the tool axis /
+    ``$VEL.ORI1/2`` (the corner speed). Near the wrist singularity a small tool rotation can turn
+    A4 and A6 a lot: such a plan is infeasible at the feed (exit 3), never written.
+
+    Parameters
+    ----------
+    job : Job
+    motion : Motion
+        ``T_base_tcp (N, 4, 4)``, ``q (N, 6)``, ``kind``, ``edge``, ``k``.
+    corner_speed_deg_s : float
+    """
+    T, q, kinds, edges, ks = motion.T_base_tcp, motion.q, motion.kind, motion.edge, motion.k
+    robot = job.cell.robot
+    feed = float(job.process.feed_mm_min) / 60.0
+    entering = float(job.process.entering_feed_mm_min) / 60.0
+    i = np.arange(1, len(q))
+    v = np.where(is_kind(kinds[i], ENTERING), entering, feed)  # mm/s
+    ori = corner_speed_deg_s
+    speed = lin_joint_speeds(T[i - 1], T[i], q[i] - q[i - 1], v, ori, ori)
+    ratio = speed / np.asarray(robot.qdot_max, float)
+    if np.all(ratio <= 1.0):
+        return
+    m, axis = divmod(int(np.argmax(ratio)), 6)
+    n = int(i[m])
+    where = f"k = {ks[n]:g} on edge {edges[n] + 1}" if edges[n] >= 0 else f"the {kinds[n]} move"
+    raise InfeasibleTaskError(
+        f"the planned motion turns A{axis + 1} at {np.degrees(speed[m, axis]):.0f} deg/s at "
+        f"{where}, above its {np.degrees(robot.qdot_max[axis]):.0f} deg/s at the programmed "
+        "feed (near the wrist singularity: raise the wrist margin or lower the feed)",
+        job.path,
+    )
