@@ -27,3 +27,22 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
 @pytest.fixture
 def rmp():
     return run_rmp
+
+
+# --- KRL and verify: the KR 270 and the off-axis spindle of the shipped cells ---------------
+KR270_FILE = REPO / "cells/robots/kuka_kr270_r2700_ultra.toml"
+OFFAXIS_SPINDLE_FILE = REPO / "cells/tools/milling_spindle_offaxis.toml"
+
+
+@pytest.fixture(scope="session")
+def kr270_robot():
+    from rmp.resource import load_robot
+
+    return load_robot(KR270_FILE)
+
+
+@pytest.fixture(scope="session")
+def offaxis_spindle_ee():
+    from rmp.resource import load_end_effector
+
+    return load_end_effector(OFFAXIS_SPINDLE_FILE)

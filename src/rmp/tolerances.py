@@ -33,3 +33,16 @@ LIMIT_TOL_RAD = 1e-9
 JOINT_STILL_RAD = 1e-9
 #: Below this norm of ``z0 × z1`` two tool axes count as parallel (any swivel axis will do).
 AXIS_NORMAL_MIN = 1e-12
+#: A header ``TOOL_DATA`` equals the cell's tool frame within this (mm for X, Y, Z and deg for
+#: the rotation): the header prints 4 and 5 decimals.
+HEADER_FRAME_TOL = 1e-3
+#: Joint values closer to 0 than this (rad) match either sign of the KUKA Turn.
+TURN_ZERO_RAD = 1e-5
+#: A joint-limit margin (deg) down to minus this still passes (the rounding of a written target).
+LIMIT_MARGIN_TOL_DEG = 1e-7
+#: Two tool axes closer than this (rad) are one axis: the tool rotation δα turns about it.
+SAME_AXIS_RAD = 1e-9
+#: Slack of the joint-speed check on the ratio of speed to the axis maximum (1 = the maximum).
+SPEED_RATIO_TOL = 1e-9
+#: Slack of the spindle check on the dwell (s) waited before cutting.
+DWELL_TOL_S = 1e-9

@@ -3,8 +3,10 @@
 :class:`RobotProgram` is filled from the planned motion (:func:`program_from_motion`);
 :func:`write_krl` writes it, split into parts above a line limit; :func:`read_krl` reads a
 program back (rmp's own or a hand-written one) into :class:`KrlProgram` for ``rmp verify``.
+Both use :mod:`rmp.krl.grammar`, the one definition of the fold titles and header fields.
 """
 
+from rmp.krl.grammar import parse_section
 from rmp.krl.program import (
     KRL_NAME_MAX,
     RobotProgram,
@@ -12,7 +14,7 @@ from rmp.krl.program import (
     make_program_name,
     program_from_motion,
 )
-from rmp.krl.reader import KrlMotion, KrlProgram, read_krl, section_kind
+from rmp.krl.reader import KrlMotion, KrlProgram, read_krl
 from rmp.krl.writer import DEFAULT_MAX_LINES, krl_file_patterns, render_krl, write_krl
 
 __all__ = [
@@ -24,9 +26,9 @@ __all__ = [
     "is_krl_name",
     "krl_file_patterns",
     "make_program_name",
+    "parse_section",
     "program_from_motion",
     "read_krl",
     "render_krl",
-    "section_kind",
     "write_krl",
 ]

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rmp.errors import InputError
+from rmp.krl.grammar import TOOL_DATA, parse_data_fields, parse_data_ref, parse_fold, parse_section
 
 #: Largest KRL file read (bytes).
 MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -34,6 +35,10 @@ _CONTROL = {
     "IF", "ELSE", "ENDIF", "FOR", "ENDFOR", "WHILE", "ENDWHILE", "LOOP", "ENDLOOP", "REPEAT",
     "UNTIL", "SWITCH", "CASE", "DEFAULT", "ENDSWITCH", "GOTO", "EXIT", "RETURN", "RESUME",
 }  # fmt: skip
+_OTHER_MOTIONS = {
+    "PTP", "LIN", "CIRC", "PTP_REL", "LIN_REL", "CIRC_REL", "SPTP", "SLIN", "SCIRC", "SPLINE",
+    "ASYPTP",
+}  # fmt: skip
 _IGNORED = {"HALT", "INTERRUPT", "TRIGGER", "BRAKE", "GLOBAL", "PULSE", "SIGNAL", "ANIN", "ANOUT"}
 _MOTION_RE = re.compile(
     r"^(PTP|LIN)\s*(\{.*\}|" + _IDENT + r")((?:\s+(?:C_DIS|C_PTP|C_VEL|C_ORI))*)\s*$", re.I
@@ -45,7 +50,6 @@ _DECL_RE = re.compile(
     r"\s*(\[[^\]]*\])?\s*(?:=\s*(.*))?$",
     re.I,
 )
-_HEADER_FRAME_RE = re.compile(r"\b(TOOL_DATA|BASE_DATA)\[(\d+)\]\s*=\s*(\{[^}]*\})", re.I)
 
 
 @dataclass(frozen=True)
@@ -109,12 +113,12 @@ class KrlMotion:
     @property
     def kind(self) -> str | None:
         """rmp section kind: approach, plunge, path, corner, retract, home (None: unknown)."""
-        return section_kind(self.section)[0]
+        return parse_section(self.section)[0]
 
     @property
     def edges(self) -> tuple[int, ...]:
         """0-based job edges of the section: ``(m,)`` for an edge, ``(m, m+1)`` for a corner."""
-        return section_kind(self.section)[1]
+        return parse_section(self.section)[1]
 
     def output_on(self, number: int) -> float | None:
         """Seconds waited since output ``number`` was switched on, None when it is off."""
@@ -137,27 +141,8 @@ class KrlProgram:
     ori_type: str | None = None
 
 
-_SECTION_RE = re.compile(
-    r"^(APPROACH|PLUNGE|RETRACT|HOME)\b|^EDGE\s+(\d+)\b|^CORNER\s+(\d+)\s*-\s*(\d+)\b", re.I
-)
-
-
-def section_kind(section: str | None) -> tuple[str | None, tuple[int, ...]]:
-    """Kind and 0-based edges of a section title, e.g. ``"CORNER 1-2"`` → ``("corner", (0, 1))``."""
-    if not section:
-        return None, ()
-    m = _SECTION_RE.match(section.strip())
-    if not m:
-        return None, ()
-    if m.group(1):
-        return m.group(1).lower(), ()
-    if m.group(2):
-        return "path", (int(m.group(2)) - 1,)
-    return "corner", (int(m.group(3)) - 1, int(m.group(4)) - 1)
-
-
-def _is_section(label: str) -> bool:
-    return section_kind(label)[0] is not None
+def _is_section(title: str) -> bool:
+    return parse_section(title)[0] is not None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -277,6 +262,29 @@ def _point_from_aggregate(agg: dict[str, str], target: str, where) -> _Point:
 # data lists
 
 
+def _dat_declaration(code: str, where, points: dict[str, _Point | None]) -> None:
+    """Add the point a data-list ``DECL`` declares (other data is not motion data)."""
+    path, number = where
+    m = _DECL_RE.match(code)
+    if not m:
+        raise InputError(f"line {number}: not a declaration: {code[:60]!r}", path)
+    type_name, var, index, value = m.group(1).upper(), m.group(2).upper(), m.group(3), m.group(4)
+    target = _POS_TYPES.get(type_name) or _AXIS_TYPES.get(type_name)
+    if target is None or index:
+        return  # other data (INT, FDAT, arrays ...) is not motion data
+    if var in points:
+        raise InputError(f"line {number}: point {m.group(2)} declared twice", path)
+    if value is None:
+        points[var] = None
+        return
+    point = _point_from_aggregate(_parse_aggregate(value, where), target, where)
+    keys = _POS_KEYS if target == "E6POS" else _AXIS_KEYS
+    missing = [k for k in keys if k not in point.values]
+    if missing:
+        raise InputError(f"line {number}: point {m.group(2)} lacks {', '.join(missing)}", path)
+    points[var] = point
+
+
 def _read_dat(path: Path, module: str) -> dict[str, _Point | None]:
     """Points declared in a ``.dat`` (upper-case name → point; None when declared without value)."""
     if not path.is_file():
@@ -308,31 +316,8 @@ def _read_dat(path: Path, module: str) -> dict[str, _Point | None]:
             continue
         if not seen_defdat:
             raise InputError(f"line {number}: expected DEFDAT {module}", path)
-        if re.match(r"^(EXT|EXTFCT|IMPORT)\b", upper):
-            continue
-        m = _DECL_RE.match(code)
-        if not m:
-            raise InputError(f"line {number}: not a declaration: {code[:60]!r}", path)
-        type_name, var, index, value = (
-            m.group(1).upper(),
-            m.group(2).upper(),
-            m.group(3),
-            m.group(4),
-        )
-        target = _POS_TYPES.get(type_name) or _AXIS_TYPES.get(type_name)
-        if target is None or index:
-            continue  # other data (INT, FDAT, arrays ...) is not motion data
-        if var in points:
-            raise InputError(f"line {number}: point {m.group(2)} declared twice", path)
-        if value is None:
-            points[var] = None
-            continue
-        point = _point_from_aggregate(_parse_aggregate(value, where), target, where)
-        keys = _POS_KEYS if target == "E6POS" else _AXIS_KEYS
-        missing = [k for k in keys if k not in point.values]
-        if missing:
-            raise InputError(f"line {number}: point {m.group(2)} lacks {', '.join(missing)}", path)
-        points[var] = point
+        if not re.match(r"^(EXT|EXTFCT|IMPORT)\b", upper):
+            _dat_declaration(code, where, points)
     if not seen_defdat:
         raise InputError(f"no DEFDAT {module}", path)
     if not ended:
@@ -407,6 +392,81 @@ class _State:
     last_axis: _Point | None = None
 
 
+def _reject_unsupported(first: str, code: str, where) -> None:
+    """Raise for motions other than PTP/LIN to a point and for control flow."""
+    path, number = where
+    if first in _OTHER_MOTIONS:
+        raise InputError(f"line {number}: unsupported motion statement {code[:60]!r}", path)
+    if first in _CONTROL:
+        raise InputError(
+            f"line {number}: control flow ({first}) is not supported: the motion sequence "
+            "must be a straight list of statements",
+            path,
+        )
+
+
+def _declare(code: str, where, local: dict[str, _Point | None]) -> None:
+    """A local ``DECL`` of a point (other data types are not motion data and are skipped)."""
+    md = _DECL_RE.match(code)
+    if not md:
+        raise InputError(f"line {where[1]}: malformed declaration {code[:60]!r}", where[0])
+    target = _POS_TYPES.get(md.group(1).upper()) or _AXIS_TYPES.get(md.group(1).upper())
+    if target and not md.group(3):
+        value = md.group(4)
+        local[md.group(2).upper()] = (
+            None
+            if value is None
+            else _point_from_aggregate(_parse_aggregate(value, where), target, where)
+        )
+
+
+def _frame_number(name: str, rhs: str, where) -> int:
+    """Index selected by ``$TOOL=TOOL_DATA[n]`` / ``$BASE=BASE_DATA[n]`` (``$NULLFRAME``: 0)."""
+    rhs_u = rhs.upper().replace(" ", "")
+    ref = parse_data_ref(rhs_u)
+    if ref and (name == "$TOOL") == (ref[0] == TOOL_DATA):
+        return ref[1]
+    if rhs_u == "$NULLFRAME":
+        return 0
+    raise InputError(f"line {where[1]}: unsupported {name} value {rhs!r}", where[0])
+
+
+def _inline_point(target_text: str, where, state: _State) -> _Point:
+    """Point of an inline aggregate target; missing E6POS components from the previous target."""
+    path, number = where
+    agg = _parse_aggregate(target_text, where)
+    kind = "E6AXIS" if any(k in agg for k in _AXIS_KEYS) else "E6POS"
+    point = _point_from_aggregate(agg, kind, where)
+    prev = state.last_pos if kind == "E6POS" else state.last_axis
+    keys = _POS_KEYS if kind == "E6POS" else _AXIS_KEYS
+    missing = [k for k in keys if k not in point.values]
+    if not missing:
+        return point
+    if prev is None or kind == "E6AXIS":
+        raise InputError(f"line {number}: inline target lacks {', '.join(missing)}", path)
+    return _Point(
+        kind,
+        {**prev.values, **point.values},
+        point.status if point.status is not None else prev.status,
+        point.turn if point.turn is not None else prev.turn,
+    )
+
+
+def _named_point(target_text: str, where, points, local) -> _Point:
+    """The declared point ``target_text`` (local declarations before the data list)."""
+    path, number = where
+    name = target_text.upper()
+    if name in local:
+        point = local[name]
+    elif name in points:
+        point = points[name]
+    else:
+        raise InputError(f"line {number}: point {target_text} is not declared", path)
+    if point is None:
+        raise InputError(f"line {number}: point {target_text} has no value", path)
+    return point
+
+
 class _Reader:
     def __init__(self, src: Path):
         self.src = src
@@ -471,79 +531,60 @@ class _Reader:
             self._statement(code, where, folds, routines, points, local, depth, stack)
 
     def _comment(self, comment: str, folds: list[str]) -> None:
-        text = comment.strip()
-        upper = text.upper()
-        if upper.startswith("ENDFOLD"):
-            if folds:
+        """Open or close a fold, or take the frames a header comment names."""
+        fold = parse_fold(comment)
+        if fold is not None:
+            opens, title = fold
+            if opens:
+                folds.append(title)
+            elif folds:
                 folds.pop()
             return
-        if upper.startswith("FOLD"):
-            folds.append(text[4:].split(";")[0].strip())
-            return
-        for m in _HEADER_FRAME_RE.finditer(text):
+        for table, number, aggregate in parse_data_fields(comment.strip()):
             try:
-                agg = _parse_aggregate(m.group(3), ("", 0))
+                agg = _parse_aggregate(aggregate, ("", 0))
                 values = tuple(float(agg[k]) for k in _POS_KEYS)
             except (InputError, KeyError, ValueError):
                 continue
-            self.header_frames[m.group(1).upper()] = (int(m.group(2)), values)
+            self.header_frames[table] = (number, values)
 
     def _statement(self, code, where, folds, routines, points, local, depth, stack) -> None:
-        path, number = where
-        st = self.state
+        """Execute one statement: a motion, a wait, a declaration, an assignment or a call."""
         code = re.sub(r"^CONTINUE\s+", "", code, flags=re.I).strip()
         upper = code.upper()
         first = re.split(r"[\s(=]", upper, maxsplit=1)[0]
-
         m = _MOTION_RE.match(code)
         if m:
             self._motion(m, where, folds, points, local)
             return
-        if first in ("PTP", "LIN", "CIRC", "PTP_REL", "LIN_REL", "CIRC_REL", "SPTP", "SLIN",
-                     "SCIRC", "SPLINE", "ASYPTP"):  # fmt: skip
-            raise InputError(f"line {number}: unsupported motion statement {code[:60]!r}", path)
-        if first in _CONTROL:
-            raise InputError(
-                f"line {number}: control flow ({first}) is not supported: the motion sequence "
-                "must be a straight list of statements",
-                path,
-            )
+        _reject_unsupported(first, code, where)
         if upper.startswith("WAIT"):
-            ms = re.match(r"^WAIT\s+SEC\s+(\S+)\s*$", code, re.I)
-            if ms:
-                seconds = _number(ms.group(1), where)
-                if seconds < 0:
-                    raise InputError(f"line {number}: negative WAIT SEC", path)
-                for out in st.outputs:
-                    st.outputs[out] += seconds
-                return
-            if re.match(r"^WAIT\s+FOR\b", code, re.I):
-                return
-            raise InputError(f"line {number}: malformed WAIT {code[:60]!r}", path)
-        if first in _IGNORED or first == "DECL" and "INTERRUPT" in upper:
+            self._wait(code, where)
+        elif first in _IGNORED or first == "DECL" and "INTERRUPT" in upper:
             return
-        if first == "DECL" or _DECL_RE.match(code) and first in {**_POS_TYPES, **_AXIS_TYPES}:
-            md = _DECL_RE.match(code)
-            if md:
-                target = _POS_TYPES.get(md.group(1).upper()) or _AXIS_TYPES.get(md.group(1).upper())
-                if target and not md.group(3):
-                    value = md.group(4)
-                    local[md.group(2).upper()] = (
-                        None
-                        if value is None
-                        else _point_from_aggregate(_parse_aggregate(value, where), target, where)
-                    )
-                return
-            raise InputError(f"line {number}: malformed declaration {code[:60]!r}", path)
-        m = _ASSIGN_RE.match(code)
-        if m:
+        elif first == "DECL" or _DECL_RE.match(code) and first in {**_POS_TYPES, **_AXIS_TYPES}:
+            _declare(code, where, local)
+        elif m := _ASSIGN_RE.match(code):
             self._assign(m.group(1), m.group(2).strip(), where, points, local)
-            return
-        m = _CALL_RE.match(code)
-        if m:
+        elif m := _CALL_RE.match(code):
             self._call(m.group(1), m.group(2), where, routines, depth, stack)
+        else:
+            raise InputError(f"line {where[1]}: unsupported statement {code[:60]!r}", where[0])
+
+    def _wait(self, code: str, where) -> None:
+        """``WAIT SEC t`` adds ``t`` to the time every output has been on; ``WAIT FOR`` waits."""
+        path, number = where
+        ms = re.match(r"^WAIT\s+SEC\s+(\S+)\s*$", code, re.I)
+        if ms:
+            seconds = _number(ms.group(1), where)
+            if seconds < 0:
+                raise InputError(f"line {number}: negative WAIT SEC", path)
+            for out in self.state.outputs:
+                self.state.outputs[out] += seconds
             return
-        raise InputError(f"line {number}: unsupported statement {code[:60]!r}", path)
+        if re.match(r"^WAIT\s+FOR\b", code, re.I):
+            return
+        raise InputError(f"line {number}: malformed WAIT {code[:60]!r}", path)
 
     def _assign(self, lhs: str, rhs: str, where, points, local) -> None:
         path, number = where
@@ -567,28 +608,23 @@ class _Reader:
         elif name == "$ORI_TYPE":
             st.ori_type = rhs_u
         elif name in ("$TOOL", "$BASE"):
-            mt = re.match(r"^(TOOL_DATA|BASE_DATA)\[(\d+)\]$", rhs_u)
-            if mt and (name == "$TOOL") == (mt.group(1) == "TOOL_DATA"):
-                value = int(mt.group(2))
-            elif rhs_u == "$NULLFRAME":
-                value = 0
-            else:
-                raise InputError(f"line {number}: unsupported {name} value {rhs!r}", path)
+            value = _frame_number(name, rhs, where)
             if name == "$TOOL":
                 st.tool = value
             else:
                 st.base = value
+        elif mo := re.match(r"^\$OUT\[(\d+)\]$", name):
+            self._switch_output(int(mo.group(1)), rhs_u, where)
+        # any other assignment does not change the motion
+
+    def _switch_output(self, out: int, value: str, where) -> None:
+        """``$OUT[n]=TRUE`` starts the output's clock, ``FALSE`` stops it."""
+        if value == "TRUE":
+            self.state.outputs.setdefault(out, 0.0)
+        elif value == "FALSE":
+            self.state.outputs.pop(out, None)
         else:
-            mo = re.match(r"^\$OUT\[(\d+)\]$", name)
-            if mo:
-                out = int(mo.group(1))
-                if rhs_u == "TRUE":
-                    st.outputs.setdefault(out, 0.0)
-                elif rhs_u == "FALSE":
-                    st.outputs.pop(out, None)
-                else:
-                    raise InputError(f"line {number}: $OUT must be TRUE or FALSE", path)
-            # any other assignment does not change the motion
+            raise InputError(f"line {where[1]}: $OUT must be TRUE or FALSE", where[0])
 
     def _positive(self, text: str, where, name: str) -> float:
         value = _number(text, where)
@@ -626,50 +662,22 @@ class _Reader:
         self._run_routine(mpath, first, mroutines, mpoints, depth + 1, (*stack, upper))
 
     def _motion(self, m, where, folds, points, local) -> None:
+        """Record a PTP/LIN with the settings active now and its innermost section fold."""
         path, number = where
         st = self.state
-        command = m.group(1).upper()
-        target_text = m.group(2)
+        command, target_text = m.group(1).upper(), m.group(2)
         approx = m.group(3).split()
-        approximation = approx[-1].upper() if approx else None
         if target_text.startswith("{"):
-            agg = _parse_aggregate(target_text, where)
-            kind = "E6AXIS" if any(k in agg for k in _AXIS_KEYS) else "E6POS"
-            point = _point_from_aggregate(agg, kind, where)
-            prev = st.last_pos if kind == "E6POS" else st.last_axis
-            keys = _POS_KEYS if kind == "E6POS" else _AXIS_KEYS
-            missing = [k for k in keys if k not in point.values]
-            if missing:
-                if prev is None or kind == "E6AXIS":
-                    raise InputError(
-                        f"line {number}: inline target lacks {', '.join(missing)}", path
-                    )
-                point = _Point(
-                    kind,
-                    {**prev.values, **point.values},
-                    point.status if point.status is not None else prev.status,
-                    point.turn if point.turn is not None else prev.turn,
-                )
-            name = None
+            point, name = _inline_point(target_text, where, st), None
         else:
-            name = target_text.upper()
-            if name in local:
-                point = local[name]
-            elif name in points:
-                point = points[name]
-            else:
-                raise InputError(f"line {number}: point {target_text} is not declared", path)
-            if point is None:
-                raise InputError(f"line {number}: point {target_text} has no value", path)
-            name = target_text
-        keys = _POS_KEYS if point.target == "E6POS" else _AXIS_KEYS
+            point, name = _named_point(target_text, where, points, local), target_text
         if command == "LIN" and point.target != "E6POS":
             raise InputError(f"line {number}: LIN needs a Cartesian target", path)
         if point.target == "E6POS":
             st.last_pos = point
         else:
             st.last_axis = point
-        section = next((f for f in reversed(folds) if _is_section(f)), None)
+        keys = _POS_KEYS if point.target == "E6POS" else _AXIS_KEYS
         self.motions.append(
             KrlMotion(
                 command=command,
@@ -682,8 +690,8 @@ class _Reader:
                 vel_ori1=st.vel_ori1,
                 vel_ori2=st.vel_ori2,
                 cdis_mm=st.cdis,
-                approximation=approximation,
-                section=section,
+                approximation=approx[-1].upper() if approx else None,
+                section=next((f for f in reversed(folds) if _is_section(f)), None),
                 tool=st.tool,
                 base=st.base,
                 outputs_on=tuple(sorted(st.outputs.items())),

@@ -28,12 +28,13 @@ and the output is byte-identical for identical input (no timestamps).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from rmp.krl import grammar as g
+from rmp.krl.grammar import ascii_line, corner_title, edge_title, fold_open
 from rmp.krl.program import KRL_NAME_MAX, RobotProgram, is_krl_name
 from rmp.resource import abc_from_matrix
 from rmp.settings import DEFAULT_MAX_LINES
@@ -44,15 +45,6 @@ MIN_MAX_LINES = 100
 EOL = "\r\n"
 #: Name of the home E6AXIS point in every main ``.dat``.
 HOME_POINT = "XHOMERMP"
-
-# Section labels (fold titles) shared with the reader.
-SECTION_HEADER = "RMP HEADER"
-SECTION_APPROACH = "APPROACH"
-SECTION_PLUNGE = "PLUNGE"
-SECTION_EDGE = "EDGE"
-SECTION_CORNER = "CORNER"
-SECTION_RETRACT = "RETRACT"
-SECTION_HOME = "HOME"
 
 
 def fmt_num(value: float, decimals: int) -> str:
@@ -76,12 +68,6 @@ def fmt_mm(value: float) -> str:
 
 def fmt_deg(value: float) -> str:
     return fmt_num(value, 5)
-
-
-def _ascii(text: str) -> str:
-    """Printable ASCII on one line (for comments)."""
-    text = " ".join(str(text).split())
-    return "".join(c if 32 <= ord(c) < 127 else "?" for c in text)
 
 
 def frame_aggregate(xyz_mm, abc_deg) -> str:
@@ -114,18 +100,9 @@ def part_name(name: str, part: int) -> str:
     return f"{name[: KRL_NAME_MAX - 4]}_P{part:02d}"
 
 
-def edge_label(edge: int, edge_id: str | None = None) -> str:
-    """Fold title of the motions along 0-based edge ``edge``: ``EDGE 1 (e7)``."""
-    label = f"{SECTION_EDGE} {edge + 1}"
-    if edge_id:
-        safe = re.sub(r"[^A-Za-z0-9_.:-]+", "_", _ascii(edge_id))
-        label += f" ({safe})"
-    return label
-
-
-def corner_label(from_edge: int, to_edge: int) -> str:
-    """Fold title of the in-place turn between 0-based edges: ``CORNER 1-2``."""
-    return f"{SECTION_CORNER} {from_edge + 1}-{to_edge + 1}"
+def _folded(title: str, lines: list[str]) -> list[str]:
+    """``lines`` inside the fold ``title``."""
+    return [fold_open(title), *lines, g.ENDFOLD]
 
 
 @dataclass(frozen=True)
@@ -138,39 +115,46 @@ class _Motion:
     corner: bool  # restate $VEL.ORI1/2 before it
 
 
+def _retract_feed(program: RobotProgram) -> float:
+    return program.retract_feed_m_s or program.entering_feed_m_s
+
+
+def _edge_motion(program: RobotProgram, i: int, edge_ids) -> _Motion:
+    """LIN along the edge of path point ``i``, blended (C_DIS) into a next point on that edge."""
+    kind, edge = program.kind, program.edge
+    e = int(edge[i])
+    nxt = i + 1
+    blend = nxt < program.n_points and program.cdis_mm > 0 and kind[nxt] == "path"
+    blend = blend and int(edge[nxt]) == e
+    eid = edge_ids[e] if edge_ids is not None and 0 <= e < len(edge_ids) else None
+    return _Motion("LIN", i, bool(blend), edge_title(e, eid), program.feed_m_s, False)
+
+
+def _corner_motion(program: RobotProgram, i: int, path_idx: np.ndarray) -> _Motion:
+    """In-place LIN turn of corner point ``i``, titled by the path edges on either side."""
+    edge = program.edge
+    before, after = path_idx[path_idx < i], path_idx[path_idx > i]
+    e_from = int(edge[before[-1]]) if before.size else int(edge[i])
+    e_to = int(edge[after[0]]) if after.size else e_from + 1
+    return _Motion("LIN", i, False, corner_title(e_from, e_to), program.feed_m_s, True)
+
+
 def _motions(program: RobotProgram, edge_ids) -> list[_Motion]:
     """The motion statements in order: which command, blending, velocity and section per point."""
-    kind, edge = program.kind, program.edge
-    n = program.n_points
-    retract_v = program.retract_feed_m_s or program.entering_feed_m_s
-    # the path edge of every path point; for corners, the edges on either side
-    path_idx = np.flatnonzero(kind == "path")
+    path_idx = np.flatnonzero(program.kind == "path")
     out: list[_Motion] = []
-    for i in range(n):
-        kd = str(kind[i])
+    for i in range(program.n_points):
+        kd = str(program.kind[i])
         if kd == "approach":
-            out.append(_Motion("PTP", i, False, SECTION_APPROACH, None, False))
+            out.append(_Motion("PTP", i, False, g.APPROACH, None, False))
         elif kd == "plunge":
-            out.append(_Motion("LIN", i, False, SECTION_PLUNGE, program.entering_feed_m_s, False))
+            out.append(_Motion("LIN", i, False, g.PLUNGE, program.entering_feed_m_s, False))
         elif kd == "path":
-            nxt = i + 1
-            blend = (
-                nxt < n
-                and program.cdis_mm > 0
-                and kind[nxt] == "path"
-                and int(edge[nxt]) == int(edge[i])
-            )
-            e = int(edge[i])
-            eid = edge_ids[e] if edge_ids is not None and 0 <= e < len(edge_ids) else None
-            out.append(_Motion("LIN", i, bool(blend), edge_label(e, eid), program.feed_m_s, False))
+            out.append(_edge_motion(program, i, edge_ids))
         elif kd == "corner":
-            before = path_idx[path_idx < i]
-            after = path_idx[path_idx > i]
-            e_from = int(edge[before[-1]]) if before.size else int(edge[i])
-            e_to = int(edge[after[0]]) if after.size else e_from + 1
-            out.append(_Motion("LIN", i, False, corner_label(e_from, e_to), program.feed_m_s, True))
+            out.append(_corner_motion(program, i, path_idx))
         else:  # retract
-            out.append(_Motion("LIN", i, False, SECTION_RETRACT, retract_v, False))
+            out.append(_Motion("LIN", i, False, g.RETRACT, _retract_feed(program), False))
     return out
 
 
@@ -188,92 +172,122 @@ class _Module:
     def add(self, line: str) -> None:
         self.lines.append(line)
 
-    def fold(self, label: str | None) -> None:
-        """Close the open section fold and open ``label`` (None: only close)."""
-        if self.open_fold == label:
+    def fold(self, title: str | None) -> None:
+        """Close the open section fold and open ``title`` (None: only close)."""
+        if self.open_fold == title:
             return
         if self.open_fold is not None:
-            self.lines.append(";ENDFOLD")
-        if label is not None:
-            self.lines.append(f";FOLD {label}")
-        self.open_fold = label
+            self.lines.append(g.ENDFOLD)
+        if title is not None:
+            self.lines.append(fold_open(title))
+        self.open_fold = title
 
     def motion(self, m: _Motion, program: RobotProgram) -> None:
+        """Append motion ``m``: its fold, the speeds that change, the statement."""
         entering = self.open_fold != m.section
         self.fold(m.section)
         if m.cmd == "LIN" and m.vel_cp is not None and m.vel_cp != self.vel_cp:
             self.add(f"$VEL.CP={fmt_num(m.vel_cp, 6)}")
             self.vel_cp = m.vel_cp
         if m.corner and entering:
-            ori = fmt_num(program.ori_speed_deg_s, 3)
-            self.add(f"$VEL.ORI1={ori}")
-            self.add(f"$VEL.ORI2={ori}")
+            self.lines += _ori_lines(program)
         self.add(f"{m.cmd} {point_name(m.index)}" + (" C_DIS" if m.blend else ""))
         self.points.append(m.index)
 
 
-def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
+def _ori_lines(program: RobotProgram) -> list[str]:
+    ori = fmt_num(program.ori_speed_deg_s, 3)
+    return [f"$VEL.ORI1={ori}", f"$VEL.ORI2={ori}"]
+
+
+def _header_frames(program: RobotProgram) -> tuple[str, str, str]:
+    """KRL FRAMEs of the tool (flange → TCP), of ``$BASE`` and of the robot base in $WORLD."""
     T_world_krlbase = program.T_world_base @ program.T_base_krlbase
     base = frame_aggregate(T_world_krlbase[:3, 3], abc_from_matrix(T_world_krlbase[:3, :3]))
     root = frame_aggregate(
         program.T_world_base[:3, 3], abc_from_matrix(program.T_world_base[:3, :3])
     )
     tool = frame_aggregate(program.tool_xyzabc[:3], program.tool_xyzabc[3:])
+    return tool, base, root
+
+
+def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
+    """The ``RMP HEADER`` fold: what wrote the program and what the controller must hold."""
+    tool, base, root = _header_frames(program)
     seed = "none" if program.seed is None else str(int(program.seed))
-    retract_v = program.retract_feed_m_s or program.entering_feed_m_s
-    lines = [
-        f";FOLD {SECTION_HEADER}",
-        f"; {program.name}: milling program written by rmp {_ascii(program.rmp_version)}",
-        f"; job: {_ascii(program.job)}",
-        f"; planner: {_ascii(program.planner)}, objective: {_ascii(program.objective)}, "
-        f"seed: {seed}",
-        f"; points: {program.n_points}, modules: {1 + n_parts}",
-        "; the controller must hold these frames:",
-        f"; TOOL_DATA[{program.tool_number}]={tool} (flange to TCP)",
-        f"; BASE_DATA[{program.base_number}]={base} (in $WORLD; robot base {root})",
-        f"; spindle: $OUT[{program.spindle_output}], dwell {fmt_num(program.spindle_dwell_s, 3)} s",
-        f"; feed {fmt_num(program.feed_m_s, 6)} m/s, entering feed "
-        f"{fmt_num(program.entering_feed_m_s, 6)} m/s, retract feed {fmt_num(retract_v, 6)} m/s",
-        f"; corner turns {fmt_num(program.ori_speed_deg_s, 3)} deg/s, "
-        f"C_DIS {fmt_mm(program.cdis_mm)} mm",
-        ";ENDFOLD",
-    ]
-    return lines
+    tool_field = g.data_field(g.TOOL_DATA, program.tool_number, tool)
+    base_field = g.data_field(g.BASE_DATA, program.base_number, base)
+    return _folded(
+        g.HEADER,
+        [
+            f"; {program.name}: milling program written by rmp {ascii_line(program.rmp_version)}",
+            f"; job: {ascii_line(program.job)}",
+            f"; planner: {ascii_line(program.planner)}, "
+            f"objective: {ascii_line(program.objective)}, seed: {seed}",
+            f"; points: {program.n_points}, modules: {1 + n_parts}",
+            "; the controller must hold these frames:",
+            f"; {tool_field} (flange to TCP)",
+            f"; {base_field} (in $WORLD; robot base {root})",
+            f"; spindle: $OUT[{program.spindle_output}], "
+            f"dwell {fmt_num(program.spindle_dwell_s, 3)} s",
+            f"; feed {fmt_num(program.feed_m_s, 6)} m/s, entering feed "
+            f"{fmt_num(program.entering_feed_m_s, 6)} m/s, "
+            f"retract feed {fmt_num(_retract_feed(program), 6)} m/s",
+            f"; corner turns {fmt_num(program.ori_speed_deg_s, 3)} deg/s, "
+            f"C_DIS {fmt_mm(program.cdis_mm)} mm",
+        ],
+    )
 
 
 def _ini_lines(program: RobotProgram) -> list[str]:
-    ori = fmt_num(program.ori_speed_deg_s, 3)
-    return [
-        ";FOLD INI",
-        "BAS(#INITMOV,0)",
-        f"BAS(#VEL_PTP,{fmt_num(program.ptp_vel_pct, 1)})",
-        f"$TOOL=TOOL_DATA[{program.tool_number}]",
-        f"$BASE=BASE_DATA[{program.base_number}]",
-        "$ORI_TYPE=#VAR",
-        "$ADVANCE=3",
-        f"$APO.CDIS={fmt_mm(program.cdis_mm)}",
-        f"$VEL.ORI1={ori}",
-        f"$VEL.ORI2={ori}",
-        ";ENDFOLD",
-    ]
+    """The ``INI`` fold: BAS initialisation, tool, base, orientation control, speeds."""
+    return _folded(
+        g.INI,
+        [
+            "BAS(#INITMOV,0)",
+            f"BAS(#VEL_PTP,{fmt_num(program.ptp_vel_pct, 1)})",
+            f"$TOOL={g.data_ref(g.TOOL_DATA, program.tool_number)}",
+            f"$BASE={g.data_ref(g.BASE_DATA, program.base_number)}",
+            "$ORI_TYPE=#VAR",
+            "$ADVANCE=3",
+            f"$APO.CDIS={fmt_mm(program.cdis_mm)}",
+            *_ori_lines(program),
+        ],
+    )
 
 
-def _src_text(module: _Module, comment: str | None = None) -> str:
+def _home_lines() -> list[str]:
+    return _folded(g.HOME, [f"PTP {HOME_POINT}"])
+
+
+def _spindle_on_lines(program: RobotProgram) -> list[str]:
+    return _folded(
+        g.SPINDLE_ON,
+        [f"$OUT[{program.spindle_output}]=TRUE", f"WAIT SEC {fmt_num(program.spindle_dwell_s, 3)}"],
+    )
+
+
+def _spindle_off_lines(program: RobotProgram) -> list[str]:
+    return _folded(g.SPINDLE_OFF, [f"$OUT[{program.spindle_output}]=FALSE"])
+
+
+def _src_lines(module: _Module, comment: str | None = None) -> list[str]:
+    """Every line of the module's ``.src``."""
     lines = ["&ACCESS RVP", "&REL 1", f"DEF {module.name}( )"]
     if comment:
         lines.append(f"; {comment}")
-    lines += module.lines
-    lines.append("END")
-    return EOL.join(lines) + EOL
+    return [*lines, *module.lines, "END"]
 
 
-def _dat_text(module: _Module, program: RobotProgram, pose_text: list[str]) -> str:
-    lines = ["&ACCESS RVP", "&REL 1", f"DEFDAT {module.name} PUBLIC", ";FOLD RMP POINTS"]
-    if module.home:
-        lines.append(f"DECL E6AXIS {HOME_POINT}={e6axis_aggregate(program.home_deg)}")
-    for i in module.points:
-        lines.append(f"DECL E6POS {point_name(i)}={pose_text[i]}")
-    lines += [";ENDFOLD", "ENDDAT"]
+def _dat_lines(module: _Module, program: RobotProgram, pose_text: list[str]) -> list[str]:
+    """Every line of the module's ``.dat``: the home point (main only) and its motion points."""
+    decls = [f"DECL E6AXIS {HOME_POINT}={e6axis_aggregate(program.home_deg)}"] * module.home
+    decls += [f"DECL E6POS {point_name(i)}={pose_text[i]}" for i in module.points]
+    return ["&ACCESS RVP", "&REL 1", f"DEFDAT {module.name} PUBLIC", *_folded(g.POINTS, decls),
+            "ENDDAT"]  # fmt: skip
+
+
+def _text(lines: list[str]) -> str:
     return EOL.join(lines) + EOL
 
 
@@ -290,6 +304,17 @@ def _pose_texts(program: RobotProgram) -> list[str]:
     ]
 
 
+def _check_arguments(program: RobotProgram, max_lines: int) -> None:
+    if max_lines < MIN_MAX_LINES:
+        raise ValueError(f"max_lines must be at least {MIN_MAX_LINES}")
+    if not is_krl_name(program.name):
+        raise ValueError(f"program name {program.name!r} is not a valid KRL name")
+
+
+def _is_cutting(m: _Motion) -> bool:
+    return m.section.startswith((g.EDGE, g.CORNER))
+
+
 def render_krl(
     program: RobotProgram, max_lines: int = DEFAULT_MAX_LINES, edge_ids=None
 ) -> dict[str, str]:
@@ -304,107 +329,132 @@ def render_krl(
         Stable ids of the job's edges, shown in the edge fold titles.
     """
     max_lines = int(max_lines)
-    if max_lines < MIN_MAX_LINES:
-        raise ValueError(f"max_lines must be at least {MIN_MAX_LINES}")
-    if not is_krl_name(program.name):
-        raise ValueError(f"program name {program.name!r} is not a valid KRL name")
+    _check_arguments(program, max_lines)
     poses = _pose_texts(program)
-    motions = _motions(program, edge_ids)
-    cutting = [m for m in motions if m.section.startswith((SECTION_EDGE, SECTION_CORNER))]
-    first_cut = motions.index(cutting[0]) if cutting else len(motions)
-    last_cut = motions.index(cutting[-1]) if cutting else len(motions) - 1
-
-    # single module first; split only when it is too long
-    main = _build_main(program, motions, None)
-    if len(_src_text(main).split(EOL)) - 1 <= max_lines or not cutting:
-        modules = [main]
-    else:
-        cut_motions = motions[first_cut : last_cut + 1]
-        parts = _build_parts(program, cut_motions, max_lines)
-        # balance: the smallest limit that needs no more parts than the greedy packing
-        total = sum(len(p.lines) for p in parts)
-        limit = min(max_lines, 6 + total // len(parts) + 6)
-        while limit < max_lines:
-            balanced = _build_parts(program, cut_motions, limit)
-            if len(balanced) == len(parts):
-                parts = balanced
-                break
-            limit += 6
-        main = _build_main(program, motions, [p.name for p in parts], (first_cut, last_cut))
-        if len(_src_text(main).split(EOL)) - 1 > max_lines:
-            raise ValueError("max_lines is too small for the main program's calls")
-        modules = [main, *parts]
+    modules = _modules(program, _motions(program, edge_ids), max_lines)
     files: dict[str, str] = {}
     for j, mod in enumerate(modules):
-        comment = None if j == 0 else f"part {j} of {len(modules) - 1} of {program.name}"
-        files[f"{mod.name}.src"] = _src_text(mod, comment)
-        files[f"{mod.name}.dat"] = _dat_text(mod, program, poses)
+        files[f"{mod.name}.src"] = _text(_src_lines(mod, _part_comment(program, j, len(modules))))
+        files[f"{mod.name}.dat"] = _text(_dat_lines(mod, program, poses))
     return files
 
 
+def _part_comment(program: RobotProgram, j: int, n_modules: int) -> str | None:
+    """Comment line of module ``j`` (0: the main program, which has none)."""
+    return None if j == 0 else f"part {j} of {n_modules - 1} of {program.name}"
+
+
+def _modules(program: RobotProgram, motions: list[_Motion], max_lines: int) -> list[_Module]:
+    """The main module alone when it fits in ``max_lines``, else the main and its parts."""
+    main = _build_main(program, motions, None)
+    cut = [pos for pos, m in enumerate(motions) if _is_cutting(m)]
+    if len(_src_lines(main)) <= max_lines or not cut:
+        return [main]
+    cut_range = (cut[0], cut[-1])
+    parts = _balanced_parts(program, motions[cut[0] : cut[-1] + 1], max_lines)
+    main = _build_main(program, motions, [p.name for p in parts], cut_range)
+    if len(_src_lines(main)) > max_lines:
+        raise ValueError("max_lines is too small for the main program's calls")
+    return [main, *parts]
+
+
+def _balanced_parts(program: RobotProgram, cut_motions: list[_Motion], max_lines: int):
+    """Parts of the smallest line limit that needs no more parts than the greedy packing.
+
+    Starting from the mean part length plus the part overhead and one motion, the limit grows
+    by the most lines one motion adds until the part count is the greedy one.
+    """
+    parts = _build_parts(program, cut_motions, max_lines)
+    step = _motion_lines_max(program)
+    total = sum(len(p.lines) for p in parts)
+    limit = min(max_lines, _part_overhead(program) + total // len(parts) + step)
+    while limit < max_lines:
+        balanced = _build_parts(program, cut_motions, limit)
+        if len(balanced) == len(parts):
+            return balanced
+        limit += step
+    return parts
+
+
 def _build_main(program, motions, part_names, cut_range=None) -> _Module:
+    """The main module: header, INI, home, the motions (or the part calls), spindle, home."""
     main = _Module(program.name)
     main.home = True
     main.lines += _header_lines(program, len(part_names or ()))
     main.lines += _ini_lines(program)
-    main.lines += [f";FOLD {SECTION_HOME}", f"PTP {HOME_POINT}", ";ENDFOLD"]
+    main.lines += _home_lines()
     spindle_on = False
     for pos, m in enumerate(motions):
         # the spindle runs from the first cutting motion until the tool is retracted
-        cuts = m.section != SECTION_APPROACH
-        if cuts and not spindle_on:
+        if m.section != g.APPROACH and not spindle_on:
             main.fold(None)
-            main.lines += [
-                ";FOLD SPINDLE ON",
-                f"$OUT[{program.spindle_output}]=TRUE",
-                f"WAIT SEC {fmt_num(program.spindle_dwell_s, 3)}",
-                ";ENDFOLD",
-            ]
+            main.lines += _spindle_on_lines(program)
             spindle_on = True
         if cut_range is not None and cut_range[0] <= pos <= cut_range[1]:
             if pos == cut_range[0]:
-                main.fold("PATH")
-                main.lines += [f"{name}( )" for name in part_names]
-                main.vel_cp = None  # the parts set their own
+                _call_parts(main, part_names)
             continue
         main.motion(m, program)
     main.fold(None)
     if spindle_on:
-        main.lines += [
-            ";FOLD SPINDLE OFF",
-            f"$OUT[{program.spindle_output}]=FALSE",
-            ";ENDFOLD",
-        ]
-    main.lines += [f";FOLD {SECTION_HOME}", f"PTP {HOME_POINT}", ";ENDFOLD"]
+        main.lines += _spindle_off_lines(program)
+    main.lines += _home_lines()
     return main
+
+
+def _call_parts(main: _Module, part_names: list[str]) -> None:
+    main.fold(g.PATH)
+    main.lines += [f"{name}( )" for name in part_names]
+    main.vel_cp = None  # the parts set their own
 
 
 def _restate(program: RobotProgram, vel_cp: float | None) -> list[str]:
     """Settings at the start of a part, so each part runs the same whatever called it."""
-    ori = fmt_num(program.ori_speed_deg_s, 3)
-    lines = [f"$APO.CDIS={fmt_mm(program.cdis_mm)}", f"$VEL.ORI1={ori}", f"$VEL.ORI2={ori}"]
+    lines = [f"$APO.CDIS={fmt_mm(program.cdis_mm)}", *_ori_lines(program)]
     if vel_cp is not None:
         lines.append(f"$VEL.CP={fmt_num(vel_cp, 6)}")
     return lines
 
 
+def _part_overhead(program: RobotProgram) -> int:
+    """Lines of a part besides its body: the ``.src`` frame with its comment, the closing fold."""
+    frame = _src_lines(_Module(part_name(program.name, 1)), _part_comment(program, 1, 2))
+    return len(frame) + 1
+
+
+def _motion_lines_max(program: RobotProgram) -> int:
+    """Most lines one motion adds to a module: a fold change, ``$VEL.CP``, ``$VEL.ORI1/2``, LIN."""
+    probe = _Module(program.name)
+    probe.open_fold = g.PLUNGE
+    probe.motion(_Motion("LIN", 0, True, corner_title(0, 1), program.feed_m_s, True), program)
+    return len(probe.lines)
+
+
+def _new_part(program: RobotProgram, parts: list[_Module]) -> _Module:
+    """Next part module, restating the settings and the speed the previous part ended with."""
+    vel = parts[-1].vel_cp if parts else None
+    part = _Module(part_name(program.name, len(parts) + 1))
+    part.lines += _restate(program, vel)
+    part.vel_cp = vel
+    parts.append(part)
+    return part
+
+
 def _build_parts(program, motions, max_lines: int) -> list[_Module]:
-    """Pack the cutting motions greedily into modules of at most ``max_lines`` lines."""
-    fixed = 5  # &ACCESS, &REL, DEF, part comment, END
+    """Pack the cutting motions greedily into modules of at most ``max_lines`` lines.
+
+    A motion goes into the current part when the part, its overhead and the most lines a
+    motion can add stay within the limit.
+    """
+    room = max_lines - _part_overhead(program) - _motion_lines_max(program)
     parts: list[_Module] = []
     cur: _Module | None = None
     for m in motions:
-        # lines this motion adds: fold change (≤ 2), $VEL.CP (1), $VEL.ORI1/2 (2), the motion (1)
-        need = 6
-        if cur is not None and fixed + len(cur.lines) + need + 1 > max_lines:
+        if cur is not None and len(cur.lines) > room:
             cur.fold(None)
             cur = None
         if cur is None:
-            vel = parts[-1].vel_cp if parts else None
-            cur = _Module(part_name(program.name, len(parts) + 1))
-            cur.lines += _restate(program, vel)
-            cur.vel_cp = vel
-            parts.append(cur)
+            cur = _new_part(program, parts)
         cur.motion(m, program)
     if cur is not None:
         cur.fold(None)

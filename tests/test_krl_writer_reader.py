@@ -6,6 +6,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rmp.errors import InputError
 from rmp.krl import (
@@ -376,9 +378,6 @@ def test_missing_or_wrong_files_are_input_errors(tmp_path):
         read_krl(tmp_path / "bin.src")
 
 
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
 _coord = st.floats(-3000, 3000, allow_nan=False)
 _ang = st.floats(-180, 180, allow_nan=False)
 
@@ -401,3 +400,27 @@ def test_round_trip_of_any_pose(tmp_path_factory, xyz, abc, status, turn):
     assert np.abs(P[:3, 3] - prog.T_base_tcp[3, :3, 3]).max() <= 5e-5 + 1e-9
     assert np.abs(P[:3, :3] - prog.T_base_tcp[3, :3, :3]).max() < 2e-7
     assert (m.status, m.turn) == (status, turn)
+
+
+_SPLIT_PROGRAM = square_program(n_per_edge=60)
+
+
+@settings(max_examples=25, deadline=None)
+@given(max_lines=st.integers(100, 420))
+def test_every_split_module_fits_its_line_limit(tmp_path_factory, max_lines):
+    """Whatever the limit, every module fits it and the motions read back are the unsplit ones."""
+    folder = tmp_path_factory.mktemp("split")
+    try:
+        paths = write_krl(_SPLIT_PROGRAM, folder, max_lines=max_lines)
+    except ValueError as exc:  # only the main program's calls may not fit
+        assert "main program's calls" in str(exc)
+        return
+    srcs = [p for p in paths if p.suffix == ".src"]
+    for p in srcs:
+        assert len(p.read_bytes().split(b"\r\n")) - 1 <= max_lines, p.name
+    whole = read_krl(write_krl(_SPLIT_PROGRAM, tmp_path_factory.mktemp("whole"))[0])
+    split = read_krl(srcs[0])
+    key = [(m.command, m.values, m.vel_cp, m.vel_ori1, m.approximation, m.section)
+           for m in whole.motions]  # fmt: skip
+    assert [(m.command, m.values, m.vel_cp, m.vel_ori1, m.approximation, m.section)
+            for m in split.motions] == key  # fmt: skip

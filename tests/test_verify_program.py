@@ -14,22 +14,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import REPO
 
+from rmp import resource
 from rmp.errors import InputError
+from rmp.job.model import Cell, Job
+from rmp.krl import RobotProgram, write_krl
+from rmp.process import ProcessModel
+from rmp.product import ProductModel
+from rmp.product.model import edge_rotation
+from rmp.verify import select_turn, verify_program
 
-resource = pytest.importorskip("rmp.resource")
-pytest.importorskip("rmp.product")
-pytest.importorskip("rmp.process")
-pytest.importorskip("rmp.job.model")
-
-from rmp.job.model import Cell, Job  # noqa: E402
-from rmp.krl import RobotProgram, write_krl  # noqa: E402
-from rmp.process import ProcessModel  # noqa: E402
-from rmp.product import ProductModel  # noqa: E402
-from rmp.product.model import edge_rotation  # noqa: E402
-from rmp.verify import verify_program  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
 L = 100
 DK = 5.0
 ORI_SPEED = 30.0
@@ -42,9 +37,8 @@ def _rz(deg):
 
 
 @pytest.fixture(scope="module")
-def square_job():
-    robot = resource.load_robot(ROOT / "cells/robots/kuka_kr270_r2700_ultra.toml")
-    ee = resource.load_end_effector(ROOT / "cells/tools/milling_spindle_offaxis.toml")
+def square_job(kr270_robot, offaxis_spindle_ee):
+    robot, ee = kr270_robot, offaxis_spindle_ee
     corners = np.array([[1550, -43, 900], [1636, -43, 900], [1636, 43, 900], [1550, 43, 900.0]])
     starts, ends = corners, np.roll(corners, -1, axis=0)
     rotations = edge_rotation(ends - starts, np.tile([0, 0, -1.0], (4, 1)))
@@ -60,12 +54,12 @@ def square_job():
     T_base_B[:3, :3] = _rz(15.0)
     T_base_B[:3, 3] = [1200.0, -300.0, 400.0]
     cell = Cell(
-        name="test cell", path=ROOT / "cells", robot=robot, end_effector=ee,
+        name="test cell", path=REPO / "cells", robot=robot, end_effector=ee,
         T_world_base=np.eye(4), gravity_base_mm_s2=np.array([0, 0, -9810.0]), tool_number=4,
         base_number=2, spindle_output=7, spindle_dwell_s=2.0, cutter=None,
         T_base_krlbase=T_base_B, home_rad=np.asarray(robot.home, float),
     )  # fmt: skip
-    return Job("square", ROOT / "square.aml", cell, product, process, "ST-37", {})
+    return Job("square", REPO / "square.aml", cell, product, process, "ST-37", {})
 
 
 def _motion(job):
@@ -328,7 +322,6 @@ def test_unreadable_program_is_input_error(square_job, tmp_path):
 
 
 def test_select_turn_matches_a_brute_force_choice():
-    from rmp.verify.program import select_turn
 
     rng = np.random.default_rng(3)
     q_min = np.radians([-185, -140, -120, -350, -122.5, -350.0])

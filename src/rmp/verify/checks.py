@@ -1,0 +1,314 @@
+"""The checks of ``rmp verify``, each ``check_x(context) -> Check``, run in :data:`CHECKS` order.
+
+* setup — every motion runs with the cell's ``TOOL_DATA``/``BASE_DATA``; a tool frame given in
+  the header equals the end-effector's flange → TCP frame;
+* reachable — every E6POS has a joint solution with its Status (and the solution's Status is it);
+* turn — the Turn matches the signs of the solved joints;
+* joint limits — every target (E6POS and E6AXIS) within the axis ranges;
+* path position — the TCP of every path and corner point within ``tol_mm`` of the job's milling
+  path: the segment of its edge (ProductModel start → end) shifted by the process offset (Eq. 2);
+* tool axis — the tool axis within ``tol_deg`` of the edge's tool axis (Eq. 1-2);
+* path coverage — the path points of every edge reach its start and end;
+* status — no Status change along a LIN motion (so none inside an edge);
+* joint speed — mean joint speed of every LIN motion at the programmed speeds within the
+  robot's maxima: time = max(distance / $VEL.CP, swivel / $VEL.ORI1, rotation / $VEL.ORI2);
+* spindle — the spindle output on for every cutting motion, with the dwell waited before.
+
+Approach, retract and home motions are exempt from the path checks, not from the others.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.job.model import Job
+from rmp.krl import grammar
+from rmp.krl.reader import KrlMotion, KrlProgram
+from rmp.motion.kinds import CUTTING
+from rmp.motion.timing import lin_joint_speeds
+from rmp.resource import abc_from_matrix, pose_from_xyzabc
+from rmp.tolerances import DWELL_TOL_S, HEADER_FRAME_TOL, LIMIT_MARGIN_TOL_DEG, SPEED_RATIO_TOL
+from rmp.verify.path import PathFit, PathGeometry, edge_gaps
+from rmp.verify.report import Check
+from rmp.verify.targets import Targets
+
+
+@dataclass(frozen=True)
+class VerifyContext:
+    """What every check reads: the job, the program, its solved targets and its path fit."""
+
+    job: Job
+    program: KrlProgram
+    targets: Targets
+    geometry: PathGeometry
+    path: PathFit
+    tol_mm: float
+    tol_deg: float
+
+    @property
+    def motions(self) -> list[KrlMotion]:
+        return self.program.motions
+
+
+def _fmt(value: float, spec: str) -> str:
+    return "n/a" if value is None or not np.isfinite(value) else format(value, spec)
+
+
+def _where(m: KrlMotion) -> str:
+    name = m.point or "inline target"
+    return f"{name} ({m.module} line {m.line})"
+
+
+def _tool_header_problem(ctx: VerifyContext) -> str | None:
+    """How a header ``TOOL_DATA`` differs from the cell's tool (None: same or not given)."""
+    cell = ctx.job.cell
+    tool_hdr = ctx.program.header_frames.get(grammar.TOOL_DATA)
+    if tool_hdr is None:
+        return None
+    T_ft = np.asarray(cell.end_effector.T_flange_tcp, float)
+    hdr = pose_from_xyzabc(np.array(tool_hdr[1]))
+    d_pos = float(np.linalg.norm(hdr[:3, 3] - T_ft[:3, 3]))
+    cos = (np.trace(hdr[:3, :3].T @ T_ft[:3, :3]) - 1) / 2
+    d_rot = float(np.degrees(np.arccos(np.clip(cos, -1, 1))))
+    if tool_hdr[0] == int(cell.tool_number) and not (
+        d_pos > HEADER_FRAME_TOL or d_rot > HEADER_FRAME_TOL
+    ):
+        return None
+    abc = abc_from_matrix(T_ft[:3, :3])
+    return (
+        f"header TOOL_DATA[{tool_hdr[0]}] differs from the cell's tool "
+        f"(X {T_ft[0, 3]:.4f}, Y {T_ft[1, 3]:.4f}, Z {T_ft[2, 3]:.4f}, "
+        f"A {abc[0]:.5f}, B {abc[1]:.5f}, C {abc[2]:.5f})"
+    )
+
+
+def check_setup(ctx: VerifyContext) -> Check:
+    """Every motion with the cell's tool and base; the header's tool frame is the cell's."""
+    motions = ctx.motions
+    tool_no, base_no = int(ctx.job.cell.tool_number), int(ctx.job.cell.base_number)
+    wrong = [m for m in motions if m.tool != tool_no or m.base != base_no]
+    problems = []
+    if wrong:
+        m = wrong[0]
+        problems.append(
+            f"{len(wrong)} motions not with TOOL_DATA[{tool_no}]/BASE_DATA[{base_no}] "
+            f"(first {_where(m)}: tool {m.tool}, base {m.base})"
+        )
+    tool = _tool_header_problem(ctx)
+    if tool is not None:
+        problems.append(tool)
+    if problems:
+        text = "; ".join(problems)
+    elif motions:
+        text = f"TOOL_DATA[{tool_no}], BASE_DATA[{base_no}] as in the cell"
+    else:
+        text = "no motions in the program"
+    return Check("setup", not problems and len(motions) > 0, text)
+
+
+def check_reachable(ctx: VerifyContext) -> Check:
+    """Every E6POS solved for its Status, and the solution has that Status."""
+    t = ctx.targets
+    n_pos = int(np.count_nonzero(t.is_pos))
+    unreach = np.flatnonzero(t.is_pos & (~t.solved | (t.status_solved != t.status)))
+    first = f"; first failure {_where(ctx.motions[unreach[0]])}" if unreach.size else ""
+    return Check(
+        "reachable",
+        unreach.size == 0,
+        f"{n_pos - unreach.size} of {n_pos} E6POS solved with their Status{first}",
+        float(unreach.size),
+        "targets",
+    )
+
+
+def check_turn(ctx: VerifyContext) -> Check:
+    """Every Turn fits the signs of its solved joints."""
+    tb = np.flatnonzero(ctx.targets.turn_bad)
+    text = (
+        "Turn matches the signs of the solved joints at every E6POS"
+        if tb.size == 0
+        else f"{tb.size} targets whose Turn fits no joint solution within the limits; "
+        f"first {_where(ctx.motions[tb[0]])}"
+    )
+    return Check("turn", tb.size == 0, text, float(tb.size), "targets")
+
+
+def check_joint_limits(ctx: VerifyContext) -> Check:
+    """Smallest margin of every solved target to the axis ranges (deg)."""
+    t, robot = ctx.targets, ctx.job.cell.robot
+    if not np.any(t.solved):
+        return Check("joint limits", False, "no solved targets", None, "deg")
+    q_min, q_max = np.asarray(robot.q_min, float), np.asarray(robot.q_max, float)
+    margin = np.minimum(t.q - q_min, q_max - t.q)  # (N, 6) rad
+    margin_deg = np.degrees(np.where(t.solved[:, None], margin, np.nan))
+    i_w, j_w = divmod(int(np.nanargmin(margin_deg)), 6)
+    worst = float(margin_deg[i_w, j_w])
+    return Check(
+        "joint limits",
+        worst >= -LIMIT_MARGIN_TOL_DEG,
+        f"worst margin {worst:.3f} deg (A{j_w + 1} at {_where(ctx.motions[i_w])})",
+        worst,
+        "deg",
+    )
+
+
+_NO_PATH = "no path motions found"
+
+
+def check_path_position(ctx: VerifyContext) -> Check:
+    """Path and corner targets, and the middle of every cutting LIN, within ``tol_mm``."""
+    fit, tol_mm = ctx.path, ctx.tol_mm
+    if fit.idx.size == 0:
+        text = f"{_NO_PATH} (no {grammar.fold_open(grammar.EDGE)} sections): nothing to check"
+        return Check("path position", False, text, None, "mm")
+    worst_t = float(fit.target_mm.max())
+    worst_m = float(fit.middle_mm.max()) if fit.middle_mm.size else 0.0
+    i_t = fit.idx[int(np.argmax(fit.target_mm))]
+    text = (
+        f"max {_fmt(worst_t, '.4f')} mm at the targets ({_where(ctx.motions[i_t])}), "
+        f"{_fmt(worst_m, '.4f')} mm between them; limit {tol_mm:g} mm, {fit.idx.size} points"
+    )
+    if fit.middle_mm.size and worst_m > tol_mm:
+        text += f"; LIN to {_where(ctx.motions[fit.seg[int(np.argmax(fit.middle_mm))]])} "
+        text += "leaves the path"
+    if fit.bad_edge:
+        text += f"; {len(fit.bad_edge)} motions name edges the job does not have"
+    ok = worst_t <= tol_mm and worst_m <= tol_mm and not fit.bad_edge
+    return Check("path position", ok, text, max(worst_t, worst_m), "mm")
+
+
+def check_tool_axis(ctx: VerifyContext) -> Check:
+    """Tool axis of path and corner targets within ``tol_deg`` of their edges' (Eq. 1-2)."""
+    fit, tol_deg = ctx.path, ctx.tol_deg
+    if fit.idx.size == 0:
+        return Check("tool axis", False, _NO_PATH, None, "deg")
+    worst = fit.axis_deg.max()
+    i_a = fit.idx[int(np.argmax(fit.axis_deg))]
+    return Check(
+        "tool axis",
+        bool(worst <= tol_deg) and not fit.bad_edge,
+        f"max {_fmt(worst, '.5f')} deg from the edge's tool axis (limit {tol_deg:g} deg) "
+        f"at {_where(ctx.motions[i_a])}",
+        float(worst),
+        "deg",
+    )
+
+
+def check_path_coverage(ctx: VerifyContext) -> Check:
+    """Every edge milled from start to end.
+
+    Every cutting target counts for each edge it lies on (a junction point ends one edge and
+    starts the next; the plunge target starts the first).
+    """
+    if ctx.path.idx.size == 0:
+        return Check("path coverage", False, _NO_PATH, None, "mm")
+    cut = np.array([i for i, m in enumerate(ctx.motions) if m.kind in CUTTING], int)
+    gaps = edge_gaps(ctx.geometry, ctx.targets.T_tcp[cut, :3, 3], ctx.tol_mm)
+    worst = int(np.argmax(gaps))
+    ids = ctx.job.product.edge_ids
+    label = f"edge {worst + 1}" + (f" ({ids[worst]})" if worst < len(ids) else "")
+    ok = bool(gaps.max() <= ctx.tol_mm)
+    text = (
+        f"every edge milled from start to end (worst gap {gaps.max():.4f} mm, {label})"
+        if ok
+        else f"{label} not milled end to end: {gaps.max():.4f} mm missing"
+    )
+    return Check("path coverage", ok, text, float(gaps.max()), "mm")
+
+
+def check_status(ctx: VerifyContext) -> Check:
+    """No Status change along a LIN motion (so none inside an edge)."""
+    motions, s = ctx.motions, ctx.targets.status_run
+    changes = [
+        i
+        for i in range(1, len(motions))
+        if motions[i].command == "LIN" and s[i] >= 0 and s[i - 1] >= 0 and s[i] != s[i - 1]
+    ]
+    if not changes:
+        used = sorted({int(v) for v, m in zip(s, motions, strict=True)
+                       if v >= 0 and m.command == "LIN"})  # fmt: skip
+        text = f"S {', '.join(map(str, used)) or '-'} constant along every LIN motion"
+    else:
+        inside = sum(motions[i].kind == grammar.KIND_EDGE for i in changes)
+        first = changes[0]
+        text = (
+            f"{len(changes)} Status changes on LIN motions ({inside} inside edges); first "
+            f"{_where(motions[first])}: S {s[first - 1]} -> {s[first]}"
+        )
+    return Check("status", not changes, text, float(len(changes)), "changes")
+
+
+def _worst_joint_speed(ctx: VerifyContext, lin: np.ndarray) -> tuple[float, str]:
+    """Largest ratio of joint speed to the axis maximum over LIN motions ``lin``, and where."""
+    motions, t = ctx.motions, ctx.targets
+    qdot_max = np.asarray(ctx.job.cell.robot.qdot_max, float)
+    v = np.array([motions[i].vel_cp for i in lin]) * 1000.0  # mm/s
+    o1 = np.array([motions[i].vel_ori1 or np.inf for i in lin])
+    o2 = np.array([motions[i].vel_ori2 or np.inf for i in lin])
+    T_tcp, q = t.T_tcp, t.q
+    speed = lin_joint_speeds(T_tcp[lin - 1], T_tcp[lin], q[lin] - q[lin - 1], v, o1, o2)
+    ratio = speed / qdot_max
+    i_w, j_w = divmod(int(np.argmax(ratio)), 6)
+    where = (
+        f"A{j_w + 1} {np.degrees(speed[i_w, j_w]):.2f} of {np.degrees(qdot_max[j_w]):.0f} "
+        f"deg/s at {_where(motions[lin[i_w]])}"
+    )
+    return float(ratio[i_w, j_w]), where
+
+
+def check_joint_speed(ctx: VerifyContext) -> Check:
+    """Mean joint speeds of every LIN at its programmed speeds within the robot's maxima."""
+    motions, solved = ctx.motions, ctx.targets.solved
+    lin = [i for i in range(1, len(motions)) if motions[i].command == "LIN"]
+    if not lin:
+        return Check("joint speed", True, "no LIN motions", 0.0, "%")
+    no_vel = [i for i in lin if motions[i].vel_cp is None]
+    unsolved = [i for i in lin if not (solved[i] and solved[i - 1])]
+    timed = np.array([i for i in lin if i not in set(no_vel) | set(unsolved)], int)
+    worst, where = _worst_joint_speed(ctx, timed) if timed.size else (0.0, "")
+    problems = []
+    if no_vel:
+        problems.append(f"{len(no_vel)} LIN motions without $VEL.CP")
+    if unsolved:
+        problems.append(f"{len(unsolved)} LIN motions between unsolved targets")
+    text = f"worst {100 * worst:.1f} % of the axis maximum" + (f" ({where})" if where else "")
+    if problems:
+        text += "; " + "; ".join(problems)
+    ok = worst <= 1.0 + SPEED_RATIO_TOL and not problems
+    return Check("joint speed", ok, text, 100 * worst, "%")
+
+
+def check_spindle(ctx: VerifyContext) -> Check:
+    """The spindle output on for every cutting motion, with the cell's dwell waited before."""
+    output, dwell_s = int(ctx.job.cell.spindle_output), float(ctx.job.cell.spindle_dwell_s)
+    cutting = [m for m in ctx.motions if m.kind in CUTTING]
+    if not cutting:
+        return Check("spindle", False, "no cutting motions found", None, "s")
+    off = [m for m in cutting if m.output_on(output) is None]
+    on = [m.output_on(output) for m in cutting if m.output_on(output) is not None]
+    waited = min(on) if on else 0.0
+    if off:
+        text = f"$OUT[{output}] off for {len(off)} cutting motions; first {_where(off[0])}"
+    else:
+        text = (
+            f"$OUT[{output}] on for every cutting motion, {waited:.3f} s dwell before cutting "
+            f"(cell: {dwell_s:.3f} s)"
+        )
+    return Check("spindle", not off and waited >= dwell_s - DWELL_TOL_S, text, waited, "s")
+
+
+#: The checks in report order.
+CHECKS = (
+    check_setup,
+    check_reachable,
+    check_turn,
+    check_joint_limits,
+    check_path_position,
+    check_tool_axis,
+    check_path_coverage,
+    check_status,
+    check_joint_speed,
+    check_spindle,
+)
