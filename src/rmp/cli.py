@@ -2,8 +2,10 @@
 
 Every command raises :class:`rmp.errors.RmpError` for problems it expects; :func:`main` turns those
 into one line ``error: <file>: <what is wrong>`` on stderr and the matching exit code (2 bad input,
-3 infeasible task). Anything else is an internal error: one line, exit code 1, and the traceback
-only when ``RMP_DEBUG=1``.
+3 infeasible task, 4 environment error such as a full disk; an unexpected ``OSError`` is an
+environment error too). SIGINT, SIGTERM and SIGHUP end a run cleanly with exit code 128 + the
+signal number (:mod:`rmp.signals`). Anything else is an internal error: one line, exit code 1,
+and the traceback only when ``RMP_DEBUG=1``.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import sys
 import typer
 
 from rmp import __version__
-from rmp.errors import EXIT_INTERNAL, RmpError
+from rmp.errors import EXIT_INTERNAL, EXIT_SIGNAL_BASE, RmpError, environment_fault
 
 app = typer.Typer(
     name="rmp",
@@ -83,28 +85,46 @@ def print_warning(text: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rmp`` console script; returns (and exits with) the exit code."""
+    from rmp import signals
+
+    try:
+        with signals.signals_end_run():
+            code = _run(argv)
+    except KeyboardInterrupt:  # a signal after the command was done
+        code = 130
+    ended_by = signals.received()
+    if ended_by is not None:
+        print_error(f"interrupted by {signals.signal_name(ended_by)}")
+        code = EXIT_SIGNAL_BASE + ended_by
+    if argv is None:
+        sys.exit(code)
+    return code
+
+
+def _run(argv: list[str] | None) -> int:
+    """Run the command; expected errors and machine faults become one line and their exit code."""
     try:
         # standalone mode: typer prints usage errors itself (exit 2) and raises SystemExit
         app(args=argv, prog_name="rmp")
-        code = 0
+        return 0
     except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except RmpError as exc:
         print_error(exc.one_line())
-        code = exc.exit_code
+        return exc.exit_code
     except KeyboardInterrupt:
-        print_error("interrupted")
-        code = 130
+        return 130
+    except OSError as exc:  # the machine failed (disk, permissions, a file gone): exit 4
+        fault = environment_fault(exc, None)
+        print_error(fault.one_line())
+        return fault.exit_code
     except Exception as exc:  # noqa: BLE001 - the one place that turns bugs into exit 1
         if os.environ.get("RMP_DEBUG") == "1":
             raise
         print_error(
             f"internal error: {type(exc).__name__}: {exc} (set RMP_DEBUG=1 for a traceback)"
         )
-        code = EXIT_INTERNAL
-    if argv is None:
-        sys.exit(code)
-    return code
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp import __version__
-from rmp.errors import InfeasibleTaskError
+from rmp.errors import InfeasibleTaskError, naming
 from rmp.options import PlanOptions, job_setting
 
 DEFAULT_RATE_DEG_PER_MM = 2.0
@@ -52,7 +52,7 @@ def plan_job(
         job, "max_rotation_rate_deg_per_mm", DEFAULT_RATE_DEG_PER_MM, options.rate_deg_per_mm
     )
 
-    with _Progress(options.progress, job.name) as progress:
+    with naming(job.path), _Progress(options.progress, job.name) as progress:
         t0 = time.perf_counter()
         given = [n for n, v in (("--dk", options.dk), ("--dalpha-step", options.dalpha_step_deg))
                  if v is not None]  # fmt: skip

@@ -3,7 +3,7 @@
 from rmp.output.job_outputs import robot_program, write_job_outputs
 from rmp.output.krl import DEFAULT_MAX_LINES, krl_file_patterns, render_krl, write_krl
 from rmp.output.krl_read import KrlMotion, KrlProgram, read_krl, section_kind
-from rmp.output.outdir import atomic_output_dir
+from rmp.output.outdir import atomic_output_dir, output_dir_lock
 from rmp.output.program import KINDS, RobotProgram, is_krl_name, make_program_name
 from rmp.output.summary import (
     SUMMARY_SCHEMA,
@@ -44,6 +44,7 @@ __all__ = [
     "is_krl_name",
     "krl_file_patterns",
     "make_program_name",
+    "output_dir_lock",
     "optimality_gap",
     "path_csv_text",
     "read_krl",

@@ -1,0 +1,90 @@
+"""Signals that end a run: SIGINT (Ctrl-C), SIGTERM (what a CI runner sends) and SIGHUP.
+
+While :func:`signals_end_run` is active each of them raises :class:`Terminated`, a
+``KeyboardInterrupt``, so every clean-up that Ctrl-C triggers runs for all three: the temporary
+output folder is removed and the output folder is left as it was. The CLI then prints one line
+and exits ``128 + signum`` (130, 143, 129). Inside :func:`deferred` a signal is held until the
+block ends, so moving files into an output folder is never cut halfway. A signal that is ignored
+when the run starts (``nohup`` ignores SIGHUP) stays ignored. SIGHUP exists on POSIX only; on
+Windows the first two apply.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the handler of an ending signal; ``signum`` is the signal's number."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+def ending_signals() -> tuple[int, ...]:
+    """The signals that end a run on this platform: SIGINT, SIGTERM and (POSIX) SIGHUP."""
+    found = [signal.SIGINT, signal.SIGTERM]
+    if hasattr(signal, "SIGHUP"):
+        found.append(signal.SIGHUP)
+    return tuple(int(s) for s in found)
+
+
+def signal_name(signum: int) -> str:
+    """``"SIGTERM"`` for 15 (the number itself for an unknown signal)."""
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
+
+
+_state = {"depth": 0, "pending": None, "received": None}
+
+
+def _handler(signum, frame) -> None:
+    _state["received"] = signum
+    if _state["depth"] > 0:
+        if _state["pending"] is None:
+            _state["pending"] = signum
+        return
+    raise Terminated(signum)
+
+
+def received() -> int | None:
+    """The ending signal this process received last (None if none)."""
+    return _state["received"]
+
+
+@contextmanager
+def signals_end_run() -> Iterator[None]:
+    """Make SIGINT, SIGTERM and SIGHUP raise :class:`Terminated` in the block (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    _state["received"] = None
+    old = {}
+    for signum in ending_signals():
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            old[signum] = signal.signal(signum, _handler)
+    try:
+        yield
+    finally:
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Hold ending signals until the block is done, then raise :class:`Terminated` for the first."""
+    _state["depth"] += 1
+    try:
+        yield
+    finally:
+        _state["depth"] -= 1
+        pending = _state["pending"]
+        if _state["depth"] == 0 and pending is not None:
+            _state["pending"] = None
+            raise Terminated(pending)
