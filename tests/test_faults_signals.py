@@ -9,59 +9,16 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
-from conftest import JOBS, REPO
+from _faults import JOB, earlier_outputs, freeze_when_writing, jobs_copies, snapshot, start, temps
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGSTOP"), reason="POSIX signals")
 
 FAST = ("--planner", "grid", "--quiet")
-JOB = JOBS / "paper_square" / "job.aml"
-
-
-def _start(*args, env=None) -> subprocess.Popen:
-    return subprocess.Popen(
-        [sys.executable, "-c", "from rmp.cli import main; main()", "plan", *map(str, args)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-
-
-def _temps(parent: Path) -> list[Path]:
-    return sorted(p for p in parent.iterdir() if ".tmp-" in p.name or ".old-" in p.name)
-
-
-def _freeze_when_writing(proc: subprocess.Popen, parent: Path, timeout: float = 60.0) -> Path:
-    """Wait for the run's temporary folder to appear in ``parent``, then SIGSTOP the run."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        found = [p for p in _temps(parent) if ".tmp-" in p.name]
-        if found:
-            os.kill(proc.pid, signal.SIGSTOP)
-            return found[0]
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.002)
-    proc.kill()
-    raise AssertionError("the run never started writing")
-
-
-def _snapshot(folder: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
-
-
-def _earlier_outputs(out: Path) -> dict[str, bytes]:
-    out.mkdir(parents=True)
-    for name in ("paper_square.src", "paper_square.dat", "summary.json", "notes.txt"):
-        (out / name).write_text(f"earlier {name}\n")
-    return _snapshot(out)
 
 
 ENDING = [signal.SIGTERM, signal.SIGINT] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
@@ -70,9 +27,9 @@ ENDING = [signal.SIGTERM, signal.SIGINT] + ([signal.SIGHUP] if hasattr(signal, "
 @pytest.mark.parametrize("signum", ENDING, ids=lambda s: signal.Signals(s).name)
 def test_signal_while_writing_removes_the_temporary_folder_and_keeps_the_output(tmp_path, signum):
     out = tmp_path / "paper_square"
-    before = _earlier_outputs(out)
-    proc = _start(JOB, "--out", out, *FAST)
-    temp = _freeze_when_writing(proc, tmp_path)
+    before = earlier_outputs(out)
+    proc = start(JOB, "--out", out, *FAST)
+    temp = freeze_when_writing(proc, tmp_path)
     os.kill(proc.pid, signum)
     os.kill(proc.pid, signal.SIGCONT)
     _, stderr = proc.communicate(timeout=60)
@@ -80,15 +37,15 @@ def test_signal_while_writing_removes_the_temporary_folder_and_keeps_the_output(
     name = signal.Signals(signum).name
     assert stderr.splitlines()[-1] == f"error: interrupted by {name}"
     assert "Traceback" not in stderr
-    assert not temp.exists() and _temps(tmp_path) == []
-    assert _snapshot(out) == before
+    assert not temp.exists() and temps(tmp_path) == []
+    assert snapshot(out) == before
 
 
 def test_a_killed_runs_temporary_folder_is_removed_by_the_next_run_a_live_one_is_not(tmp_path):
     from rmp.output.outdir import owner_tag
 
-    proc = _start(JOB, "--out", tmp_path / "paper_square", *FAST)
-    orphan = _freeze_when_writing(proc, tmp_path)
+    proc = start(JOB, "--out", tmp_path / "paper_square", *FAST)
+    orphan = freeze_when_writing(proc, tmp_path)
     proc.kill()  # SIGKILL: no clean-up possible
     proc.communicate(timeout=30)
     assert orphan.is_dir()
@@ -96,7 +53,7 @@ def test_a_killed_runs_temporary_folder_is_removed_by_the_next_run_a_live_one_is
     live.mkdir()
     other_host = tmp_path / ".hex_boss.tmp-00000000-1-1-abcd1234"
     other_host.mkdir()
-    done = _start(JOB, "--out", tmp_path / "paper_square", *FAST)
+    done = start(JOB, "--out", tmp_path / "paper_square", *FAST)
     _, stderr = done.communicate(timeout=120)
     assert done.returncode == 0, stderr
     assert not orphan.exists()
@@ -104,36 +61,20 @@ def test_a_killed_runs_temporary_folder_is_removed_by_the_next_run_a_live_one_is
     assert (tmp_path / "paper_square" / "paper_square.src").is_file()
 
 
-def _jobs_copies(root: Path, n: int) -> list[Path]:
-    """``n`` copies of the paper_square job under distinct names (a batch needs distinct names)."""
-    text = JOB.read_text()
-    shutil.copytree(REPO / "cells", root / "cells")
-    jobs = []
-    for i in range(n):
-        folder = root / f"job{i}"
-        folder.mkdir(parents=True)
-        for f in JOB.parent.iterdir():
-            if f.is_file() and f.name != "job.aml":
-                (folder / f.name).write_bytes(f.read_bytes())
-        (folder / "job.aml").write_text(text.replace('Name="paper_square"', f'Name="copy{i}"', 1))
-        jobs.append(folder / "job.aml")
-    return jobs
-
-
 def test_sigterm_stops_a_batch_and_its_workers_leaving_no_half_written_folder(tmp_path):
-    jobs = _jobs_copies(tmp_path / "jobs", 4)
+    jobs = jobs_copies(tmp_path / "jobs", 4)
     out = tmp_path / "out"
     out.mkdir()
-    proc = _start(*jobs, "--out", out, "--workers", "2", *FAST)
+    proc = start(*jobs, "--out", out, "--workers", "2", *FAST)
     end = time.monotonic() + 60
-    while not [p for p in _temps(out) if ".tmp-" in p.name] and time.monotonic() < end:
+    while not [p for p in temps(out) if ".tmp-" in p.name] and time.monotonic() < end:
         time.sleep(0.002)
     os.kill(proc.pid, signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 143, stderr
     assert stderr.splitlines()[-1] == "error: interrupted by SIGTERM"
     assert "Traceback" not in stderr
-    assert _temps(out) == []
+    assert temps(out) == []
     folders = sorted(out.iterdir())
     assert len(folders) < len(jobs)  # stopped before the end
     for folder in folders:  # each one complete: exactly the files its summary lists
@@ -143,10 +84,13 @@ def test_sigterm_stops_a_batch_and_its_workers_leaving_no_half_written_folder(tm
 
 @pytest.mark.parametrize(("how", "name"), [("kill", "SIGKILL"), ("segv", "SIGSEGV")])
 def test_a_crashed_worker_fails_only_its_job(tmp_path, how, name):
-    jobs = _jobs_copies(tmp_path / "jobs", 3)
+    jobs = jobs_copies(tmp_path / "jobs", 3)
+    small = ("--dalpha-step", "4")
     env = dict(os.environ, RMP_TEST_CRASH_JOB=str(jobs[1]), RMP_TEST_CRASH_HOW=how)
     out = tmp_path / "out"
-    proc = _start(*jobs, "--out", out, "--workers", "2", "--json", "--no-plots", *FAST, env=env)
+    proc = start(
+        *jobs, "--out", out, "--workers", "2", "--json", "--no-plots", *FAST, *small, env=env
+    )
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 1, stderr
     records = [json.loads(line) for line in stdout.splitlines()]
@@ -159,8 +103,8 @@ def test_a_crashed_worker_fails_only_its_job(tmp_path, how, name):
 
 
 def test_batch_planner_failure_names_the_job_file(tmp_path):
-    jobs = _jobs_copies(tmp_path / "jobs", 2)
-    proc = _start(*jobs, "--out", tmp_path / "out", "--time-limit", "0.001", "--json", "-q")
+    jobs = jobs_copies(tmp_path / "jobs", 2)
+    proc = start(*jobs, "--out", tmp_path / "out", "--time-limit", "0.001", "--json", "-q")
     stdout, stderr = proc.communicate(timeout=120)
     records = [json.loads(line) for line in stdout.splitlines()]
     assert proc.returncode == 3, stderr
