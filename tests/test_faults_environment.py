@@ -206,3 +206,27 @@ def test_the_lock_is_exclusive_between_processes(tmp_path):
     with atomic_output_dir(out) as tmp:
         (tmp / "a").write_text("a")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["job"]
+
+
+def test_orphans_are_told_by_process_id_and_start_time(tmp_path):
+    from rmp.output.outdir import owner_tag, process_start, remove_orphans
+
+    host, pid, start_ticks = owner_tag().split("-")
+    if process_start(int(pid)) is None:
+        pytest.skip("process start times need /proc")
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    names = {
+        f".job.tmp-{host}-{pid}-{start_ticks}-aaaa": True,  # this process: alive
+        f".job.tmp-{host}-{pid}-{int(start_ticks) + 1}-bbbb": False,  # id reused by us
+        f".job.old-{host}-{child.pid}-{start_ticks}-cccc": False,  # ended
+        f".rmp-tmp-{host}-{child.pid}-1-dddd": False,  # the fallback inside a folder
+        f".job.tmp-{'f' * 8 if host != 'f' * 8 else '0' * 8}-{child.pid}-1-eeee": True,
+        ".job.tmp-abcd1234": True,  # not an owner-named folder
+        "job": True,
+    }
+    for name in names:
+        (tmp_path / name).mkdir()
+    removed = remove_orphans(tmp_path)
+    assert sorted(removed) == sorted(n for n, kept in names.items() if not kept)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(n for n, k in names.items() if k)

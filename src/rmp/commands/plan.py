@@ -3,7 +3,8 @@
 One job is planned in this process; several jobs each in a fresh worker process (``--workers``),
 so every job's seed reproduces its plan. With one job ``--out`` is that job's folder (default
 ``build/<job name>/``); with several it is the parent of one folder per job (default ``build/``).
-The exit code is the worst of the jobs: 0 done, 2 bad input, 3 infeasible task, 1 internal error.
+The exit code is the worst of the jobs: 0 done, 3 infeasible task, 2 bad input, 4 environment
+error, 1 internal error; 128 + N when a signal N ends the run (``docs/reliability.md``).
 """
 
 from __future__ import annotations
