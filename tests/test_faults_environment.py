@@ -194,13 +194,16 @@ def test_the_lock_is_exclusive_between_processes(tmp_path):
     out = tmp_path / "job"
     probe = (
         "import sys, time; from rmp.output.outdir import output_dir_lock\n"
-        "t = time.monotonic()\n"
+        "t = time.monotonic(); print('waiting', flush=True)\n"
         "with output_dir_lock(sys.argv[1]): print(time.monotonic() - t)\n"
     )
     with output_dir_lock(out) as lock:
         assert lock.name == ".job.lock"
-        waiter = subprocess.Popen([sys.executable, "-c", probe, str(out)], stdout=subprocess.PIPE)
-        time.sleep(1.0)
+        waiter = subprocess.Popen(
+            [sys.executable, "-c", probe, str(out)], stdout=subprocess.PIPE, text=True
+        )
+        assert waiter.stdout.readline() == "waiting\n"
+        time.sleep(0.5)
         assert waiter.poll() is None  # still waiting for the lock
     assert float(waiter.communicate(timeout=30)[0]) >= 0.5
     with atomic_output_dir(out) as tmp:
