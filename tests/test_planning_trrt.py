@@ -13,7 +13,8 @@ from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
 from rmp.planning.synthetic import synthetic_costmap
-from rmp.planning.trrt import MapModel, TRRTSettings, _make_objective
+from rmp.planning.trrt import MapCosts, TRRTSettings, make_objective
+from rmp.planning.trrt_map import MapModel
 
 
 def small_map(seed):
@@ -241,8 +242,8 @@ def test_transition_test_sees_the_cost_rise_of_a_motion():
     assert c1 > c2  # downhill from s1 to s2
     eps = default_epsilon(cm)
     for objective in ("work", "mean", "max"):
-        obj = _make_objective(objective, si, model, eps, {"cost": 0}, 1.0, "rise")
+        obj = make_objective(objective, si, MapCosts(model, 1.0), eps, "rise")
         assert obj.motionCost(s1(), s2()).value() == 0.0
         assert obj.motionCost(s2(), s1()).value() == pytest.approx(c1 - c2, rel=1e-12)
-    work = _make_objective("work", si, model, eps, {"cost": 0}, 1.0, "objective")
+    work = make_objective("work", si, MapCosts(model, 1.0), eps, "objective")
     assert work.motionCost(s1(), s2()).value() == pytest.approx(eps * np.hypot(10.0, 5.0))

@@ -17,6 +17,46 @@ from __future__ import annotations
 
 
 # --- RMP space and planning -----------------------------------------------------------------
+# Positions on the δα grid and the corner circle are measured in samples (columns).
+
+GRID_SNAP = 1e-6
+"""A real position within this many samples of a grid sample is on it (evaluator, snapped
+T-RRT rows, corner exits, alignment of the corner circle with the δα columns)."""
+
+GRID_UNIFORM_REL = 1e-6
+"""Relative spread of the δα steps (and of the corner circle's steps) still called uniform."""
+
+PATH_CHECK_DEG = 1e-6
+"""Slack of the evaluator's checks in degrees: rate limit, rotation limit, corner-turn
+consistency and the zero-angle turn."""
+
+WINDOW_FLOOR = 1e-9
+"""Slack when the rate limit is floored to whole columns (a limit of exactly w columns)."""
+
+DP_ROTATION_DEG = 1e-9
+"""Slack of the grid DP's rotation-limit test, degrees."""
+
+DP_CAP_REL = 1e-12
+DP_CAP_ABS = 1e-300
+"""The ``max`` objective's second pass admits costs up to ``M* (1 + DP_CAP_REL) + DP_CAP_ABS``."""
+
+TRRT_GRID = 1e-9
+"""T-RRT map model: a position within this many samples (or degrees, at the δα bounds and the
+rate limit) of a grid line or bound is on it."""
+
+TRRT_ON_ROW = 1e-12
+"""T-RRT map model: a fraction of a row interval this small (or this close to 1) is on the row."""
+
+TRRT_UNIFORM_K_REL = 1e-9
+TRRT_UNIFORM_K_ABS = 1e-12
+"""Relative and absolute tolerance under which the k steps are uniform (direct row lookup)."""
+
+TRRT_BOUNDS_DEG = 1e-9
+"""Least width of the sampling box's δα coordinate (a one-column map), degrees."""
+
+FULL_CIRCLE_REL = 1e-9
+"""The δα columns cover the whole circle when their span reaches 360° less one step, less this
+fraction of a step."""
 
 
 # --- motion, KRL and verification -----------------------------------------------------------

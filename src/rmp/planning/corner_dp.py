@@ -27,60 +27,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.planning.corners import exit_costs, junction_sweeps
+from rmp.planning.prefix_sums import prefix_sum, variations
 from rmp.planning.problem import JunctionGeometry, Problem
+from rmp.planning.range_extremum import RangeQueries, SparseTable, range_queries
 
 
-class RangeArgMin:
-    """Minimum and argmin over column ranges of each row of ``values`` (n_r, n): sparse table.
-
-    ``prefer="high"`` returns the highest index among equal minima, ``"low"`` the lowest.
-    """
-
-    def __init__(self, values: np.ndarray, prefer: str):
-        self.high = prefer == "high"
-        n = values.shape[1]
-        self.levels = [(values, np.broadcast_to(np.arange(n), values.shape))]
-        span = 1
-        while 2 * span <= n:
-            pv, pi = self.levels[-1]
-            m = n - 2 * span + 1
-            v1, v2 = pv[:, :m], pv[:, span : span + m]
-            second = (v2 <= v1) if self.high else (v2 < v1)
-            self.levels.append(
-                (np.where(second, v2, v1), np.where(second, pi[:, span : span + m], pi[:, :m]))
-            )
-            span *= 2
-
-    @staticmethod
-    def plan(lo: np.ndarray, hi: np.ndarray) -> list:
-        """Queries ``[lo, hi]`` (inclusive) grouped by table level, for ``query``."""
-        level = np.floor(np.log2(hi - lo + 1)).astype(np.int64)
-        out = []
-        for lv in np.unique(level):
-            sel = np.flatnonzero(level == lv)
-            out.append((int(lv), sel, lo[sel], hi[sel] - (1 << int(lv)) + 1))
-        return out
-
-    def query(self, plan: list, n_q: int) -> tuple[np.ndarray, np.ndarray]:
-        """Minima and argmins of the planned queries, each shape (n_r, n_q)."""
-        n_r = self.levels[0][0].shape[0]
-        vals = np.empty((n_r, n_q))
-        idx = np.empty((n_r, n_q), dtype=np.int64)
-        for lv, sel, lo, hi2 in plan:
-            tv, ti = self.levels[lv]
-            v1, v2 = tv[:, lo], tv[:, hi2]
-            second = (v2 <= v1) if self.high else (v2 < v1)
-            vals[:, sel] = np.where(second, v2, v1)
-            idx[:, sel] = np.where(second, ti[:, hi2], ti[:, lo])
-        return vals, idx
+def _better(value, swept, cur_value, cur_swept) -> np.ndarray:
+    """Where a candidate turn beats the current one: a lower value, then a shorter turn."""
+    return (value < cur_value) | ((value == cur_value) & (np.abs(swept) < np.abs(cur_swept)))
 
 
 @dataclass
 class _Sense:
-    """The candidate ends one sense of turn can reach, with their query plan and cost tails."""
+    """The candidate ends one sense of turn can reach, their column ranges and cost tails."""
 
     sel: np.ndarray
-    plan: list
+    queries: RangeQueries
     x: np.ndarray
     rise: np.ndarray
 
@@ -114,9 +76,8 @@ def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Stati
     c = problem.corner_cost[jg.index][q]
     bad = ~problem.corner_valid[jg.index][q]
     block = bad if cap is None else (bad | (c > cap))
-    d = np.diff(c)
-    up = np.concatenate([[0.0], np.cumsum(np.maximum(d, 0.0))])
-    down = np.concatenate([[0.0], np.cumsum(np.maximum(-d, 0.0))])
+    var = variations(c)
+    d, up, down = var.step, var.up, var.down
     n_line = v.shape[0]
     line = np.arange(n_line)
     prev_bad = np.maximum.accumulate(np.where(block, line, -1))
@@ -152,7 +113,7 @@ def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Stati
     senses = []
     for ok, lo, hi, rise in ((ok_f, lo_f, hi_f, rise_f), (ok_b, lo_b, hi_b, rise_b)):
         sel = np.flatnonzero(ok)
-        senses.append(_Sense(sel, RangeArgMin.plan(lo[sel], hi[sel]), x[sel], rise[sel]))
+        senses.append(_Sense(sel, range_queries(lo[sel], hi[sel]), x[sel], rise[sel]))
     return _Static(v_lo, ua, up, down, e_of, j_of, tuple(senses))
 
 
@@ -187,19 +148,20 @@ def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, 
     best_v = np.full((n_w, n_x), np.inf)
     best_a = np.zeros((n_w, n_x), dtype=np.int64)
     best_s = np.zeros((n_w, n_x))
-    # forward first: it keeps exact ties; within a sense the shortest turn (RangeArgMin prefer)
+    # forward first: it keeps exact ties; within a sense the shortest turn (``prefer``)
     for direction, values, prefer, sense in (
         (1, f_fwd, "high", st.senses[0]),
         (-1, f_bwd, "low", st.senses[1]),
     ):
         if sense.sel.size == 0:
             continue
-        val, a_sel = RangeArgMin(values, prefer).query(sense.plan, sense.sel.size)
+        table = SparseTable(values, "min", prefer, with_index=True)
+        val, a_sel = table.arg_extremum(sense.queries)
         if work:
             val = val + (sense.rise + direction * spec.eps * c_step * sense.x)[None, :]
         swept = np.abs(sense.x[None, :] - (ua[a_sel] + v_lo)) * c_step
-        cur_v, cur_s = best_v[:, sense.sel], np.abs(best_s[:, sense.sel])
-        better = (val < cur_v) | ((val == cur_v) & (swept < cur_s))
+        cur_v, cur_s = best_v[:, sense.sel], best_s[:, sense.sel]
+        better = _better(val, swept, cur_v, cur_s)
         best_v[:, sense.sel] = np.where(better, val, cur_v)
         best_a[:, sense.sel] = np.where(better, a_sel, best_a[:, sense.sel])
         best_s[:, sense.sel] = np.where(better, direction * swept, best_s[:, sense.sel])
@@ -232,7 +194,7 @@ def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, 
             v = best_v[np.ix_(src, cand)]
             s = best_s[np.ix_(src, cand)]
             cur, cur_s = g[rows, cols_], from_s[rows, cols_]
-            better = (v < cur) | ((v == cur) & (np.abs(s) < np.abs(cur_s)))
+            better = _better(v, s, cur, cur_s)
             g[rows, cols_] = np.where(better, v, cur)
             from_s[rows, cols_] = np.where(better, s, cur_s)
             from_a[rows, cols_] = np.where(better, best_a[np.ix_(src, cand)], from_a[rows, cols_])
@@ -254,7 +216,7 @@ def dense_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, wind
     from_a = np.zeros((n_w, n_e), dtype=np.int64)
     from_s = np.zeros((n_w, n_e))
     # only exits that reach an allowed column of row i + 1
-    allowed = np.concatenate([[0], np.cumsum(spec.mask[jg.row + 1])])
+    allowed = prefix_sum(spec.mask[jg.row + 1])
     lo = np.clip(jg.exit_col - jg.window, 0, n_a)
     hi = np.clip(jg.exit_col + jg.window + 1, 0, n_a)
     ex = np.flatnonzero(allowed[hi] - allowed[lo] > 0)
@@ -298,7 +260,7 @@ def dense_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, wind
             src, dst = src[keep], dst[keep]
             s = np.take_along_axis(swept, a_best[src], axis=0)
             cur, cur_s = ge[dst], from_s_e[dst]
-            better = (val[src] < cur) | ((val[src] == cur) & (np.abs(s) < np.abs(cur_s)))
+            better = _better(val[src], s, cur, cur_s)
             ge[dst] = np.where(better, val[src], cur)
             from_s_e[dst] = np.where(better, s, cur_s)
             from_n_e[dst] = np.where(better, src[:, None], from_n_e[dst])

@@ -16,7 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmp.planning.corner_interpolation import on_corner_circle
+from rmp.planning.prefix_sums import prefix_sum, variations
 from rmp.planning.problem import JunctionGeometry, Problem
+from rmp.planning.range_extremum import SparseTable, range_queries
 
 
 @dataclass(frozen=True)
@@ -37,26 +40,6 @@ class Sweeps:
     turns: np.ndarray
 
 
-def _range_max_table(values: np.ndarray) -> np.ndarray:
-    """Sparse table, shape (n_levels, n): row ``L`` holds the max of ``values[u : u + 2**L]``."""
-    n = values.shape[0]
-    table = [values]
-    span = 1
-    while 2 * span <= n:
-        prev = table[-1]
-        row = np.full(n, -np.inf)
-        row[: n - span] = np.maximum(prev[: n - span], prev[span:])
-        table.append(row)
-        span *= 2
-    return np.stack(table)
-
-
-def _range_max(table: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Maximum of ``values[lo..hi]`` (inclusive, ``lo <= hi``), elementwise."""
-    level = np.log2(hi - lo + 1).astype(np.int64)  # exact for powers of two, floor otherwise
-    return np.maximum(table[level, lo], table[level, hi - (1 << level) + 1])
-
-
 def exit_costs(problem: Problem, jg: JunctionGeometry) -> tuple[np.ndarray, np.ndarray]:
     """Cost and validity of the corner state each exit leaves from, shape (n_e,) each.
 
@@ -66,13 +49,9 @@ def exit_costs(problem: Problem, jg: JunctionGeometry) -> tuple[np.ndarray, np.n
     hit = problem.cache.get(key)
     if hit is not None:
         return hit
-    n_c = problem.n_c
-    cc = problem.corner_cost[jg.index]
-    cv = problem.corner_valid[jg.index]
-    q0, fr = jg.exit_q, jg.exit_frac
-    q1 = (q0 + 1) % n_c
-    cost = np.where(fr == 0.0, cc[q0], (1.0 - fr) * cc[q0] + fr * cc[q1])
-    out = problem.cache[key] = (cost, cv[q0] & ((fr == 0.0) | cv[q1]))
+    cc, cv = problem.corner_cost[jg.index], problem.corner_valid[jg.index]
+    # exit positions are exactly on a sample or clearly between two (``problem._junction``)
+    out = problem.cache[key] = on_corner_circle(cc, cv, jg.exit_pos, tol=0.0)
     return out
 
 
@@ -85,13 +64,11 @@ def _circle(problem: Problem, jg: JunctionGeometry, need_max: bool):
         cc = problem.corner_cost[jg.index]
         cv = problem.corner_valid[jg.index]
         c3 = np.concatenate([cc, cc, cc])
-        d3 = np.diff(c3)
-        bad = np.concatenate([[0], np.cumsum(np.tile(~cv, 3))])
-        up = np.concatenate([[0.0], np.cumsum(np.maximum(d3, 0.0))])
-        down = np.concatenate([[0.0], np.cumsum(np.maximum(-d3, 0.0))])
-        hit = problem.cache[key] = [c3, d3, bad, up, down, None]
+        var = variations(c3)
+        bad = prefix_sum(np.tile(~cv, 3))
+        hit = problem.cache[key] = [c3, var.step, bad, var.up, var.down, None]
     if need_max and hit[5] is None:
-        hit[5] = _range_max_table(hit[0])
+        hit[5] = SparseTable(hit[0], "max")
     return hit
 
 
@@ -141,7 +118,7 @@ def junction_sweeps(
         turns = np.rint((alpha[:, None] + swept - theta[None, :]) / 360.0).astype(np.int64)
         max_cost = None
         if need_max:
-            max_cost = np.maximum(_range_max(table, lo, hi), end_cost[None, :])
+            max_cost = np.maximum(table.extremum(range_queries(lo, hi)), end_cost[None, :])
         out.append(
             Sweeps(direction=d, ok=ok, max_cost=max_cost, rise=rise, swept_deg=swept, turns=turns)
         )

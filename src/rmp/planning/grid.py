@@ -34,8 +34,7 @@ from rmp.planning.corner_dp import corner_step
 from rmp.planning.corners import exit_costs, junction_sweeps
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
-
-_TOL = 1e-9
+from rmp.tolerances import DP_CAP_ABS, DP_CAP_REL, DP_ROTATION_DEG
 
 
 @dataclass(frozen=True)
@@ -89,8 +88,12 @@ def _rotation_ok(problem, row, windings, start, limit):
     """Rotation-limit mask of one row, shape (n_w, n_a)."""
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     base = alpha - alpha[start] + problem.cum_shift_deg[problem.segment[row]]
-    rot = base[None, :] + 360.0 * windings[:, None]
-    return np.abs(rot) <= limit + _TOL
+    return _within(base[None, :] + 360.0 * windings[:, None], limit)
+
+
+def _within(rotation_deg: np.ndarray, limit: float) -> np.ndarray:
+    """Where the accumulated rotation keeps within ``±limit`` (the DP's rotation test)."""
+    return np.abs(rotation_deg) <= limit + DP_ROTATION_DEG
 
 
 def _edge_step(f, w, c0, c1, spec, dk, step):
@@ -197,7 +200,7 @@ def run_dp(
                 alpha0 = float(problem.costmap.dalpha_deg[start])
                 shift = problem.cum_shift_deg[problem.segment[i1]]
                 rot = jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0
-                exit_ok = np.abs(rot) <= rotation_limit_deg + _TOL
+                exit_ok = _within(rot, rotation_limit_deg)
             f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
             corner[jj] = choice
             allowed = spec.mask[i1][None, :]
@@ -301,7 +304,7 @@ def solve_objective(
         return DPResult(res.value / problem.n_k, res.columns, res.corners, res.windings)
     if objective == "work":
         return res
-    cap = res.value * (1.0 + 1e-12) + 1e-300
+    cap = res.value * (1.0 + DP_CAP_REL) + DP_CAP_ABS
     capped = DPSpec(
         mode="sum",
         node=problem.cost,

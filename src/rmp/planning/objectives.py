@@ -19,11 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.planning.angles import wrap_deg
+from rmp.planning.corner_interpolation import on_corner_circle
 from rmp.planning.path import CornerTurn
+from rmp.planning.prefix_sums import prefix_sum
 from rmp.planning.problem import OBJECTIVES, default_epsilon, edge_label
 from rmp.rmpspace.costmap import CostMap
-
-_TOL = 1e-6
+from rmp.tolerances import GRID_SNAP, PATH_CHECK_DEG
 
 
 @dataclass(frozen=True)
@@ -75,11 +77,11 @@ def interpolate_row(values, valid, alpha0, step, angles):
     """
     n_a = values.shape[1]
     u = (np.asarray(angles, dtype=float) - alpha0) / step
-    inside = (u >= -_TOL) & (u <= n_a - 1 + _TOL)
+    inside = (u >= -GRID_SNAP) & (u <= n_a - 1 + GRID_SNAP)
     u = np.clip(u, 0.0, n_a - 1)
-    j0 = np.clip(np.floor(u + _TOL).astype(np.int64), 0, n_a - 1)
+    j0 = np.clip(np.floor(u + GRID_SNAP).astype(np.int64), 0, n_a - 1)
     fr = u - j0
-    on = np.abs(fr) <= _TOL
+    on = np.abs(fr) <= GRID_SNAP
     j1 = np.minimum(j0 + 1, n_a - 1)
     rows = np.arange(values.shape[0])
     c = np.where(on, values[rows, j0], (1 - fr) * values[rows, j0] + fr * values[rows, j1])
@@ -88,29 +90,24 @@ def interpolate_row(values, valid, alpha0, step, angles):
 
 
 def _sweep_samples(cm: CostMap, jj: int, a: float, swept: float):
-    """Costs, validity and angles of the corner samples swept from ``a`` by ``swept`` degrees."""
+    """Costs, validity and angles of the corner samples swept from ``a`` by ``swept`` degrees:
+    the start, the samples strictly inside the turn, the end; each shape (m,)."""
     c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
-    n_c = c_alpha.shape[0]
-    step = 360.0 / n_c
-    cc = np.asarray(cm.corner_cost_mm, dtype=float)[jj]
-    cv = np.asarray(cm.corner_valid, dtype=bool)[jj]
+    step = 360.0 / c_alpha.shape[0]
     ua = (a - c_alpha[0]) / step
     ub = ua + swept / step
-    if abs(swept) <= _TOL * step:
+    tol = GRID_SNAP
+    if abs(swept) <= tol * step:
         pos = np.array([ua])
     elif swept > 0:
-        inner = np.arange(np.floor(ua + _TOL) + 1, np.ceil(ub - _TOL))
+        inner = np.arange(np.floor(ua + tol) + 1, np.ceil(ub - tol))
         pos = np.concatenate([[ua], inner, [ub]])
     else:
-        inner = np.arange(np.ceil(ua - _TOL) - 1, np.floor(ub + _TOL), -1)
+        inner = np.arange(np.ceil(ua - tol) - 1, np.floor(ub + tol), -1)
         pos = np.concatenate([[ua], inner, [ub]])
-    q0f = np.floor(pos + _TOL)
-    fr = pos - q0f
-    q0 = q0f.astype(np.int64) % n_c
-    q1 = (q0 + 1) % n_c
-    on = np.abs(fr) <= _TOL
-    c = np.where(on, cc[q0], (1 - fr) * cc[q0] + fr * cc[q1])
-    ok = cv[q0] & (on | cv[q1])
+    cc = np.asarray(cm.corner_cost_mm, dtype=float)[jj]
+    cv = np.asarray(cm.corner_valid, dtype=bool)[jj]
+    c, ok = on_corner_circle(cc, cv, pos, tol)
     return c, ok, pos * step
 
 
@@ -129,6 +126,122 @@ def _band_text(cm: CostMap, a: int, b: int) -> str:
     return f"{where} ({edge_label(cm, a)})"
 
 
+def _checked_path(cm: CostMap, dalpha_deg, corners) -> tuple[np.ndarray, tuple]:
+    """The rotations (n_k,) and corner turns of a path, checked against the map's shape."""
+    a = np.asarray(dalpha_deg, dtype=float)
+    if a.shape != (cm.n_k,):
+        raise InputError(f"path needs one tool rotation per row ({cm.n_k}), got shape {a.shape}")
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    corners = tuple(corners)
+    if len(corners) != jr.shape[0] or any(
+        c.junction != n or c.row != jr[n] for n, c in enumerate(corners)
+    ):
+        raise InputError("path needs exactly one corner turn per junction, in order")
+    return a, corners
+
+
+def _turn_consistent(turn: CornerTurn, a_row: float, shift: float) -> bool:
+    """The turn starts at the row's rotation, sweeps its angle and leaves at its exit."""
+    return (
+        abs(turn.from_deg - a_row) <= PATH_CHECK_DEG
+        and abs(turn.to_deg - turn.from_deg - turn.swept_deg) <= PATH_CHECK_DEG
+        and abs(wrap_deg(turn.to_deg - shift - turn.exit_deg)) <= PATH_CHECK_DEG
+    )
+
+
+@dataclass
+class _Walk:
+    """The state sequence of a path (rows, swept corner samples, rows): its costs (m,), its
+    (k, δα°) length, the moves between rows (n_k - 1,) (from the corner exit at a junction),
+    the rotation increments (n_k - 1,) and per corner its validity and swept angle (n_j,)."""
+
+    seq_cost: np.ndarray
+    length: float
+    move: np.ndarray
+    increments: np.ndarray
+    corner_ok: np.ndarray
+    corner_swept: np.ndarray
+
+
+def _walk(cm: CostMap, a: np.ndarray, row_cost: np.ndarray, corners: tuple) -> _Walk:
+    """Walk the path row by row and through every corner turn (the sequence of Eq. 12)."""
+    k = np.asarray(cm.k, dtype=float)
+    shifts = np.asarray(cm.corner_shift_deg, dtype=float)
+    move = np.diff(a)
+    increments = move.copy()
+    corner_ok = np.ones(len(corners), dtype=bool)
+    corner_swept = np.zeros(len(corners))
+    seq_cost, seq_len = [], []
+    start = 0
+    for n, turn in enumerate(corners):
+        i = turn.row
+        if start == 0:
+            lead = 0.0
+        else:
+            prev = corners[n - 1]
+            lead = np.hypot(k[start] - k[start - 1], a[start] - prev.exit_deg)
+        seq_cost.append(row_cost[start : i + 1])
+        seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start : i + 1]), move[start:i])]))
+        c, ok, ang = _sweep_samples(cm, n, turn.from_deg, turn.swept_deg)
+        seq_cost.append(c)
+        seq_len.append(np.concatenate([[0.0], np.abs(np.diff(ang))]))
+        corner_ok[n] = _turn_consistent(turn, a[i], shifts[n]) and bool(ok.all())
+        move[i] = a[i + 1] - turn.exit_deg
+        increments[i] = turn.swept_deg + move[i]
+        corner_swept[n] = turn.swept_deg
+        start = i + 1
+    lead = 0.0 if start == 0 else np.hypot(k[start] - k[start - 1], move[start - 1])
+    seq_cost.append(row_cost[start:])
+    seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start:]), move[start:])]))
+    return _Walk(
+        seq_cost=np.concatenate(seq_cost),
+        length=float(np.concatenate(seq_len).sum()),
+        move=move,
+        increments=increments,
+        corner_ok=corner_ok,
+        corner_swept=corner_swept,
+    )
+
+
+def _violations(cm, row_ok, rate_ok, corner_ok, rot_all, rotation_limit_deg) -> list[str]:
+    """One message per invalid band of rows, band above the rate limit and invalid corner, and
+    one for the rotation limit."""
+    k = np.asarray(cm.k, dtype=float)
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    out = [
+        f"invalid states at {_band_text(cm, b0, b1)}" for b0, b1 in _bands(np.flatnonzero(~row_ok))
+    ]
+    for b0, b1 in _bands(np.flatnonzero(~rate_ok)):
+        out.append(f"rotation rate above the limit at {_band_text(cm, b0, b1 + 1)}")
+    for n in np.flatnonzero(~corner_ok):
+        out.append(
+            f"invalid corner turn between {edge_label(cm, int(jr[n]))} "
+            f"and {edge_label(cm, int(jr[n]) + 1)} (k {k[jr[n]]:g})"
+        )
+    if not _rotation_within(rot_all, rotation_limit_deg):
+        out.append(
+            f"accumulated tool rotation {np.abs(rot_all).max():.1f} deg exceeds "
+            f"±{rotation_limit_deg:g} deg"
+        )
+    return out
+
+
+def _rotation_within(rot_all: np.ndarray, rotation_limit_deg: float | None) -> bool:
+    return rotation_limit_deg is None or bool(
+        np.all(np.abs(rot_all) <= rotation_limit_deg + PATH_CHECK_DEG)
+    )
+
+
+def _finite_mean_max(row_cost: np.ndarray, seq: np.ndarray) -> tuple[float, float, int]:
+    """Mean of the finite row costs, max of the finite sequence costs, count of finite rows."""
+    with np.errstate(invalid="ignore"):
+        finite = row_cost[np.isfinite(row_cost)]
+        mean = float(finite.mean()) if finite.size else float("nan")
+        seq_f = seq[np.isfinite(seq)]
+        mx = float(seq_f.max()) if seq_f.size else float("nan")
+    return mean, mx, int(finite.size)
+
+
 def path_metrics(
     costmap: CostMap,
     dalpha_deg,
@@ -144,87 +257,24 @@ def path_metrics(
     """
     cm = costmap
     eps = default_epsilon(cm) if epsilon is None else float(epsilon)
-    a = np.asarray(dalpha_deg, dtype=float)
-    n_k = cm.n_k
-    if a.shape != (n_k,):
-        raise InputError(f"path needs one tool rotation per row ({n_k}), got shape {a.shape}")
-    k = np.asarray(cm.k, dtype=float)
-    jr = np.asarray(cm.junction_rows, dtype=np.int64)
-    corners = tuple(corners)
-    if len(corners) != jr.shape[0] or any(
-        c.junction != n or c.row != jr[n] for n, c in enumerate(corners)
-    ):
-        raise InputError("path needs exactly one corner turn per junction, in order")
+    a, corners = _checked_path(cm, dalpha_deg, corners)
     cost = np.asarray(cm.cost_mm, dtype=float)
     valid = np.asarray(cm.valid, dtype=bool)
     row_cost, row_ok = interpolate_row(cost, valid, float(cm.dalpha_deg[0]), cm.dalpha_step_deg, a)
+    walk = _walk(cm, a, row_cost, corners)
+    rises = np.diff(walk.seq_cost)
+    work = float(np.nansum(np.maximum(rises, 0.0))) + eps * walk.length
     mm = np.asarray(cm.mm_per_k, dtype=float)
-    limit = rate_deg_per_mm * np.diff(k) * mm[1:]
-    move = np.diff(a)
-    shifts = np.asarray(cm.corner_shift_deg, dtype=float)
-    increments = move.copy()
-    corner_ok = np.ones(len(corners), dtype=bool)
-    corner_rot_rel = np.zeros(len(corners))
-    seq_cost, seq_len = [], []
-    start = 0
-    for n, turn in enumerate(corners):
-        i = turn.row
-        if start == 0:
-            lead = 0.0
-        else:
-            prev = corners[n - 1]
-            lead = np.hypot(k[start] - k[start - 1], a[start] - prev.exit_deg)
-        seq_cost.append(row_cost[start : i + 1])
-        seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start : i + 1]), move[start:i])]))
-        c, ok, ang = _sweep_samples(cm, n, turn.from_deg, turn.swept_deg)
-        seq_cost.append(c)
-        seq_len.append(np.concatenate([[0.0], np.abs(np.diff(ang))]))
-        consistent = (
-            abs(turn.from_deg - a[i]) <= _TOL
-            and abs(turn.to_deg - turn.from_deg - turn.swept_deg) <= _TOL
-            and abs(((turn.to_deg - shifts[n] - turn.exit_deg + 180.0) % 360.0) - 180.0) <= _TOL
-        )
-        corner_ok[n] = consistent and bool(ok.all())
-        move[i] = a[i + 1] - turn.exit_deg
-        increments[i] = turn.swept_deg + move[i]
-        corner_rot_rel[n] = turn.swept_deg
-        start = i + 1
-    lead = 0.0 if start == 0 else np.hypot(k[start] - k[start - 1], move[start - 1])
-    seq_cost.append(row_cost[start:])
-    seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start:]), move[start:])]))
-    seq = np.concatenate(seq_cost)
-    length = float(np.concatenate(seq_len).sum())
-    rises = np.diff(seq)
-    work = float(np.nansum(np.maximum(rises, 0.0))) + eps * length
-    rate_ok = np.abs(move) <= limit + _TOL
-    rotation = np.concatenate([[0.0], np.cumsum(increments)])
-    corner_rotation = rotation[jr] + corner_rot_rel if jr.size else np.zeros(0)
+    limit = rate_deg_per_mm * np.diff(np.asarray(cm.k, dtype=float)) * mm[1:]
+    rate_ok = np.abs(walk.move) <= limit + PATH_CHECK_DEG
+    rotation = prefix_sum(walk.increments)
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    corner_rotation = rotation[jr] + walk.corner_swept if jr.size else np.zeros(0)
     rot_all = np.concatenate([rotation, corner_rotation])
-    rotation_ok = rotation_limit_deg is None or bool(
-        np.all(np.abs(rot_all) <= rotation_limit_deg + _TOL)
-    )
-    violations = []
-    for b0, b1 in _bands(np.flatnonzero(~row_ok)):
-        violations.append(f"invalid states at {_band_text(cm, b0, b1)}")
-    for b0, b1 in _bands(np.flatnonzero(~rate_ok)):
-        violations.append(f"rotation rate above the limit at {_band_text(cm, b0, b1 + 1)}")
-    for n in np.flatnonzero(~corner_ok):
-        violations.append(
-            f"invalid corner turn between {edge_label(cm, int(jr[n]))} "
-            f"and {edge_label(cm, int(jr[n]) + 1)} (k {k[jr[n]]:g})"
-        )
-    if not rotation_ok:
-        violations.append(
-            f"accumulated tool rotation {np.abs(rot_all).max():.1f} deg exceeds "
-            f"±{rotation_limit_deg:g} deg"
-        )
-    with np.errstate(invalid="ignore"):
-        finite = row_cost[np.isfinite(row_cost)]
-        mean = float(finite.mean()) if finite.size else float("nan")
-        seq_f = seq[np.isfinite(seq)]
-        mx = float(seq_f.max()) if seq_f.size else float("nan")
-    if finite.size < n_k:
-        violations.append(f"{n_k - finite.size} rows have no state cost")
+    violations = _violations(cm, row_ok, rate_ok, walk.corner_ok, rot_all, rotation_limit_deg)
+    mean, mx, n_finite = _finite_mean_max(row_cost, walk.seq_cost)
+    if n_finite < cm.n_k:
+        violations.append(f"{cm.n_k - n_finite} rows have no state cost")
     return PathMetrics(
         work=work,
         mean_mm=mean,
@@ -232,10 +282,10 @@ def path_metrics(
         cost_mm=row_cost,
         row_valid=row_ok,
         rate_ok=rate_ok,
-        corner_ok=corner_ok,
+        corner_ok=walk.corner_ok,
         rotation_deg=rotation,
         corner_rotation_deg=corner_rotation,
-        rotation_ok=rotation_ok,
+        rotation_ok=_rotation_within(rot_all, rotation_limit_deg),
         violations=tuple(violations),
     )
 
@@ -268,8 +318,8 @@ def best_turn(
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
     row = int(np.asarray(costmap.junction_rows)[junction])
     shift = float(np.asarray(costmap.corner_shift_deg)[junction])
-    delta = (exit_deg + shift - from_deg + 180.0) % 360.0 - 180.0
-    options = [delta] if abs(delta) <= _TOL else [delta, delta - 360.0 * np.sign(delta)]
+    delta = wrap_deg(exit_deg + shift - from_deg)
+    options = [delta] if abs(delta) <= PATH_CHECK_DEG else [delta, delta - 360.0 * np.sign(delta)]
     best, best_key = None, None
     for swept in options:
         c, ok, _ = _sweep_samples(costmap, junction, from_deg, swept)

@@ -22,12 +22,13 @@ from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
 from rmp.planning.problem import PLANNERS, Problem, default_epsilon, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
+from rmp.tolerances import GRID_SNAP
 
 
 def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
     u = (a - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
     j = np.rint(u)
-    on = (np.abs(u - j) <= 1e-6) & (j >= 0) & (j <= cm.n_alpha - 1)
+    on = (np.abs(u - j) <= GRID_SNAP) & (j >= 0) & (j <= cm.n_alpha - 1)
     return np.where(on, j, -1).astype(np.int64)
 
 

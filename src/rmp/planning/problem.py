@@ -20,11 +20,11 @@ import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.rmpspace.costmap import CostMap
+from rmp.tolerances import GRID_SNAP, GRID_UNIFORM_REL, WINDOW_FLOOR
 
 OBJECTIVES = ("work", "mean", "max")
 PLANNERS = ("trrt", "grid", "none")
 EPSILON_RELATIVE = 1e-3
-_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,10 @@ def _check_costmap(cm: CostMap) -> None:
     a = np.asarray(cm.dalpha_deg, dtype=float)
     if n_a > 1:
         d = np.diff(a)
-        _require(bool(np.all(d > 0)) and np.ptp(d) <= 1e-6 * d[0], "dalpha_deg must be uniform")
+        _require(
+            bool(np.all(d > 0)) and np.ptp(d) <= GRID_UNIFORM_REL * d[0],
+            "dalpha_deg must be uniform",
+        )
     mm = np.asarray(cm.mm_per_k, dtype=float)
     _require(bool(np.all(np.isfinite(mm) & (mm > 0))), "mm_per_k must be positive")
     valid = np.asarray(cm.valid, dtype=bool)
@@ -145,7 +148,9 @@ def _check_costmap(cm: CostMap) -> None:
         c = np.asarray(cm.corner_alpha_deg, dtype=float)
         _require(n_c >= 2 and bool(np.all(np.diff(c) > 0)), "corner_alpha_deg must increase")
         step = 360.0 / n_c
-        _require(np.allclose(np.diff(c), step, atol=1e-6 * step), "corner circle not uniform")
+        _require(
+            np.allclose(np.diff(c), step, atol=GRID_UNIFORM_REL * step), "corner circle not uniform"
+        )
         cv = np.asarray(cm.corner_valid, dtype=bool)
         cc = np.asarray(cm.corner_cost_mm, dtype=float)
         _require(bool(np.all(np.isfinite(cc[cv]))), "corner_cost_mm must be finite where valid")
@@ -154,7 +159,9 @@ def _check_costmap(cm: CostMap) -> None:
 def _corner_index(angles: np.ndarray, c0: float, step: float, n_c: int) -> np.ndarray:
     u = (np.asarray(angles, dtype=float) - c0) / step
     q = np.rint(u)
-    _require(bool(np.all(np.abs(u - q) <= 1e-6)), "corner samples are not aligned with dalpha_deg")
+    _require(
+        bool(np.all(np.abs(u - q) <= GRID_SNAP)), "corner samples are not aligned with dalpha_deg"
+    )
     return (q.astype(np.int64) % n_c).astype(np.int64)
 
 
@@ -163,14 +170,14 @@ def _junction(jj, row, shift, limit, alpha, step, c_alpha) -> JunctionGeometry:
     n_a = alpha.shape[0]
     n_c = c_alpha.shape[0]
     c_step = 360.0 / n_c
-    w = int(np.floor(limit / step + 1e-9)) if n_a > 1 else 0
+    w = int(np.floor(limit / step + WINDOW_FLOOR)) if n_a > 1 else 0
     w = min(w, n_a + n_c)  # farther exits only repeat closer ones a full turn away
     col = np.arange(-w, n_a + w, dtype=np.int64)
     inside = (col >= 0) & (col < n_a)
     b = np.where(inside, alpha[np.clip(col, 0, n_a - 1)], alpha[0] + step * col)
     u = (b + shift - c_alpha[0]) / c_step
     near = np.rint(u)
-    u = np.where(np.abs(u - near) <= 1e-6, near, u)  # θ on a sample: exactly on it
+    u = np.where(np.abs(u - near) <= GRID_SNAP, near, u)  # θ on a sample: exactly on it
     pos = np.mod(u, n_c)
     pos = np.where(pos >= n_c, 0.0, pos)
     q = np.floor(pos).astype(np.int64)
@@ -209,7 +216,7 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
     cost = np.where(valid, np.asarray(cm.cost_mm, dtype=float), 0.0)
     mm = np.asarray(cm.mm_per_k, dtype=float)
     limit = rate_deg_per_mm * np.diff(k) * mm[1:]
-    window = np.minimum(np.floor(limit / step + 1e-9), n_a - 1).astype(np.int64)
+    window = np.minimum(np.floor(limit / step + WINDOW_FLOOR), n_a - 1).astype(np.int64)
 
     jr = np.asarray(cm.junction_rows, dtype=np.int64)
     n_j = jr.shape[0]
@@ -223,7 +230,10 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
         c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
         n_c = c_alpha.shape[0]
         c_step = 360.0 / n_c
-        _require(abs(c_step - step) <= 1e-6 * step or n_a == 1, "corner step differs from δα step")
+        _require(
+            abs(c_step - step) <= GRID_UNIFORM_REL * step or n_a == 1,
+            "corner step differs from δα step",
+        )
         col_corner = _corner_index(alpha, c_alpha[0], c_step, n_c)
         corner_valid = np.asarray(cm.corner_valid, dtype=bool)
         corner_cost = np.where(corner_valid, np.asarray(cm.corner_cost_mm, dtype=float), 0.0)
