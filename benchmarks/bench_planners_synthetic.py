@@ -16,14 +16,18 @@ Usage: python benchmarks/bench_planners_synthetic.py [--seeds 10] [--big-seeds 3
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import gap, plan
-from rmp.planning.synthetic import synthetic_costmap
 from rmp.planning.trrt import TRRTSettings
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from synthetic_maps import synthetic_costmap  # noqa: E402 (the generator lives with the tests)
 
 
 def bench(cm, label, seeds, time_limit_s, settings):

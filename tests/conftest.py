@@ -27,3 +27,21 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
 @pytest.fixture
 def rmp():
     return run_rmp
+
+
+@pytest.fixture
+def two_edge_map():
+    """Factory of ``synthetic_maps.two_edge_map(seed, n_blobs=3)``: a fresh small 2-edge map per
+    call (tests may edit it)."""
+    from synthetic_maps import two_edge_map as make
+
+    return make
+
+
+@pytest.fixture
+def short_edge_map():
+    """Factory of ``synthetic_maps.short_edge_map(n_edges=8)``: edges below one column per row
+    and corner shifts off the δα grid."""
+    from synthetic_maps import short_edge_map as make
+
+    return make

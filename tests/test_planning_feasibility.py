@@ -2,27 +2,20 @@
 
 import numpy as np
 import pytest
+from synthetic_maps import synthetic_costmap
 
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import find_blocking, plan
-from rmp.planning.synthetic import synthetic_costmap
 
 
-def open_map():
-    cm = synthetic_costmap(
-        n_edges=2,
-        rows_per_edge=50,
-        n_alpha=61,
-        dalpha_min_deg=-30.0,
-        dalpha_max_deg=30.0,
-        n_blobs=0,
-        seed=4,
-    )
-    return cm
+@pytest.fixture
+def open_map(two_edge_map):
+    """The 2-edge map without invalid blobs."""
+    return two_edge_map(4, n_blobs=0)
 
 
-def test_fully_invalid_band_is_named_by_every_planner():
-    cm = open_map()
+def test_fully_invalid_band_is_named_by_every_planner(open_map):
+    cm = open_map
     cm.valid[60:66] = False  # k 120-130 on edge 2 (50 rows per 100 path units)
     b = find_blocking(cm)
     assert (b.first_row, b.last_row, b.edge) == (60, 65, 1)
@@ -32,8 +25,8 @@ def test_fully_invalid_band_is_named_by_every_planner():
             plan(cm, planner, time_limit_s=0.2)
 
 
-def test_rate_limit_blocking_is_explained():
-    cm = open_map()
+def test_rate_limit_blocking_is_explained(open_map):
+    cm = open_map
     cm.valid[:, :] = True
     cm.valid[20:, :40] = False  # at k 40 the valid region jumps far beyond the rate limit
     cm.valid[:20, 20:] = False
@@ -42,19 +35,19 @@ def test_rate_limit_blocking_is_explained():
     assert find_blocking(cm, rate_deg_per_mm=50.0) is None
 
 
-def test_blocked_corner_is_explained():
-    cm = open_map()
+def test_blocked_corner_is_explained(open_map):
+    cm = open_map
     cm.corner_valid[:] = False
     b = find_blocking(cm)
     assert b.first_row == int(cm.junction_rows[0]) + 1 and "corner turn" in b.reason
 
 
-def test_feasible_map_has_no_blocking():
-    assert find_blocking(open_map()) is None
+def test_feasible_map_has_no_blocking(open_map):
+    assert find_blocking(open_map) is None
 
 
-def test_baseline_reports_invalid_states_without_raising():
-    cm = open_map()
+def test_baseline_reports_invalid_states_without_raising(open_map):
+    cm = open_map
     col0 = int(np.flatnonzero(cm.dalpha_deg == 0.0)[0])
     cm.valid[30:35, col0] = False
     p = plan(cm, "none", "work")
@@ -81,10 +74,10 @@ def test_baseline_outside_the_range_is_invalid_everywhere():
     assert not p.valid and p.invalid_rows.size == cm.n_k
 
 
-def test_blocking_inside_a_run_of_constant_rotation():
+def test_blocking_inside_a_run_of_constant_rotation(open_map):
     """Below one column per row the rotation can only stay constant: a valid region that moves
     by one column in mid-edge blocks exactly at the row where it moves."""
-    cm = open_map()
+    cm = open_map
     cm.valid[:, :] = True
     cm.valid[:33, 31:] = False  # rows 0-32 valid in columns 0-30
     cm.valid[33:, :31] = False  # from row 33 (k 66, edge 1) only in columns 31-60

@@ -4,13 +4,12 @@ import itertools
 
 import numpy as np
 import pytest
+from synthetic_maps import random_costmap as random_map
 
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import CornerTurn, corner_dp, find_blocking, path_metrics, plan, start_goal
 from rmp.planning.grid import solve_objective
 from rmp.planning.problem import prepare
-from rmp.planning.synthetic import random_costmap as random_map
-from rmp.planning.synthetic import synthetic_costmap
 
 EPS = 1e-3
 
@@ -147,15 +146,7 @@ def test_grid_is_deterministic_and_the_same_for_equal_maps():
     assert np.array_equal(a.dalpha_deg, b.dalpha_deg) and a.corners == b.corners
 
 
-def short_edge_map(n_edges=8):
-    """Edges of 18.8 mm at l = 100: 0.376° per row at 2 deg/mm (< the 1° column step) and corner
-    shifts of -3.6°, off the δα grid (the polygonal pocket with 100 edges of radius 300 mm)."""
-    return synthetic_costmap(
-        n_edges=n_edges, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
-    )
-
-
-def test_short_edges_with_off_grid_shifts_have_feasible_optima():
+def test_short_edges_with_off_grid_shifts_have_feasible_optima(short_edge_map):
     cm = short_edge_map()
     problem = prepare(cm, 2.0)
     assert problem.window.max() == 0  # δα can only stay constant within an edge

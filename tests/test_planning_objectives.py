@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from synthetic_maps import corner_circle, costmap_from_arrays
 
 from rmp.errors import InputError
 from rmp.planning import CornerTurn, gap, path_metrics, plan
-from rmp.planning.synthetic import corner_circle, costmap_from_arrays
 
 
 def line_map(costs, n_a=1, step=1.0, mm_per_k=1.0):

@@ -3,30 +3,21 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+from synthetic_maps import synthetic_costmap
 
 from rmp._ompl import base
 from rmp.planning import gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
-from rmp.planning.synthetic import synthetic_costmap
 from rmp.planning.trrt import MapCosts, TRRTSettings, make_objective
 from rmp.planning.trrt_map import MapModel
 
-
-def small_map(seed):
-    return synthetic_costmap(
-        n_edges=2,
-        rows_per_edge=50,
-        n_alpha=61,
-        dalpha_min_deg=-30.0,
-        dalpha_max_deg=30.0,
-        n_blobs=3,
-        seed=seed,
-    )
+TESTS = Path(__file__).resolve().parent
 
 
 def assert_feasible(cm, p):
@@ -44,10 +35,10 @@ def assert_feasible(cm, p):
 
 
 @pytest.mark.parametrize("objective", ["work", "mean", "max"])
-def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective):
+def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective, two_edge_map):
     gaps = []
     for map_seed, seed in ((0, 1), (1, 2), (2, 3)):
-        cm = small_map(map_seed)
+        cm = two_edge_map(map_seed)
         grid = plan(cm, "grid", objective)
         p = plan(cm, "trrt", objective, seed=seed, time_limit_s=10.0)
         assert_feasible(cm, p)
@@ -58,8 +49,8 @@ def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective):
     print(f"{objective}: T-RRT gap to the grid optimum {np.round(gaps, 3).tolist()}")
 
 
-def test_motion_validator_rules():
-    cm = small_map(0)
+def test_motion_validator_rules(two_edge_map):
+    cm = two_edge_map(0)
     cm.valid[:] = True
     cm.corner_valid[:] = True
     model = MapModel(prepare(cm, 2.0))
@@ -84,8 +75,8 @@ def test_motion_validator_rules():
     assert model.motion_ok(85.0, 0.0, 95.0, 0.0)
 
 
-def test_corner_validator_finds_the_valid_sense():
-    cm = small_map(0)
+def test_corner_validator_finds_the_valid_sense(two_edge_map):
+    cm = two_edge_map(0)
     cm.valid[:] = True
     cm.corner_valid[:] = True
     theta = np.asarray(cm.corner_alpha_deg)
@@ -98,8 +89,8 @@ def test_corner_validator_finds_the_valid_sense():
     assert model.corner_ok(0, 0.0, 3.0)
 
 
-def test_bilinear_cost_between_rows_and_columns():
-    cm = small_map(1)
+def test_bilinear_cost_between_rows_and_columns(two_edge_map):
+    cm = two_edge_map(1)
     model = MapModel(prepare(cm, 2.0))
     c = np.where(cm.valid, cm.cost_mm, 0.0)
     i, j = 20, 30
@@ -123,10 +114,9 @@ def test_bilinear_cost_between_rows_and_columns():
 RUN = """
 import json, sys
 from rmp.planning import plan
-from rmp.planning.synthetic import synthetic_costmap
 from rmp.planning.trrt import TRRTSettings
-cm = synthetic_costmap(n_edges=2, rows_per_edge=50, n_alpha=61, dalpha_min_deg=-30.0,
-                       dalpha_max_deg=30.0, n_blobs=3, seed=2)
+from synthetic_maps import two_edge_map
+cm = two_edge_map(2)
 settings = TRRTSettings(restart_after=int(sys.argv[2])) if len(sys.argv) > 2 else None
 p = plan(cm, "trrt", "work", seed=int(sys.argv[1]), settings=settings)
 print(json.dumps({"k": p.extra["vertices_k"].tolist(),
@@ -138,7 +128,11 @@ print(json.dumps({"k": p.extra["vertices_k"].tolist(),
 
 def run_fresh(*args):
     out = subprocess.run(
-        [sys.executable, "-c", RUN, *map(str, args)], capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", RUN, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=TESTS,  # ``-c`` puts the working directory on sys.path: synthetic_maps
     )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -175,8 +169,8 @@ def test_corner_check_matches_sample_by_sample_sweeps():
     assert model.corner_ok(0, -1e-15, -1e-15) == bool(cv[np.argmin(np.abs(theta))])
 
 
-def test_trrt_keeps_the_best_of_its_trees():
-    cm = small_map(1)
+def test_trrt_keeps_the_best_of_its_trees(two_edge_map):
+    cm = two_edge_map(1)
     p = plan(cm, "trrt", "mean", seed=4)
     values = p.extra["tree_values"]
     assert p.extra["trees"] == 8 and len(values) == p.extra["solved_trees"] == 8
@@ -186,12 +180,10 @@ def test_trrt_keeps_the_best_of_its_trees():
     assert one.extra["trees"] == 1 and len(one.extra["tree_values"]) == 1
 
 
-def test_snapping_returns_the_closest_feasible_grid_path():
+def test_snapping_returns_the_closest_feasible_grid_path(short_edge_map):
     """The nearest grid path (one column per run of rate window 0) when it is feasible, else
     the tracking DP: either way no feasible grid path is closer in Σ |j - t|."""
-    cm = synthetic_costmap(
-        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
-    )
+    cm = short_edge_map(6)
     problem = prepare(cm, 2.0)
     start, goal = start_goal(cm)
     eps = default_epsilon(cm)
@@ -210,11 +202,9 @@ def test_snapping_returns_the_closest_feasible_grid_path():
         assert np.abs(cols - t).sum() == pytest.approx(optimum, rel=1e-12)
 
 
-def test_trrt_plans_short_edges_below_one_column_per_row():
+def test_trrt_plans_short_edges_below_one_column_per_row(short_edge_map):
     """The 100-edge pocket's geometry (0.376° per row, -3.6° corner shifts) on 6 edges."""
-    cm = synthetic_costmap(
-        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
-    )
+    cm = short_edge_map(6)
     for objective in ("work", "max"):
         grid = plan(cm, "grid", objective)
         p = plan(cm, "trrt", objective, seed=2)
@@ -223,10 +213,10 @@ def test_trrt_plans_short_edges_below_one_column_per_row():
         print(f"{objective}: short edges, T-RRT gap {gap(p.value, grid.value):.3f}")
 
 
-def test_transition_test_sees_the_cost_rise_of_a_motion():
+def test_transition_test_sees_the_cost_rise_of_a_motion(two_edge_map):
     """By default T-RRT's transition test gets the positive cost variation alone (no ε·length,
     no absolute cost level); ``transition="objective"`` hands it OMPL's motion cost."""
-    cm = small_map(0)
+    cm = two_edge_map(0)
     model = MapModel(prepare(cm, 2.0))
     space = base.RealVectorStateSpace(2)
     bounds = base.RealVectorBounds(2)

@@ -11,6 +11,7 @@ rate limit and valid.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,29 +33,55 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
     return np.where(on, j, -1).astype(np.int64)
 
 
-def _finish(problem, planner, objective, a, corners, eps, limit, seconds, seed, extra):
-    cm = problem.costmap
-    m = path_metrics(cm, a, corners, eps, problem.rate_deg_per_mm, limit)
+@dataclass(frozen=True)
+class _Task:
+    """What every planner of one ``plan`` call shares: the prepared map, the objective, ε, the
+    rotation limit, the start and goal columns (None for the baseline) and the start time."""
+
+    problem: Problem
+    objective: str
+    eps: float
+    limit: float | None
+    start: int | None
+    goal: int | None
+    t0: float
+
+    def metrics(self, a: np.ndarray, corners):
+        """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits."""
+        cm = self.problem.costmap
+        return path_metrics(cm, a, corners, self.eps, self.problem.rate_deg_per_mm, self.limit)
+
+    def infeasible(self, fallback: str) -> InfeasibleTaskError:
+        """The error naming the first blocked band (``fallback`` when no band blocks)."""
+        return _infeasible(self.problem, self.start, self.goal, self.limit, fallback)
+
+
+def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
+    """The ``PlannedPath`` of rows ``a`` (n_k,) and ``corners``, scored by the evaluator."""
+    seconds = time.perf_counter() - task.t0  # the plan, not its final scoring
+    cm = task.problem.costmap
+    a = np.asarray(a, dtype=float)
+    m = task.metrics(a, corners)
     return PlannedPath(
         planner=planner,
-        objective=objective,
+        objective=task.objective,
         k=np.asarray(cm.k, dtype=float).copy(),
-        dalpha_deg=np.asarray(a, dtype=float),
-        j=_columns(cm, np.asarray(a, dtype=float)),
+        dalpha_deg=a,
+        j=_columns(cm, a),
         cost_mm=m.cost_mm,
         corners=tuple(corners),
         rotation_deg=m.rotation_deg,
         corner_rotation_deg=m.corner_rotation_deg,
-        value=m.value(objective),
+        value=m.value(task.objective),
         work=m.work,
         mean_mm=m.mean_mm,
         max_mm=m.max_mm,
         valid=m.valid,
         violations=m.violations,
         invalid_rows=m.invalid_rows,
-        epsilon=eps,
-        rate_deg_per_mm=problem.rate_deg_per_mm,
-        rotation_limit_deg=limit,
+        epsilon=task.eps,
+        rate_deg_per_mm=task.problem.rate_deg_per_mm,
+        rotation_limit_deg=task.limit,
         seconds=seconds,
         seed=seed,
         extra=extra,
@@ -128,6 +155,21 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     return cols, corners
 
 
+def _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg) -> None:
+    """InputError for an unknown planner or objective or an out-of-range setting."""
+    if planner not in PLANNERS:
+        raise InputError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
+    check_objective(objective)
+    if not (isinstance(time_limit_s, int | float) and np.isfinite(time_limit_s)) or (
+        time_limit_s <= 0
+    ):
+        raise InputError(f"time limit must be positive, got {time_limit_s!r} s")
+    if epsilon is not None and not (np.isfinite(epsilon) and epsilon >= 0):
+        raise InputError(f"epsilon must be a non-negative number, got {epsilon!r}")
+    if rotation_limit_deg is not None and not (rotation_limit_deg > 0):
+        raise InputError(f"rotation limit must be positive, got {rotation_limit_deg!r} deg")
+
+
 def plan(
     costmap: CostMap,
     planner: str = "trrt",
@@ -161,93 +203,56 @@ def plan(
     InfeasibleTaskError
         No valid start or goal, or no feasible path (names the first blocked k band and edge).
     """
-    if planner not in PLANNERS:
-        raise InputError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
-    check_objective(objective)
-    if not (isinstance(time_limit_s, int | float) and np.isfinite(time_limit_s)) or (
-        time_limit_s <= 0
-    ):
-        raise InputError(f"time limit must be positive, got {time_limit_s!r} s")
-    if epsilon is not None and not (np.isfinite(epsilon) and epsilon >= 0):
-        raise InputError(f"epsilon must be a non-negative number, got {epsilon!r}")
-    if rotation_limit_deg is not None and not (rotation_limit_deg > 0):
-        raise InputError(f"rotation limit must be positive, got {rotation_limit_deg!r} deg")
+    _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg)
     if planner == "trrt":
         from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
     problem = prepare(costmap, rate_deg_per_mm)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
-    limit = rotation_limit_deg
     if planner == "none":
+        task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
         a, corners = baseline_path(costmap, objective, eps)
-        return _finish(
-            problem, "none", objective, a, corners, eps, limit, time.perf_counter() - t0, None, {}
-        )
+        return _finish(task, "none", a, corners, None, {})
     start, goal = start_goal(costmap)
-    alpha = np.asarray(costmap.dalpha_deg, dtype=float)
+    task = _Task(problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
-        res = solve_objective(problem, objective, eps, start, goal, limit)
-        if res is None:
-            raise _infeasible(problem, start, goal, limit, "no feasible path")
-        extra = {"start_column": start, "goal_column": goal, "dp_value": res.value}
-        return _finish(
-            problem,
-            "grid",
-            objective,
-            alpha[res.columns],
-            res.corners,
-            eps,
-            limit,
-            time.perf_counter() - t0,
-            None,
-            extra,
-        )
-    return _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, settings, t0)
+        return _plan_grid(task)
+    return _plan_trrt(task, seed, time_limit_s, settings)
 
 
-def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, settings, t0):
+def _plan_grid(task: _Task) -> PlannedPath:
+    """The exact grid optimum (``grid.solve_objective``)."""
+    res = solve_objective(task.problem, task.objective, task.eps, task.start, task.goal, task.limit)
+    if res is None:
+        raise task.infeasible("no feasible path")
+    alpha = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)
+    extra = {"start_column": task.start, "goal_column": task.goal, "dp_value": res.value}
+    return _finish(task, "grid", alpha[res.columns], res.corners, None, extra)
+
+
+def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
+    """The T-RRT's trees, each snapped to the grid; the best snapped path by the evaluator."""
     from rmp.planning import trrt
 
-    settings = trrt.default_settings(objective) if settings is None else settings
+    settings = trrt.default_settings(task.objective) if settings is None else settings
     seeded = trrt.seed_ompl(seed)
-    run = trrt.solve_trrt(problem, objective, eps, start, goal, time_limit_s, settings)
+    run = trrt.solve_trrt(
+        task.problem, task.objective, task.eps, task.start, task.goal, time_limit_s, settings
+    )
     if not run.exact:
-        raise _infeasible(
-            problem,
-            start,
-            goal,
-            limit,
-            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)",
+        raise task.infeasible(
+            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)"
         )
-    cm = problem.costmap
-    alpha = np.asarray(cm.dalpha_deg, dtype=float)
-    best, values = None, []
-    for n, sol in enumerate(run.solutions):  # the best tree by the shared evaluator
-        rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
-        snapped_path = snap_to_grid(problem, rows, objective, eps, start, goal, limit)
-        if snapped_path is None:
-            values.append(float("nan"))
-            continue
-        columns, corners = snapped_path
-        m = path_metrics(cm, alpha[columns], corners, eps, problem.rate_deg_per_mm, limit)
-        value = m.value(objective) if m.valid else float("inf")
-        values.append(value)
-        if best is None or value < best[0]:
-            best = (value, n, rows, columns, corners)
+    best, values = _best_tree(task, run)
     if best is None:
-        raise _infeasible(problem, start, goal, limit, "T-RRT path cannot be made feasible")
-    _, chosen, rows, columns, corners = best
+        raise task.infeasible("T-RRT path cannot be made feasible")
+    chosen, rows, columns, corners = best
+    snapped = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)[columns]
+    raw = _raw_metrics(task, rows)
     sol = run.solutions[chosen]
-    snapped = alpha[columns]
-    raw_corners = []
-    for jg in problem.junctions:
-        raw_corners.append(
-            best_turn(cm, jg.index, float(rows[jg.row]), float(rows[jg.row + 1]), objective, eps)
-        )
-    raw_m = path_metrics(cm, rows, raw_corners, eps, problem.rate_deg_per_mm, limit)
     extra = {
-        "start_column": start,
-        "goal_column": goal,
+        "start_column": task.start,
+        "goal_column": task.goal,
         "vertices_k": sol.k,
         "vertices_coordinate_deg": sol.coordinate,
         "frame_offsets_deg": run.offsets,
@@ -262,20 +267,49 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
         "motion_checks": run.motion_checks,
         "attempts": run.attempts,
         "first_seed_in_process": seeded,
-        "raw_value": raw_m.value(objective),
-        "raw_valid": raw_m.valid,
+        "raw_value": raw.value(task.objective),
+        "raw_valid": raw.valid,
         "snap_max_deg": float(np.max(np.abs(snapped - rows))),
         "settings": settings,
     }
-    return _finish(
-        problem,
-        "trrt",
-        objective,
-        snapped,
-        corners,
-        eps,
-        limit,
-        time.perf_counter() - t0,
-        seed,
-        extra,
-    )
+    return _finish(task, "trrt", snapped, corners, seed, extra)
+
+
+def _best_tree(task: _Task, run):
+    """Every tree's path resampled at the rows and snapped (``snap_to_grid``), scored by the
+    evaluator (inf when invalid, NaN when it cannot be snapped).
+
+    Returns ``((tree, rows (n_k,), columns (n_k,), corners) of the best or None, values)``.
+    """
+    from rmp.planning import trrt
+
+    problem = task.problem
+    alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
+    best, best_value, values = None, None, []
+    for n, sol in enumerate(run.solutions):
+        rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
+        snapped = snap_to_grid(
+            problem, rows, task.objective, task.eps, task.start, task.goal, task.limit
+        )
+        if snapped is None:
+            values.append(float("nan"))
+            continue
+        columns, corners = snapped
+        m = task.metrics(alpha[columns], corners)
+        value = m.value(task.objective) if m.valid else float("inf")
+        values.append(value)
+        if best is None or value < best_value:
+            best, best_value = (n, rows, columns, corners), value
+    return best, values
+
+
+def _raw_metrics(task: _Task, rows: np.ndarray):
+    """The evaluator on the resampled (unsnapped) T-RRT rows (n_k,) with their best corners."""
+    cm = task.problem.costmap
+    corners = [
+        best_turn(
+            cm, jg.index, float(rows[jg.row]), float(rows[jg.row + 1]), task.objective, task.eps
+        )
+        for jg in task.problem.junctions
+    ]
+    return task.metrics(rows, corners)

@@ -2,13 +2,18 @@
 
 ``costmap_from_arrays`` wraps raw arrays into a ``CostMap`` with Algorithm 1's edge convention;
 ``synthetic_costmap`` builds a smooth landscape with drifting valleys, invalid blobs and corner
-circles that agree with the rows they meet (the ending edge's landscape at the corner).
+circles that agree with the rows they meet (the ending edge's landscape at the corner);
+``two_edge_map`` and ``short_edge_map`` are the two shapes the planning tests use most;
+``random_costmap`` is a small map of random costs for brute-force comparisons.
+
+Benchmarks import this module with ``tests/`` on ``sys.path``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from rmp.planning.angles import wrap_deg
 from rmp.rmpspace.costmap import CostMap
 
 
@@ -27,7 +32,7 @@ def corner_circle(dalpha_deg) -> np.ndarray:
     dalpha_deg = np.asarray(dalpha_deg, dtype=float)
     step = float(dalpha_deg[1] - dalpha_deg[0]) if dalpha_deg.size > 1 else 1.0
     n_c = int(round(360.0 / step))
-    return (dalpha_deg[0] + step * np.arange(n_c) + 180.0) % 360.0 - 180.0
+    return wrap_deg(dalpha_deg[0] + step * np.arange(n_c))
 
 
 def costmap_from_arrays(
@@ -130,7 +135,7 @@ def synthetic_costmap(
     def invalid(kq, phiq):
         bad = np.zeros(np.broadcast(kq, phiq).shape, dtype=bool)
         for kc, pc, rk, rp in blobs:
-            dp = (phiq - pc + 180.0) % 360.0 - 180.0
+            dp = wrap_deg(phiq - pc)
             bad |= ((kq - kc) / rk) ** 2 + (dp / rp) ** 2 < 1.0
         return bad
 
@@ -143,6 +148,28 @@ def synthetic_costmap(
     cvalid = ~invalid(k[jr][:, None], cphi)
     return costmap_from_arrays(
         cost, valid, k, alpha, edge, edge_length_mm / l, shifts, ccost, cvalid
+    )
+
+
+def two_edge_map(seed: int, n_blobs: int = 3) -> CostMap:
+    """Two edges of 50 rows (2 path units per row), 61 columns δα ∈ [-30, 30]° and one 90°
+    corner at k = 100: small enough for many planner runs."""
+    return synthetic_costmap(
+        n_edges=2,
+        rows_per_edge=50,
+        n_alpha=61,
+        dalpha_min_deg=-30.0,
+        dalpha_max_deg=30.0,
+        n_blobs=n_blobs,
+        seed=seed,
+    )
+
+
+def short_edge_map(n_edges: int = 8) -> CostMap:
+    """Edges of 18.8 mm at l = 100: 0.376° per row at 2 deg/mm (< the 1° column step) and corner
+    shifts of -3.6°, off the δα grid (the polygonal pocket with 100 edges of radius 300 mm)."""
+    return synthetic_costmap(
+        n_edges=n_edges, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
     )
 
 
