@@ -117,37 +117,66 @@ def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Stati
     return _Static(v_lo, ua, up, down, e_of, j_of, tuple(senses))
 
 
-def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, windings_on):
-    """Best turn into every exit for ``sum`` / ``work`` specs (with or without a cap on the
-    swept samples): ``g`` (n_w, n_e) and the choices.
+@dataclass
+class _Best:
+    """The best turn found so far into each target, arrays (n_w, n_t): its value, source
+    winding and column and signed swept angle."""
 
-    Returns ``g, from_n, from_a, from_swept`` (each (n_w, n_e)): value on arriving at the exit
-    (before the move to row ``i + 1``), the source winding and column and the signed turn.
-    """
-    n_w, n_a = f.shape
-    n_e = jg.n_e
-    c_step = problem.corner_step_deg
-    if spec.cap is None:
-        key = ("separable", jg.index)
-        st = problem.cache.get(key)
-        if st is None:
-            st = problem.cache[key] = _static(problem, jg, None)
-    else:
-        st = _static(problem, jg, spec.cap)
+    value: np.ndarray
+    winding: np.ndarray
+    column: np.ndarray
+    swept: np.ndarray
+
+    @classmethod
+    def empty(cls, n_w: int, n_t: int) -> _Best:
+        zeros = np.zeros((n_w, n_t), dtype=np.int64)
+        return cls(np.full((n_w, n_t), np.inf), zeros, zeros.copy(), np.zeros((n_w, n_t)))
+
+    def offer(self, index, value, swept, column, winding=None) -> None:
+        """Keep the candidates at ``index`` that beat the current ones (``_better``)."""
+        cur_v, cur_s = self.value[index], self.swept[index]
+        better = _better(value, swept, cur_v, cur_s)
+        self.value[index] = np.where(better, value, cur_v)
+        self.swept[index] = np.where(better, swept, cur_s)
+        self.column[index] = np.where(better, column, self.column[index])
+        if winding is not None:
+            self.winding[index] = np.where(better, winding, self.winding[index])
+
+    def returns(self):
+        """``(g, from_n, from_a, from_swept)``, the junction step's choices."""
+        return self.value, self.winding, self.column, self.swept
+
+
+def _separable_static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Static:
+    """``_static`` of the junction, cached per problem without a cap."""
+    if cap is not None:
+        return _static(problem, jg, cap)
+    key = ("separable", jg.index)
+    st = problem.cache.get(key)
+    if st is None:
+        st = problem.cache[key] = _static(problem, jg, None)
+    return st
+
+
+def _start_values(problem: Problem, jg: JunctionGeometry, st: _Static, f: np.ndarray, spec):
+    """``f`` plus the start columns' part of the sweep cost, forwards and backwards (n_w, n_a):
+    for ``work`` the rise onto the corner, ``-UP[u_a]`` / ``+DOWN[u_a]`` and ``∓ε·step·u_a``."""
+    if spec.mode != "work":
+        return f, f
     ua, v_lo = st.ua, st.v_lo
-    work = spec.mode == "work"
-    if work:
-        cc = problem.corner_cost[jg.index]
-        enter = np.maximum(cc[problem.col_corner] - spec.node[jg.row], 0.0)
-        lin = spec.eps * c_step * (ua + v_lo)
-        f_fwd = f + (enter - st.up[ua] - lin)[None, :]
-        f_bwd = f + (enter + st.down[ua] + lin)[None, :]
-    else:
-        f_fwd = f_bwd = f
-    n_x = st.e_of.shape[0]
-    best_v = np.full((n_w, n_x), np.inf)
-    best_a = np.zeros((n_w, n_x), dtype=np.int64)
-    best_s = np.zeros((n_w, n_x))
+    cc = problem.corner_cost[jg.index]
+    enter = np.maximum(cc[problem.col_corner] - spec.node[jg.row], 0.0)
+    lin = spec.eps * problem.corner_step_deg * (ua + v_lo)
+    return f + (enter - st.up[ua] - lin)[None, :], f + (enter + st.down[ua] + lin)[None, :]
+
+
+def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) -> _Best:
+    """The best start column of every (exit, full turn) end, both senses: one range-minimum
+    query per end and sense, shape (n_w, n_x)."""
+    n_w = f.shape[0]
+    c_step = problem.corner_step_deg
+    f_fwd, f_bwd = _start_values(problem, jg, st, f, spec)
+    best = _Best.empty(n_w, st.e_of.shape[0])
     # forward first: it keeps exact ties; within a sense the shortest turn (``prefer``)
     for direction, values, prefer, sense in (
         (1, f_fwd, "high", st.senses[0]),
@@ -157,49 +186,109 @@ def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, 
             continue
         table = SparseTable(values, "min", prefer, with_index=True)
         val, a_sel = table.arg_extremum(sense.queries)
-        if work:
+        if spec.mode == "work":
             val = val + (sense.rise + direction * spec.eps * c_step * sense.x)[None, :]
-        swept = np.abs(sense.x[None, :] - (ua[a_sel] + v_lo)) * c_step
-        cur_v, cur_s = best_v[:, sense.sel], best_s[:, sense.sel]
-        better = _better(val, swept, cur_v, cur_s)
-        best_v[:, sense.sel] = np.where(better, val, cur_v)
-        best_a[:, sense.sel] = np.where(better, a_sel, best_a[:, sense.sel])
-        best_s[:, sense.sel] = np.where(better, direction * swept, best_s[:, sense.sel])
-    g = np.full((n_w, n_e), np.inf)
-    from_n = np.zeros((n_w, n_e), dtype=np.int64)
-    from_a = np.zeros((n_w, n_e), dtype=np.int64)
-    from_s = np.zeros((n_w, n_e))
+        swept = np.abs(sense.x[None, :] - (st.ua[a_sel] + st.v_lo)) * c_step
+        best.offer((slice(None), sense.sel), val, direction * swept, a_sel)
+    return best
+
+
+def _one_winding(st: _Static, per_end: _Best, n_e: int) -> _Best:
+    """Per exit the best of its ends, lexicographically (value, shorter turn, lower j)."""
+    out = _Best.empty(per_end.value.shape[0], n_e)  # one winding: row 0
     e_of, j_of = st.e_of, st.j_of
-    if not windings_on:  # one winding: per exit the best candidate, lexicographically
-        v, s = best_v[0], best_s[0]
-        order = np.lexsort((j_of, np.abs(s), v, e_of))
-        first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
-        e = e_of[first]
-        g[0, e], from_a[0, e], from_s[0, e] = v[first], best_a[0, first], s[first]
-        return g, from_n, from_a, from_s
-    # windings shift by dn = j - m_e; per exit the best (shorter turn on ties, then lower j)
+    v, s = per_end.value[0], per_end.swept[0]
+    order = np.lexsort((j_of, np.abs(s), v, e_of))
+    first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
+    e = e_of[first]
+    out.value[0, e], out.column[0, e], out.swept[0, e] = (
+        v[first],
+        per_end.column[0, first],
+        s[first],
+    )
+    return out
+
+
+def _merge_windings(jg: JunctionGeometry, st: _Static, per_end: _Best, n_w: int) -> _Best:
+    """Per exit and winding the best end: an end of full turn ``j`` shifts the winding by
+    ``dn = j - m_e`` (shorter turn on ties, then lower j)."""
+    out = _Best.empty(n_w, jg.n_e)
+    e_of, j_of = st.e_of, st.j_of
     dn_all = j_of - jg.exit_m[e_of]
     src_all = np.arange(n_w)
     for jv in np.unique(j_of):
         at_j = j_of == jv
         for dn in np.unique(dn_all[at_j]):
             cand = np.flatnonzero(at_j & (dn_all == dn))
-            e = e_of[cand]
             dst = src_all + int(dn)
             m = (dst >= 0) & (dst < n_w)
             src, dst = src_all[m], dst[m]
             if src.size == 0:
                 continue
-            rows, cols_ = np.ix_(dst, e)
-            v = best_v[np.ix_(src, cand)]
-            s = best_s[np.ix_(src, cand)]
-            cur, cur_s = g[rows, cols_], from_s[rows, cols_]
-            better = _better(v, s, cur, cur_s)
-            g[rows, cols_] = np.where(better, v, cur)
-            from_s[rows, cols_] = np.where(better, s, cur_s)
-            from_a[rows, cols_] = np.where(better, best_a[np.ix_(src, cand)], from_a[rows, cols_])
-            from_n[rows, cols_] = np.where(better, src[:, None], from_n[rows, cols_])
-    return g, from_n, from_a, from_s
+            pick = np.ix_(src, cand)
+            out.offer(
+                np.ix_(dst, e_of[cand]),
+                per_end.value[pick],
+                per_end.swept[pick],
+                per_end.column[pick],
+                src[:, None],
+            )
+    return out
+
+
+def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, windings_on):
+    """Best turn into every exit for ``sum`` / ``work`` specs (with or without a cap on the
+    swept samples): ``g`` (n_w, n_e) and the choices.
+
+    Returns ``g, from_n, from_a, from_swept`` (each (n_w, n_e)): value on arriving at the exit
+    (before the move to row ``i + 1``), the source winding and column and the signed turn.
+    """
+    st = _separable_static(problem, jg, spec.cap)
+    per_end = _best_per_end(problem, jg, st, f, spec)
+    if not windings_on:
+        return _one_winding(st, per_end, jg.n_e).returns()
+    return _merge_windings(jg, st, per_end, f.shape[0]).returns()
+
+
+def _reachable_exits(jg: JunctionGeometry, spec) -> np.ndarray:
+    """The exits that reach an allowed column of row ``i + 1`` within their window."""
+    n_a = spec.mask.shape[1]
+    allowed = prefix_sum(spec.mask[jg.row + 1])
+    lo = np.clip(jg.exit_col - jg.window, 0, n_a)
+    hi = np.clip(jg.exit_col + jg.window + 1, 0, n_a)
+    return np.flatnonzero(allowed[hi] - allowed[lo] > 0)
+
+
+def _sweep_cost(problem: Problem, jg: JunctionGeometry, sw, spec, cols) -> np.ndarray:
+    """The cost of every sweep of ``sw`` for the spec, inf where invalid, shape (n_cols, n_ex)."""
+    ok = sw.ok
+    if spec.cap is not None:
+        ok = ok & (sw.max_cost <= spec.cap)
+    if spec.mode == "sum":
+        return np.where(ok, 0.0, np.inf)
+    if spec.mode == "max":
+        return np.where(ok, sw.max_cost, np.inf)
+    cc = problem.corner_cost[jg.index]
+    enter = np.maximum(cc[problem.col_corner[cols]] - spec.node[jg.row, cols], 0.0)
+    return np.where(ok, enter[:, None] + sw.rise + spec.eps * np.abs(sw.swept_deg), np.inf)
+
+
+def _offer_class(best: _Best, fc, kv, swept, cols, dn: int, mode: str) -> None:
+    """Offer the best start column of every exit for sweeps ``kv`` (n_cols, n_ex) of one
+    winding shift ``dn`` from ``fc`` (n_w, n_cols)."""
+    n_w = fc.shape[0]
+    if mode == "max":
+        cand = np.maximum(fc[:, :, None], kv[None, :, :])  # (n_w, n_cols, n_ex)
+    else:
+        cand = fc[:, :, None] + kv[None, :, :]
+    a_best = cand.argmin(axis=1)
+    val = np.take_along_axis(cand, a_best[:, None, :], axis=1)[:, 0, :]
+    src = np.arange(n_w)
+    dst = src + int(dn)
+    keep = (dst >= 0) & (dst < n_w)
+    src, dst = src[keep], dst[keep]
+    s = np.take_along_axis(swept, a_best[src], axis=0)
+    best.offer((dst,), val[src], s, cols[a_best[src]], src[:, None])
 
 
 def dense_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, windings_on):
@@ -208,65 +297,28 @@ def dense_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, wind
     Only columns reachable in ``f`` and exits that reach an allowed column of row ``i + 1`` are
     tabulated. Same returns as ``separable_step``.
     """
-    n_w, n_a = f.shape
-    n_e = jg.n_e
+    n_w = f.shape[0]
+    out = _Best.empty(n_w, jg.n_e)
     cols = np.flatnonzero(np.isfinite(f).any(axis=0))
-    g = np.full((n_w, n_e), np.inf)
-    from_n = np.zeros((n_w, n_e), dtype=np.int64)
-    from_a = np.zeros((n_w, n_e), dtype=np.int64)
-    from_s = np.zeros((n_w, n_e))
-    # only exits that reach an allowed column of row i + 1
-    allowed = prefix_sum(spec.mask[jg.row + 1])
-    lo = np.clip(jg.exit_col - jg.window, 0, n_a)
-    hi = np.clip(jg.exit_col + jg.window + 1, 0, n_a)
-    ex = np.flatnonzero(allowed[hi] - allowed[lo] > 0)
+    ex = _reachable_exits(jg, spec)
     if cols.size == 0 or ex.size == 0:
-        return g, from_n, from_a, from_s
+        return out.returns()
     fc = f[:, cols]
-    ge = np.full((n_w, ex.size), np.inf)
-    from_n_e = np.zeros((n_w, ex.size), dtype=np.int64)
-    from_a_e = np.zeros((n_w, ex.size), dtype=np.int64)
-    from_s_e = np.zeros((n_w, ex.size))
-    cc = problem.corner_cost[jg.index]
+    best = _Best.empty(n_w, ex.size)
     need_max = spec.mode == "max" or spec.cap is not None
     for sw in junction_sweeps(problem, jg, need_max, cols=cols, exits=ex):
-        swept = sw.swept_deg
-        ok = sw.ok
-        if spec.cap is not None:
-            ok = ok & (sw.max_cost <= spec.cap)
-        if spec.mode == "sum":
-            kmat = np.where(ok, 0.0, np.inf)
-        elif spec.mode == "max":
-            kmat = np.where(ok, sw.max_cost, np.inf)
-        else:
-            enter = np.maximum(cc[problem.col_corner[cols]] - spec.node[jg.row, cols], 0.0)
-            kmat = np.where(ok, enter[:, None] + sw.rise + spec.eps * np.abs(swept), np.inf)
-        if windings_on:
-            dn = sw.turns - jg.exit_m[ex][None, :]
-            classes = np.unique(dn[ok]) if ok.any() else np.zeros(0, dtype=np.int64)
-        else:
-            dn, classes = None, np.zeros(1, dtype=np.int64)
-        for v in classes:
-            kv = kmat if dn is None else np.where(dn == v, kmat, np.inf)
-            if spec.mode == "max":
-                cand = np.maximum(fc[:, :, None], kv[None, :, :])  # (n_w, n_cols, n_e)
-            else:
-                cand = fc[:, :, None] + kv[None, :, :]
-            a_best = cand.argmin(axis=1)
-            val = np.take_along_axis(cand, a_best[:, None, :], axis=1)[:, 0, :]
-            src = np.arange(n_w)
-            dst = src + int(v)
-            keep = (dst >= 0) & (dst < n_w)
-            src, dst = src[keep], dst[keep]
-            s = np.take_along_axis(swept, a_best[src], axis=0)
-            cur, cur_s = ge[dst], from_s_e[dst]
-            better = _better(val[src], s, cur, cur_s)
-            ge[dst] = np.where(better, val[src], cur)
-            from_s_e[dst] = np.where(better, s, cur_s)
-            from_n_e[dst] = np.where(better, src[:, None], from_n_e[dst])
-            from_a_e[dst] = np.where(better, cols[a_best[src]], from_a_e[dst])
-    g[:, ex], from_n[:, ex], from_a[:, ex], from_s[:, ex] = ge, from_n_e, from_a_e, from_s_e
-    return g, from_n, from_a, from_s
+        kmat = _sweep_cost(problem, jg, sw, spec, cols)
+        if not windings_on:
+            _offer_class(best, fc, kmat, sw.swept_deg, cols, 0, spec.mode)
+            continue
+        dn = sw.turns - jg.exit_m[ex][None, :]
+        ok = np.isfinite(kmat)
+        for v in np.unique(dn[ok]) if ok.any() else ():
+            kv = np.where(dn == v, kmat, np.inf)
+            _offer_class(best, fc, kv, sw.swept_deg, cols, int(v), spec.mode)
+    out.value[:, ex], out.winding[:, ex] = best.value, best.winding
+    out.column[:, ex], out.swept[:, ex] = best.column, best.swept
+    return out.returns()
 
 
 def corner_step(problem, jg, f, spec, dk, windings_on, exit_ok=None):

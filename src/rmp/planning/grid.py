@@ -96,6 +96,13 @@ def _within(rotation_deg: np.ndarray, limit: float) -> np.ndarray:
     return np.abs(rotation_deg) <= limit + DP_ROTATION_DEG
 
 
+def _exit_rotation_ok(problem, jg, windings, start, limit):
+    """Rotation-limit mask of a junction's corner exits, shape (n_w, n_e)."""
+    alpha0 = float(problem.costmap.dalpha_deg[start])
+    shift = problem.cum_shift_deg[problem.segment[jg.row + 1]]
+    return _within(jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0, limit)
+
+
 def _edge_step(f, w, c0, c1, spec, dk, step):
     """One in-edge step: for each column the best predecessor within ``±w`` columns.
 
@@ -197,10 +204,7 @@ def run_dp(
             jg = problem.junctions[jj]
             exit_ok = None
             if windings_on:
-                alpha0 = float(problem.costmap.dalpha_deg[start])
-                shift = problem.cum_shift_deg[problem.segment[i1]]
-                rot = jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0
-                exit_ok = _within(rot, rotation_limit_deg)
+                exit_ok = _exit_rotation_ok(problem, jg, windings, start, rotation_limit_deg)
             f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
             corner[jj] = choice
             allowed = spec.mask[i1][None, :]
@@ -328,42 +332,17 @@ def complete_corners(
     within the rate limit: the lowest contribution to ``objective``, then the shortest turn.
     """
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    k = np.asarray(problem.costmap.k, dtype=float)
-    step = problem.costmap.dalpha_step_deg
     turns = []
     for jg in problem.junctions:
-        i = jg.row
-        a, c = int(columns[i]), int(columns[i + 1])
-        ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
-        cc = problem.corner_cost[jg.index]
-        end_cost = exit_costs(problem, jg)[0][ex]
-        best = None
-        for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
-            ok = sw.ok[0]
-            if not ok.any():
-                continue
-            swept = sw.swept_deg[0]
-            if objective == "work":
-                enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
-                leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
-                length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
-                score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
-            elif objective == "max":
-                score = sw.max_cost[0]
-            else:
-                score = np.zeros_like(swept)
-            order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))
-            e = int(order[0])
-            key = (float(score[e]), float(abs(swept[e])))
-            if ok[e] and (best is None or key < best[0]):
-                best = (key, int(ex[e]), float(swept[e]))
+        a, c = int(columns[jg.row]), int(columns[jg.row + 1])
+        best = _fixed_rows_turn(problem, jg, a, c, objective, eps)
         if best is None:
             return None
-        _, e, swept = best
+        e, swept = best
         turns.append(
             CornerTurn(
                 junction=jg.index,
-                row=i,
+                row=jg.row,
                 from_deg=float(alpha[a]),
                 to_deg=float(alpha[a] + swept),
                 exit_deg=float(jg.exit_b[e]),
@@ -371,3 +350,35 @@ def complete_corners(
             )
         )
     return tuple(turns)
+
+
+def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: float):
+    """The best turn from column ``a`` of the junction row to column ``c`` of the next row:
+    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
+    k = np.asarray(problem.costmap.k, dtype=float)
+    step = problem.costmap.dalpha_step_deg
+    i = jg.row
+    ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
+    cc = problem.corner_cost[jg.index]
+    end_cost = exit_costs(problem, jg)[0][ex]
+    best = None
+    for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
+        ok = sw.ok[0]
+        if not ok.any():
+            continue
+        swept = sw.swept_deg[0]
+        if objective == "work":
+            enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
+            leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
+            length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
+            score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
+        elif objective == "max":
+            score = sw.max_cost[0]
+        else:
+            score = np.zeros_like(swept)
+        order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))
+        e = int(order[0])
+        key = (float(score[e]), float(abs(swept[e])))
+        if ok[e] and (best is None or key < best[0]):
+            best = (key, int(ex[e]), float(swept[e]))
+    return None if best is None else best[1:]

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
+from rmp.planning.prefix_sums import prefix_sum
 from rmp.rmpspace.costmap import CostMap
 from rmp.tolerances import GRID_SNAP, GRID_UNIFORM_REL, WINDOW_FLOOR
 
@@ -196,6 +197,46 @@ def _junction(jj, row, shift, limit, alpha, step, c_alpha) -> JunctionGeometry:
     )
 
 
+def _rate_windows(cm: CostMap, rate_deg_per_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rate limit of every step ``|δα_{i+1} - δα_i|`` in degrees and whole columns, (n_k - 1,)."""
+    k = np.asarray(cm.k, dtype=float)
+    mm = np.asarray(cm.mm_per_k, dtype=float)
+    limit = rate_deg_per_mm * np.diff(k) * mm[1:]
+    window = np.floor(limit / cm.dalpha_step_deg + WINDOW_FLOOR)
+    return limit, np.minimum(window, cm.n_alpha - 1).astype(np.int64)
+
+
+def _segments(cm: CostMap) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Junction index of each row (-1 elsewhere), junctions before each row (n_k,) and the sum
+    of the corner shifts before each segment (n_j + 1,)."""
+    n_k = cm.n_k
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    junction_at = np.full(n_k, -1, dtype=np.int64)
+    junction_at[jr] = np.arange(jr.shape[0])
+    segment = np.searchsorted(jr, np.arange(n_k), side="left").astype(np.int64)
+    return junction_at, segment, prefix_sum(np.asarray(cm.corner_shift_deg, dtype=float))
+
+
+def _corner_tables(cm: CostMap, alpha: np.ndarray, step: float):
+    """Corner circles: angles (n_c,), step, corner sample of each column (n_a,), costs (invalid
+    set to 0) and validity (n_j, n_c); empty without junctions."""
+    n_a = alpha.shape[0]
+    if not np.asarray(cm.junction_rows).shape[0]:
+        empty = np.zeros((0, 0))
+        return np.zeros(0), step, np.zeros(n_a, dtype=np.int64), empty, empty.astype(bool)
+    c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
+    n_c = c_alpha.shape[0]
+    c_step = 360.0 / n_c
+    _require(
+        abs(c_step - step) <= GRID_UNIFORM_REL * step or n_a == 1,
+        "corner step differs from δα step",
+    )
+    col_corner = _corner_index(alpha, c_alpha[0], c_step, n_c)
+    corner_valid = np.asarray(cm.corner_valid, dtype=bool)
+    corner_cost = np.where(corner_valid, np.asarray(cm.corner_cost_mm, dtype=float), 0.0)
+    return c_alpha, c_step, col_corner, corner_cost, corner_valid
+
+
 def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
     """Check ``costmap`` and precompute rate windows and corner exits.
 
@@ -208,50 +249,22 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
         raise InputError(f"rotation rate limit must be positive, got {rate_deg_per_mm!r} deg/mm")
     cm = costmap
     _check_costmap(cm)
-    n_k, n_a = cm.n_k, cm.n_alpha
-    k = np.asarray(cm.k, dtype=float)
     alpha = np.asarray(cm.dalpha_deg, dtype=float)
     step = cm.dalpha_step_deg
     valid = np.asarray(cm.valid, dtype=bool)
-    cost = np.where(valid, np.asarray(cm.cost_mm, dtype=float), 0.0)
-    mm = np.asarray(cm.mm_per_k, dtype=float)
-    limit = rate_deg_per_mm * np.diff(k) * mm[1:]
-    window = np.minimum(np.floor(limit / step + WINDOW_FLOOR), n_a - 1).astype(np.int64)
-
+    limit, window = _rate_windows(cm, rate_deg_per_mm)
+    junction_at, segment, cum_shift = _segments(cm)
+    c_alpha, c_step, col_corner, corner_cost, corner_valid = _corner_tables(cm, alpha, step)
     jr = np.asarray(cm.junction_rows, dtype=np.int64)
-    n_j = jr.shape[0]
-    junction_at = np.full(n_k, -1, dtype=np.int64)
-    junction_at[jr] = np.arange(n_j)
-    segment = np.searchsorted(jr, np.arange(n_k), side="left").astype(np.int64)
     shifts = np.asarray(cm.corner_shift_deg, dtype=float)
-    cum_shift = np.concatenate([[0.0], np.cumsum(shifts)])
-
-    if n_j:
-        c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
-        n_c = c_alpha.shape[0]
-        c_step = 360.0 / n_c
-        _require(
-            abs(c_step - step) <= GRID_UNIFORM_REL * step or n_a == 1,
-            "corner step differs from δα step",
-        )
-        col_corner = _corner_index(alpha, c_alpha[0], c_step, n_c)
-        corner_valid = np.asarray(cm.corner_valid, dtype=bool)
-        corner_cost = np.where(corner_valid, np.asarray(cm.corner_cost_mm, dtype=float), 0.0)
-    else:
-        c_alpha = np.zeros(0)
-        n_c, c_step = 0, step
-        col_corner = np.zeros(n_a, dtype=np.int64)
-        corner_valid = np.zeros((0, 0), dtype=bool)
-        corner_cost = np.zeros((0, 0))
-
     junctions = tuple(
         _junction(jj, int(jr[jj]), float(shifts[jj]), float(limit[jr[jj]]), alpha, step, c_alpha)
-        for jj in range(n_j)
+        for jj in range(jr.shape[0])
     )
     return Problem(
         costmap=cm,
         rate_deg_per_mm=float(rate_deg_per_mm),
-        cost=cost,
+        cost=np.where(valid, np.asarray(cm.cost_mm, dtype=float), 0.0),
         valid=valid,
         corner_cost=corner_cost,
         corner_valid=corner_valid,
