@@ -9,12 +9,11 @@ import numpy as np
 import pytest
 from synthetic_maps import synthetic_costmap
 
-from rmp._ompl import base
 from rmp.planning import gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
-from rmp.planning.trrt import MapCosts, TRRTSettings, make_objective
+from rmp.planning.trrt import TRRTSearch, TRRTSettings
 from rmp.planning.trrt_map import MapModel
 
 TESTS = Path(__file__).resolve().parent
@@ -217,23 +216,22 @@ def test_transition_test_sees_the_cost_rise_of_a_motion(two_edge_map):
     """By default T-RRT's transition test gets the positive cost variation alone (no ε·length,
     no absolute cost level); ``transition="objective"`` hands it OMPL's motion cost."""
     cm = two_edge_map(0)
-    model = MapModel(prepare(cm, 2.0))
-    space = base.RealVectorStateSpace(2)
-    bounds = base.RealVectorBounds(2)
-    bounds.setLow(0, 0.0)
-    bounds.setHigh(0, 200.0)
-    bounds.setLow(1, -30.0)
-    bounds.setHigh(1, 30.0)
-    space.setBounds(bounds)
-    si = base.SpaceInformation(space)
-    s1, s2 = base.State(space), base.State(space)
-    s1[0], s1[1], s2[0], s2[1] = 10.0, 0.0, 20.0, 5.0
+    problem = prepare(cm, 2.0)
+    model = MapModel(problem)
     c1, c2 = model.cost(10.0, 0.0), model.cost(20.0, 5.0)
-    assert c1 > c2  # downhill from s1 to s2
+    assert c1 > c2  # downhill from (10, 0) to (20, 5)
     eps = default_epsilon(cm)
+    start, goal = start_goal(cm)
+
+    def motion_costs(objective, transition):
+        settings = TRRTSettings(frame="edge", dalpha_scale=1.0, transition=transition)
+        search = TRRTSearch(problem, objective, eps, start, goal, settings)
+        s1, s2 = search.state(10.0, 0.0), search.state(20.0, 5.0)
+        obj = search.objective
+        return obj.motionCost(s1(), s2()).value(), obj.motionCost(s2(), s1()).value()
+
     for objective in ("work", "mean", "max"):
-        obj = make_objective(objective, si, MapCosts(model, 1.0), eps, "rise")
-        assert obj.motionCost(s1(), s2()).value() == 0.0
-        assert obj.motionCost(s2(), s1()).value() == pytest.approx(c1 - c2, rel=1e-12)
-    work = make_objective("work", si, MapCosts(model, 1.0), eps, "objective")
-    assert work.motionCost(s1(), s2()).value() == pytest.approx(eps * np.hypot(10.0, 5.0))
+        down, up = motion_costs(objective, "rise")
+        assert down == 0.0 and up == pytest.approx(c1 - c2, rel=1e-12)
+    down, _ = motion_costs("work", "objective")
+    assert down == pytest.approx(eps * np.hypot(10.0, 5.0))

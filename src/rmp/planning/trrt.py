@@ -8,7 +8,7 @@ Python ``stateCost`` override of the objective:
 * ``work`` → ``MechanicalWorkOptimizationObjective(si, ε)`` (Eq. 12), whose ``motionCost`` (what
   T-RRT's transition test sees) is the positive cost variation of the motion alone;
 * ``mean`` → ``StateCostIntegralObjective`` (its ``motionCost`` also overridden: the mean cost
-  of the motion's ends, i.e. the integral per unit length; see ``_make_objective``);
+  of the motion's ends, i.e. the integral per unit length; see ``make_objective``);
 * ``max`` → ``MinimaxObjective``.
 
 The overridden ``stateCost`` returns the map cost minus the map's lowest valid cost: differences
@@ -368,19 +368,20 @@ class TRRTSearch:
         lo, hi = self.model.t_low, self.model.t_high
         return [g0 + 360.0 * m for m in range(-4, 5) if lo <= g0 + 360.0 * m <= hi]
 
-    def _state(self, k: float, t: float):
+    def state(self, k: float, t: float):
+        """An OMPL state at path parameter ``k`` and planner coordinate ``t = δα + offset``."""
         s = base.State(self.space)
         s[0], s[1] = k, t * self.scale
         return s
 
     def problem_definition(self):
         """A fresh problem definition: start, goal states within the tolerance, objective."""
-        s0 = self._state(self.k_start, self.t_start)
+        s0 = self.state(self.k_start, self.t_start)
         pdef = base.ProblemDefinition(self.si)
         pdef.addStartState(s0)
         goals = base.GoalStates(self.si)
         for value in self.goal_values:
-            goals.addState(self._state(self.k_goal, value))
+            goals.addState(self.state(self.k_goal, value))
         goals.setThreshold(self.settings.goal_tolerance)
         pdef.setGoal(goals)
         pdef.setOptimizationObjective(self.objective)
