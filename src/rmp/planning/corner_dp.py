@@ -60,13 +60,28 @@ class _Static:
     senses: tuple
 
 
+def _ends(problem: Problem, jg: JunctionGeometry, u0: int, cap: float | None):
+    """Every exit at every full turn ``j`` that has starting columns in reach (within a turn of
+    the columns ``u0 .. u0 + n_a - 1``) and, under a cap, a cost within it: line coordinates
+    ``x = pos + n_c · j`` (n_x,), the exit and the ``j`` of each."""
+    n_c, n_a, n_e = problem.n_c, problem.n_a, jg.n_e
+    js = np.arange(int(np.floor((u0 - n_c) / n_c)) - 1, int(np.ceil((u0 + n_a + n_c) / n_c)) + 2)
+    x = (jg.exit_pos[:, None] + n_c * js[None, :]).ravel()  # line coordinates
+    e_of = np.repeat(np.arange(n_e), js.shape[0])
+    j_of = np.tile(js, n_e)
+    keep = (x > u0 - n_c) & (x < u0 + n_a - 1 + n_c)
+    if cap is not None:
+        keep &= (exit_costs(problem, jg)[0] <= cap)[e_of]
+    return x[keep], e_of[keep], j_of[keep]
+
+
 def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Static:
     """The unrolled corner circle around the columns and every (exit, full turn) end on it.
 
     A blocker of a sweep is an invalid sample, or one costlier than ``cap``; the far neighbour
     of an end between samples needs validity alone, the end itself a cost within ``cap``.
     """
-    n_c, n_a, n_e = problem.n_c, problem.n_a, jg.n_e
+    n_c, n_a = problem.n_c, problem.n_a
     c_step = problem.corner_step_deg
     c0 = float(problem.costmap.corner_alpha_deg[0])
     u0 = int(np.rint((float(problem.costmap.dalpha_deg[0]) - c0) / c_step))
@@ -84,15 +99,7 @@ def _static(problem: Problem, jg: JunctionGeometry, cap: float | None) -> _Stati
     next_bad = np.minimum.accumulate(np.where(block, line, n_line)[::-1])[::-1]
     ua = u0 + np.arange(n_a) - v_lo  # line index of each column
     col0 = int(ua[0])
-    # every exit at every full turn j that has starting columns in reach
-    js = np.arange(int(np.floor((u0 - n_c) / n_c)) - 1, int(np.ceil((u0 + n_a + n_c) / n_c)) + 2)
-    x = (jg.exit_pos[:, None] + n_c * js[None, :]).ravel()  # line coordinates
-    e_of = np.repeat(np.arange(n_e), js.shape[0])
-    j_of = np.tile(js, n_e)
-    keep = (x > u0 - n_c) & (x < u0 + n_a - 1 + n_c)
-    if cap is not None:
-        keep &= (exit_costs(problem, jg)[0] <= cap)[e_of]
-    x, e_of, j_of = x[keep], e_of[keep], j_of[keep]
+    x, e_of, j_of = _ends(problem, jg, u0, cap)
     on = (jg.exit_frac == 0.0)[e_of]
     frac = jg.exit_frac[e_of]
     # floor(x) as a line index (x is an integer exactly when the exit is on a sample)

@@ -15,23 +15,26 @@ The overridden ``stateCost`` returns the map cost minus the map's lowest valid c
 (work) and orderings (max) are unchanged, and T-RRT's transition test then sees costs that start
 at zero in the valleys.
 
-Between a junction row and the next row the state lies on the next edge, in its frame; the
-interpolation there uses the corner circle seen from the next edge (``θ = δα + shift``) as the
-lower row. The motion validator rejects ``Δk ≤ 0``, enforces ``|Δδα| ≤ rate · Δk · mm_per_k``
-within an edge and checks every grid cell the straight motion crosses (an off-grid state is valid
-when its surrounding grid points are). A motion across one junction holds δα up to the corner,
-turns in place to ``δα₂ + shift`` (either sense, every swept corner sample valid, both
-neighbours of an end between samples) and holds δα₂ in the next edge; motions across two
-junctions are rejected.
+The map side of every callback is ``trrt_map.MapModel``. Between a junction row and the next
+row the state lies on the next edge, in its frame; the interpolation there uses the corner
+circle seen from the next edge (``θ = δα + shift``) as the lower row. The motion validator
+rejects ``Δk ≤ 0``, enforces ``|Δδα| ≤ rate · Δk · mm_per_k`` within an edge and checks every
+grid cell the straight motion crosses (an off-grid state is valid when its surrounding grid
+points are). A motion across one junction holds δα up to the corner, turns in place to
+``δα₂ + shift`` (either sense, every swept corner sample valid, both neighbours of an end
+between samples) and holds δα₂ in the next edge; motions across two junctions are rejected.
 
 A plan grows ``TRRTSettings.trees`` independent trees one after the other (each from the start
 to its first exact solution); the planner keeps the best of their paths by the shared evaluator
 (``planner.plan``). OMPL's random generator is process-global and ``util.RNG.setSeed`` only takes
 effect before the first sample of the process: a seed reproduces a plan only when it is the first
-plan in a fresh process. The number of trees is fixed, so the random stream is consumed in the
-same order on every run; only a stalled search is time-dependent (``restart_after_s``: a tree
-without a solution after this long is restarted, so a seed reproduces a path only when both runs
-solve within the same slices), and trees not started when the time limit is reached are skipped.
+plan in a fresh process (``OMPL_SEED`` holds the process's seeding state). The number of trees
+is fixed and a stalled tree restarts after a number of T-RRT iterations (``restart_after``,
+``IterationBudget``), so the random stream is consumed in the same order on every run; only the
+time limit can cut a search short, and trees not started when it is reached are skipped.
+
+Steps: ``TRRTSearch`` sets up OMPL once per plan, ``grow_tree`` runs one tree's searches,
+``solve_trrt`` grows the trees; ``resample_rows`` turns a tree's vertices into one δα per row.
 """
 
 from __future__ import annotations
