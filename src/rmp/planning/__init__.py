@@ -13,12 +13,11 @@ from rmp.planning.path import CornerTurn, PlannedPath
 from rmp.planning.planner import plan
 from rmp.planning.problem import (
     EPSILON_RELATIVE,
-    OBJECTIVES,
-    PLANNERS,
     default_epsilon,
     prepare,
     start_goal,
 )
+from rmp.settings import OBJECTIVES, PLANNERS
 
 __all__ = [
     "EPSILON_RELATIVE",

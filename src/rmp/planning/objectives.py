@@ -23,8 +23,9 @@ from rmp.planning.angles import wrap_deg
 from rmp.planning.corner_interpolation import on_corner_circle
 from rmp.planning.path import CornerTurn
 from rmp.planning.prefix_sums import prefix_sum
-from rmp.planning.problem import OBJECTIVES, default_epsilon, edge_label
+from rmp.planning.problem import default_epsilon, edge_label
 from rmp.rmpspace.costmap import CostMap
+from rmp.settings import OBJECTIVES
 from rmp.tolerances import GRID_SNAP, PATH_CHECK_DEG
 
 

@@ -21,8 +21,9 @@ from rmp.planning.feasibility import blocking_of
 from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, runs, solve_objective
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
-from rmp.planning.problem import PLANNERS, Problem, default_epsilon, prepare, start_goal
+from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
+from rmp.settings import PLANNERS
 from rmp.tolerances import GRID_SNAP
 
 

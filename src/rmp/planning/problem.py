@@ -23,8 +23,6 @@ from rmp.planning.prefix_sums import prefix_sum
 from rmp.rmpspace.costmap import CostMap
 from rmp.tolerances import GRID_SNAP, GRID_UNIFORM_REL, WINDOW_FLOOR
 
-OBJECTIVES = ("work", "mean", "max")
-PLANNERS = ("trrt", "grid", "none")
 EPSILON_RELATIVE = 1e-3
 
 
