@@ -27,3 +27,44 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
 @pytest.fixture
 def rmp():
     return run_rmp
+
+
+# --- the robot and tool of the shipped cell -------------------------------------------------
+
+ROBOT_FILE = REPO / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml"
+TOOL_FILE = REPO / "cells" / "tools" / "milling_spindle_offaxis.toml"
+
+
+@pytest.fixture(scope="session")
+def robot():
+    """The KUKA KR 270 R2700 ultra of ``cells/robots``."""
+    from rmp.resource import load_robot
+
+    return load_robot(ROBOT_FILE)
+
+
+@pytest.fixture(scope="session")
+def ee():
+    """The off-axis milling spindle of ``cells/tools``."""
+    from rmp.resource import load_end_effector
+
+    return load_end_effector(TOOL_FILE)
+
+
+def random_joint_values(robot, n, seed, margin_rad=None):
+    """``n`` random joint configurations within the limits, shape (n, 6), rad.
+
+    With ``margin_rad``, only configurations at least that far from the wrist singularity
+    (|sin A5| > sin margin) and from the stretched elbow are kept.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    if margin_rad is None:
+        return rng.uniform(robot.q_min, robot.q_max, size=(n, 6))
+    q = rng.uniform(robot.q_min, robot.q_max, size=(4 * n, 6))
+    keep = (np.abs(np.sin(q[:, 4])) > np.sin(margin_rad)) & (
+        np.abs(q[:, 2] - robot.arm.q3_stretched) > margin_rad
+    )
+    assert keep.sum() >= n, "too few configurations away from the singularities"
+    return q[keep][:n]

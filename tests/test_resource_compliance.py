@@ -2,15 +2,12 @@
 
 import math
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROBOT_FILE
 
 from rmp.resource import breakpoint_jumps_deg, deflection_deg, joint_deflection, load_robot
-
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT_FILE = ROOT / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml"
 
 # Tables 1 and 2 of the paper, typed in again here (independent of the robot file).
 TABLE_1 = {

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROBOT_FILE, TOOL_FILE
 
 from rmp.errors import InputError
 from rmp.resource import (
@@ -23,10 +24,6 @@ from rmp.resource import (
     tcp_pose,
     wrap_angle,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
-ROBOT_FILE = ROOT / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml"
-TOOL_FILE = ROOT / "cells" / "tools" / "milling_spindle_offaxis.toml"
 
 
 def _toml_value(v) -> str:

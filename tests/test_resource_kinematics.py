@@ -1,9 +1,8 @@
 """Forward/inverse kinematics of the KR 270 R2700 ultra: HOME, zero pose, Status/Turn, IK∘FK."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import random_joint_values
 
 from rmp.resource import (
     forward_kinematics,
@@ -11,8 +10,6 @@ from rmp.resource import (
     ik_tcp_for_status,
     inverse_kinematics,
     jacobian,
-    load_end_effector,
-    load_robot,
     status_turn,
     tcp_pose,
     unwrap_joints,
@@ -20,18 +17,6 @@ from rmp.resource import (
     wrap_angle,
     xyzabc_from_pose,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot(ROOT / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml")
-
-
-@pytest.fixture(scope="module")
-def ee():
-    return load_end_effector(ROOT / "cells" / "tools" / "milling_spindle_offaxis.toml")
 
 
 def _deg(*values):
@@ -76,18 +61,12 @@ def test_status_turn_hand_computed(robot, q_deg, s, t):
     assert (int(got_s), int(got_t)) == (s, t)
 
 
-def _random_q(robot, n, seed):
-    """Random joint values within the limits, away from the wrist and elbow singularities."""
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(robot.q_min, robot.q_max, size=(4 * n, 6))
-    keep = (np.abs(np.sin(q[:, 4])) > np.sin(np.deg2rad(1.0))) & (
-        np.abs(q[:, 2] - robot.arm.q3_stretched) > np.deg2rad(1.0)
-    )
-    return q[keep][:n]
+#: Random configurations keep this distance from the wrist and elbow singularities.
+MARGIN = np.deg2rad(1.0)
 
 
 def test_ik_fk_round_trip_all_branches(robot):
-    q = _random_q(robot, 3000, seed=1)
+    q = random_joint_values(robot, 3000, 1, margin_rad=MARGIN)
     poses = forward_kinematics(robot, q)
     s, _ = status_turn(robot, q)
     q_all, ok = inverse_kinematics(robot, poses)
@@ -112,7 +91,7 @@ def test_ik_fk_round_trip_all_branches(robot):
 
 
 def test_ik_for_status_equals_that_branch_of_full_ik(robot):
-    q = _random_q(robot, 500, seed=2)
+    q = random_joint_values(robot, 500, 2, margin_rad=MARGIN)
     poses = forward_kinematics(robot, q)
     q_all, ok_all = inverse_kinematics(robot, poses)
     for status in range(8):
@@ -127,7 +106,7 @@ def test_ik_for_status_equals_that_branch_of_full_ik(robot):
 
 
 def test_ik_for_tcp_poses_of_the_off_axis_tool(robot, ee):
-    q = _random_q(robot, 500, seed=3)
+    q = random_joint_values(robot, 500, 3, margin_rad=MARGIN)
     s, _ = status_turn(robot, q)
     q2, ok = ik_tcp_for_status(robot, ee, tcp_pose(robot, ee, q), s)
     assert ok.all()
@@ -183,7 +162,7 @@ def test_unwrap_joints_makes_a4_a6_continuous():
 
 
 def test_jacobian_matches_finite_differences(robot, ee):
-    q = _random_q(robot, 20, seed=4)
+    q = random_joint_values(robot, 20, 4, margin_rad=MARGIN)
     point = ee.T_flange_tcp[:3, 3]
     jac = jacobian(robot, q, point)
     h = 1e-6

@@ -1,9 +1,8 @@
 """TCP deviation (Eq. 9), state cost (Eq. 10) and the fused state-cost chain."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import random_joint_values
 
 from rmp.resource import (
     GRAVITY_FLOOR_MM_S2,
@@ -12,8 +11,6 @@ from rmp.resource import (
     jacobian,
     joint_deflection,
     joint_torques,
-    load_end_effector,
-    load_robot,
     state_cost,
     status_turn,
     tcp_deviation,
@@ -22,29 +19,15 @@ from rmp.resource import (
     wrap_angle,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
 G = np.array(GRAVITY_FLOOR_MM_S2)
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot(ROOT / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml")
-
-
-@pytest.fixture(scope="module")
-def ee():
-    return load_end_effector(ROOT / "cells" / "tools" / "milling_spindle_offaxis.toml")
-
-
-def _random_q(robot, n, seed):
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(robot.q_min, robot.q_max, size=(3 * n, 6))
-    keep = (np.abs(np.sin(q[:, 4])) > 0.02) & (np.abs(q[:, 2] - robot.arm.q3_stretched) > 0.02)
-    return q[keep][:n]
+#: Random configurations keep this distance from the wrist and elbow singularities, rad.
+MARGIN = 0.02
 
 
 def test_deviation_is_jacobian_times_dq_for_small_dq(robot, ee):
-    q = _random_q(robot, 100, 40)
+    q = random_joint_values(robot, 100, 40, margin_rad=MARGIN)
     rng = np.random.default_rng(41)
     dq = rng.normal(scale=2e-5, size=q.shape)
     dx = tcp_deviation(robot, ee, q, dq)
@@ -55,7 +38,7 @@ def test_deviation_is_jacobian_times_dq_for_small_dq(robot, ee):
 
 
 def test_deviation_equals_difference_of_chain_fk(robot, ee):
-    q = _random_q(robot, 100, 42)
+    q = random_joint_values(robot, 100, 42, margin_rad=MARGIN)
     rng = np.random.default_rng(43)
     for scale in (1e-4, 0.05, 1.0):  # series and trigonometric paths of the angle addition
         dq = rng.normal(scale=scale, size=q.shape)
@@ -69,7 +52,7 @@ def test_state_cost_is_euclidean_norm():
 
 
 def test_evaluate_matches_the_chain_of_public_functions(robot, ee):
-    q_true = _random_q(robot, 600, 44)
+    q_true = random_joint_values(robot, 600, 44, margin_rad=MARGIN)
     poses = tcp_pose(robot, ee, q_true)
     rng = np.random.default_rng(45)
     force = rng.normal(scale=300.0, size=(len(q_true), 3))
@@ -96,7 +79,7 @@ def test_evaluate_matches_the_chain_of_public_functions(robot, ee):
 
 
 def test_evaluate_with_a_status_per_pose_and_a_constant_force(robot, ee):
-    q_true = _random_q(robot, 300, 46)
+    q_true = random_joint_values(robot, 300, 46, margin_rad=MARGIN)
     s, _ = status_turn(robot, q_true)
     poses = tcp_pose(robot, ee, q_true)
     force = np.array([-60.0, 180.0, 25.0])

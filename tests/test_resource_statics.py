@@ -1,42 +1,24 @@
 """Joint torques (Eq. 3-5) against independent computations: Jᵀ·wrench and -∂V/∂q."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import random_joint_values
 
 from rmp.resource import (
+    GRAVITY_FLOOR_MM_S2,
     forward_kinematics,
     jacobian,
     joint_torques,
     link_com_positions,
-    load_end_effector,
-    load_robot,
     tcp_pose,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
-G = np.array([0.0, 0.0, -9810.0])
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot(ROOT / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml")
-
-
-@pytest.fixture(scope="module")
-def ee():
-    return load_end_effector(ROOT / "cells" / "tools" / "milling_spindle_offaxis.toml")
-
-
-def _random_q(robot, n, seed):
-    rng = np.random.default_rng(seed)
-    return rng.uniform(robot.q_min, robot.q_max, size=(n, 6))
+G = np.array(GRAVITY_FLOOR_MM_S2)
 
 
 def test_tcp_wrench_torques_equal_jacobian_transpose(robot, ee):
     rng = np.random.default_rng(20)
-    q = _random_q(robot, 200, 21)
+    q = random_joint_values(robot, 200, 21)
     force = rng.normal(scale=400.0, size=(200, 3))
     moment = rng.normal(scale=2e4, size=(200, 3))
     tau = joint_torques(robot, ee, q, np.zeros(3), force, moment)
@@ -61,7 +43,7 @@ def _potential_Nmm(robot, ee, q, gravity):
     "gravity", [G, np.array([0.0, 9810.0, 0.0]), np.array([3000.0, -2000.0, -9000.0])]
 )
 def test_gravity_torques_equal_minus_potential_gradient(robot, ee, gravity):
-    q = _random_q(robot, 100, 22)
+    q = random_joint_values(robot, 100, 22)
     tau = joint_torques(robot, ee, q, gravity, np.zeros(3))
     h = 1e-5
     grad = np.empty_like(q)
@@ -108,7 +90,7 @@ def test_gravity_alone_at_home(robot, ee):
 
 
 def test_torques_broadcast_over_poses_and_loads(robot, ee):
-    q = _random_q(robot, 6, 23).reshape(2, 3, 6)
+    q = random_joint_values(robot, 6, 23).reshape(2, 3, 6)
     force = np.array([100.0, -50.0, 20.0])
     tau = joint_torques(robot, ee, q, G, force)
     assert tau.shape == (2, 3, 6)

@@ -2,16 +2,54 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from rmp.resource.robot import JointCompliance
 
 
-def deflection_deg(compliance: JointCompliance, tau_Nmm) -> np.ndarray:
-    """Eq. 6 per joint in the published units: torque N·mm → deflection degrees.
+class ComplianceColumns(NamedTuple):
+    """Eq. 6 coefficients of :class:`JointCompliance` as (6, 1) columns, for torques laid out
+    joint by joint, shape (6, n)."""
+
+    s_a: np.ndarray
+    s_b: np.ndarray
+    s_c: np.ndarray
+    s_d: np.ndarray
+    s_e: np.ndarray
+    s_f: np.ndarray
+    s_g: np.ndarray
+    s_h: np.ndarray
+    s_min: np.ndarray
+    s_max: np.ndarray
+
+
+def compliance_columns(compliance: JointCompliance) -> ComplianceColumns:
+    """:class:`ComplianceColumns` of ``compliance``."""
+    return ComplianceColumns(*(getattr(compliance, f)[:, None] for f in ComplianceColumns._fields))
+
+
+def _pieces(c, t):
+    """The three pieces of Eq. 6 at torques ``t``: lower line, cubic, upper line."""
+    low = c.s_c * t + c.s_d
+    mid = ((c.s_e * t + c.s_f) * t + c.s_g) * t + c.s_h
+    high = c.s_a * t + c.s_b
+    return low, mid, high
+
+
+def eq6_deflection_deg(c: JointCompliance | ComplianceColumns, t: np.ndarray) -> np.ndarray:
+    """Eq. 6 with coefficients ``c`` broadcast against torques ``t`` (N·mm) → degrees.
 
     ``S_c τ + S_d`` for ``τ < S_min``; ``S_e τ³ + S_f τ² + S_g τ + S_h`` for
     ``S_min ≤ τ ≤ S_max``; ``S_a τ + S_b`` for ``τ > S_max``.
+    """
+    low, mid, high = _pieces(c, t)
+    return np.where(t < c.s_min, low, np.where(t > c.s_max, high, mid))
+
+
+def deflection_deg(compliance: JointCompliance, tau_Nmm) -> np.ndarray:
+    """Eq. 6 per joint in the published units: torque N·mm → deflection degrees.
 
     Parameters
     ----------
@@ -22,12 +60,7 @@ def deflection_deg(compliance: JointCompliance, tau_Nmm) -> np.ndarray:
     -------
     ndarray, shape (..., 6), degrees
     """
-    c = compliance
-    t = np.asarray(tau_Nmm, dtype=float)
-    low = c.s_c * t + c.s_d
-    mid = ((c.s_e * t + c.s_f) * t + c.s_g) * t + c.s_h
-    high = c.s_a * t + c.s_b
-    return np.where(t < c.s_min, low, np.where(t > c.s_max, high, mid))
+    return eq6_deflection_deg(compliance, np.asarray(tau_Nmm, dtype=float))
 
 
 def joint_deflection(compliance: JointCompliance, tau_Nmm) -> np.ndarray:
@@ -52,10 +85,6 @@ def breakpoint_jumps_deg(compliance: JointCompliance) -> np.ndarray:
     Column 0: cubic minus lower line at ``S_min``; column 1: upper line minus cubic at ``S_max``.
     """
     c = compliance
-
-    def cubic(t):
-        return ((c.s_e * t + c.s_f) * t + c.s_g) * t + c.s_h
-
-    at_min = cubic(c.s_min) - (c.s_c * c.s_min + c.s_d)
-    at_max = (c.s_a * c.s_max + c.s_b) - cubic(c.s_max)
-    return np.stack([at_min, at_max], axis=-1)
+    low, mid_at_min, _ = _pieces(c, c.s_min)
+    _, mid_at_max, high = _pieces(c, c.s_max)
+    return np.stack([mid_at_min - low, high - mid_at_max], axis=-1)

@@ -16,6 +16,7 @@ import numpy as np
 from rmp.errors import InputError
 from rmp.resource.robot import EndEffector, JointCompliance, Robot
 from rmp.resource.rotations import pose_from_xyzabc
+from rmp.tolerances import FILE_ORTHONORMAL_TOL
 
 #: Robot and tool files are small; anything larger is not one.
 MAX_FILE_BYTES = 1 << 20
@@ -143,7 +144,7 @@ def read_toml(path: str | PathLike) -> dict:
 def _unit_vectors(f: _Fields, vectors: np.ndarray, field: str) -> np.ndarray:
     norms = np.linalg.norm(vectors, axis=-1)
     for i, n in enumerate(np.atleast_1d(norms)):
-        if abs(n - 1.0) > 1e-6:
+        if abs(n - 1.0) > FILE_ORTHONORMAL_TOL:
             f.fail(
                 f"{field}[{i}]" if vectors.ndim > 1 else field, f"not a unit vector (norm {n:.6g})"
             )
@@ -151,7 +152,7 @@ def _unit_vectors(f: _Fields, vectors: np.ndarray, field: str) -> np.ndarray:
 
 
 def _check_rotation(f: _Fields, r: np.ndarray, field: str) -> None:
-    if np.max(np.abs(r @ r.T - np.eye(3))) > 1e-6 or np.linalg.det(r) < 0:
+    if np.max(np.abs(r @ r.T - np.eye(3))) > FILE_ORTHONORMAL_TOL or np.linalg.det(r) < 0:
         f.fail(field, "not a proper rotation matrix (orthonormal rows, determinant +1)")
 
 
@@ -205,12 +206,30 @@ def _links(f: _Fields, doc: dict) -> tuple[np.ndarray, np.ndarray]:
         com = f.array(link, "com_mm", (3,), where)
         x = _unit_vectors(f, f.array(link, "com_frame_x", (3,), where), where + "com_frame_x")
         z = _unit_vectors(f, f.array(link, "com_frame_z", (3,), where), where + "com_frame_z")
-        if abs(x @ z) > 1e-6:
+        if abs(x @ z) > FILE_ORTHONORMAL_TOL:
             f.fail(where + "com_frame_x", "not perpendicular to com_frame_z")
         origin = f.array(link, "com_frame_origin_mm", (3,), where)
         frame = np.column_stack([x, np.cross(z, x), z])
         coms[i] = origin + frame @ com
     return masses, coms
+
+
+def _joints(f: _Fields, doc: dict):
+    """Joint limits, speeds and HOME (degrees) and the joint names of the ``[joints]`` table."""
+    joints, jw = f.table(doc, "joints")
+    names = f.names(joints, "names", 6, jw)
+    q_min = f.array(joints, "min_deg", (6,), jw)
+    q_max = f.array(joints, "max_deg", (6,), jw)
+    speed = f.array(joints, "max_speed_deg_s", (6,), jw)
+    home = f.array(joints, "home_deg", (6,), jw)
+    for i in range(6):
+        if not q_min[i] < q_max[i]:
+            f.fail(f"{jw}min_deg[{i}]", f"must be below max_deg[{i}]")
+        if not speed[i] > 0:
+            f.fail(f"{jw}max_speed_deg_s[{i}]", "must be positive")
+        if not q_min[i] <= home[i] <= q_max[i]:
+            f.fail(f"{jw}home_deg[{i}]", "outside the joint limits")
+    return q_min, q_max, speed, home, names
 
 
 def load_robot(path: str | PathLike) -> Robot:
@@ -239,20 +258,7 @@ def load_robot(path: str | PathLike) -> Robot:
     flange = f.array(chain, "flange_rotation", (3, 3), cw)
     _check_rotation(f, flange, cw + "flange_rotation")
 
-    joints, jw = f.table(doc, "joints")
-    names = f.names(joints, "names", 6, jw)
-    q_min = f.array(joints, "min_deg", (6,), jw)
-    q_max = f.array(joints, "max_deg", (6,), jw)
-    speed = f.array(joints, "max_speed_deg_s", (6,), jw)
-    home = f.array(joints, "home_deg", (6,), jw)
-    for i in range(6):
-        if not q_min[i] < q_max[i]:
-            f.fail(f"{jw}min_deg[{i}]", f"must be below max_deg[{i}]")
-        if not speed[i] > 0:
-            f.fail(f"{jw}max_speed_deg_s[{i}]", "must be positive")
-        if not q_min[i] <= home[i] <= q_max[i]:
-            f.fail(f"{jw}home_deg[{i}]", "outside the joint limits")
-
+    q_min, q_max, speed, home, names = _joints(f, doc)
     masses, coms = _links(f, doc)
     compliance = _compliance(f, doc)
     try:

@@ -26,11 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.errors import InputError
-
-#: Tolerance on unit-vector products (parallel / perpendicular tests).
-ANGLE_TOL = 1e-7
-#: Tolerance on distances between axis lines, mm.
-LENGTH_TOL = 1e-6
+from rmp.tolerances import AXIS_ALIGNMENT_TOL, AXIS_DISTANCE_TOL_MM
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,65 +142,15 @@ def derive_arm_geometry(joint_origins_mm, joint_axes, flange_rotation) -> ArmGeo
     rf = np.asarray(flange_rotation, dtype=float)
     # All link frames are parallel to the base at the zero pose: points add up.
     pts = np.cumsum(o, axis=0)
-    a1, a2, a3, a4, a5, a6 = a
-    if abs(a1 @ a2) > ANGLE_TOL:
-        _fail("axis 2 is not perpendicular to axis 1")
-    if np.linalg.norm(np.cross(a2, a3)) > ANGLE_TOL:
-        _fail("axis 3 is not parallel to axis 2")
-    if abs(a4 @ a5) > ANGLE_TOL:
-        _fail("axis 5 is not perpendicular to axis 4")
-    if abs(a5 @ a6) > ANGLE_TOL:
-        _fail("axis 6 is not perpendicular to axis 5")
-    w4, w5 = _closest_points(pts[3], a4, pts[4], a5)
-    if np.linalg.norm(w4 - w5) > LENGTH_TOL:
-        _fail("axes 4 and 5 do not intersect")
-    wrist = 0.5 * (w4 + w5)
-    if _line_distance(wrist, pts[5], a6) > LENGTH_TOL:
-        _fail("axis 6 does not pass through the intersection of axes 4 and 5")
-
-    # Canonical base B': z' = axis 1, x' ⟂ axes 1, 2 towards the front, y' = z' × x'.
-    z = a1 / np.linalg.norm(a1)
-    x = np.cross(a2, z)
-    x /= np.linalg.norm(x)
-    front = float((pts[1] - pts[0]) @ x)
-    if abs(front) < LENGTH_TOL:
-        front = float((wrist - pts[0]) @ x)
-    if abs(front) < LENGTH_TOL:
-        _fail("neither joint 2 nor the wrist point is off axis 1 at the zero pose")
-    if front < 0:
-        x = -x
-    y = np.cross(z, x)
-    c0 = np.column_stack([x, y, z])
-    s2 = float(np.sign(a2 @ y))
-    s3 = float(np.sign(a3 @ y))
+    wrist = _wrist_point(a, pts)
+    c0 = _canonical_base(a, pts, wrist)
+    s2 = float(np.sign(a[1] @ c0[:, 1]))
+    s3 = float(np.sign(a[2] @ c0[:, 1]))
     d2 = c0.T @ (pts[1] - pts[0])
     d3 = c0.T @ (pts[2] - pts[1])
     d4 = c0.T @ (wrist - pts[2])
-    b = float(d2[1] + d3[1] + d4[1])
-    # Arm plane coordinates (X, Y) = (x', -z'): Ry(θ) is a counter-clockwise turn there.
-    l2x, l2y = d3[0], -d3[2]
-    l3x, l3y = d4[0], -d4[2]
-    l2 = float(np.hypot(l2x, l2y))
-    l3 = float(np.hypot(l3x, l3y))
-    if l2 < LENGTH_TOL or l3 < LENGTH_TOL:
-        _fail("upper arm or forearm has zero length in the arm plane")
-    gamma0 = float(np.arctan2(l3y, l3x) - np.arctan2(l2y, l2x))
-    gamma0 = float(np.arctan2(np.sin(gamma0), np.cos(gamma0)))
-    q3_stretched = float(s3 * -gamma0)
-
-    # Wrist frame: z_w = axis 4, y_w = axis 5, x_w = y_w × z_w.
-    zw = a4 / np.linalg.norm(a4)
-    yw = a5 / np.linalg.norm(a5)
-    xw = np.cross(yw, zw)
-    cw = np.column_stack([xw, yw, zw])
-    a6w = cw.T @ a6
-    phi = float(np.arctan2(a6w[0], a6w[2]))
-    if phi > np.pi / 2:
-        phi_wrist, wrist_sign = phi - np.pi, -1.0
-    elif phi <= -np.pi / 2:
-        phi_wrist, wrist_sign = phi + np.pi, -1.0
-    else:
-        phi_wrist, wrist_sign = phi, 1.0
+    l2, l3, gamma0 = _arm_plane(d3, d4)
+    cw, phi, phi_wrist, wrist_sign = _wrist_frame(a)
     k_link = _ry(-phi) @ cw.T
     return ArmGeometry(
         c0=c0,
@@ -214,11 +160,11 @@ def derive_arm_geometry(joint_origins_mm, joint_axes, flange_rotation) -> ArmGeo
         d4=d4,
         s2=s2,
         s3=s3,
-        b=b,
+        b=float(d2[1] + d3[1] + d4[1]),
         l2=l2,
         l3=l3,
         gamma0=gamma0,
-        q3_stretched=q3_stretched,
+        q3_stretched=float(s3 * -gamma0),
         cw=cw,
         q=cw.T @ c0,
         phi=phi,
@@ -230,3 +176,65 @@ def derive_arm_geometry(joint_origins_mm, joint_axes, flange_rotation) -> ArmGeo
         k7_from_flange=k_link @ rf,
         flange_from_wrist_k7=k_link @ (pts[5] - wrist),
     )
+
+
+def _wrist_point(a: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Check the axes are ortho-parallel with a spherical wrist; the wrist point (3,), mm."""
+    a1, a2, a3, a4, a5, a6 = a
+    if abs(a1 @ a2) > AXIS_ALIGNMENT_TOL:
+        _fail("axis 2 is not perpendicular to axis 1")
+    if np.linalg.norm(np.cross(a2, a3)) > AXIS_ALIGNMENT_TOL:
+        _fail("axis 3 is not parallel to axis 2")
+    if abs(a4 @ a5) > AXIS_ALIGNMENT_TOL:
+        _fail("axis 5 is not perpendicular to axis 4")
+    if abs(a5 @ a6) > AXIS_ALIGNMENT_TOL:
+        _fail("axis 6 is not perpendicular to axis 5")
+    w4, w5 = _closest_points(pts[3], a4, pts[4], a5)
+    if np.linalg.norm(w4 - w5) > AXIS_DISTANCE_TOL_MM:
+        _fail("axes 4 and 5 do not intersect")
+    wrist = 0.5 * (w4 + w5)
+    if _line_distance(wrist, pts[5], a6) > AXIS_DISTANCE_TOL_MM:
+        _fail("axis 6 does not pass through the intersection of axes 4 and 5")
+    return wrist
+
+
+def _canonical_base(a: np.ndarray, pts: np.ndarray, wrist: np.ndarray) -> np.ndarray:
+    """``C0`` (3, 3): z' = axis 1, x' ⟂ axes 1, 2 towards the front, y' = z' × x'."""
+    z = a[0] / np.linalg.norm(a[0])
+    x = np.cross(a[1], z)
+    x /= np.linalg.norm(x)
+    front = float((pts[1] - pts[0]) @ x)
+    if abs(front) < AXIS_DISTANCE_TOL_MM:
+        front = float((wrist - pts[0]) @ x)
+    if abs(front) < AXIS_DISTANCE_TOL_MM:
+        _fail("neither joint 2 nor the wrist point is off axis 1 at the zero pose")
+    if front < 0:
+        x = -x
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def _arm_plane(d3: np.ndarray, d4: np.ndarray) -> tuple[float, float, float]:
+    """Upper-arm and forearm lengths and the zero-pose elbow angle γ0 in the arm plane."""
+    # Arm plane coordinates (X, Y) = (x', -z'): Ry(θ) is a counter-clockwise turn there.
+    l2x, l2y = d3[0], -d3[2]
+    l3x, l3y = d4[0], -d4[2]
+    l2 = float(np.hypot(l2x, l2y))
+    l3 = float(np.hypot(l3x, l3y))
+    if l2 < AXIS_DISTANCE_TOL_MM or l3 < AXIS_DISTANCE_TOL_MM:
+        _fail("upper arm or forearm has zero length in the arm plane")
+    gamma0 = float(np.arctan2(l3y, l3x) - np.arctan2(l2y, l2x))
+    return l2, l3, float(np.arctan2(np.sin(gamma0), np.cos(gamma0)))
+
+
+def _wrist_frame(a: np.ndarray) -> tuple[np.ndarray, float, float, float]:
+    """Wrist frame ``Cw`` (z_w = axis 4, y_w = axis 5) and φ, φ reduced, the wrist sign."""
+    zw = a[3] / np.linalg.norm(a[3])
+    yw = a[4] / np.linalg.norm(a[4])
+    cw = np.column_stack([np.cross(yw, zw), yw, zw])
+    a6w = cw.T @ a[5]
+    phi = float(np.arctan2(a6w[0], a6w[2]))
+    if phi > np.pi / 2:
+        return cw, phi, phi - np.pi, -1.0
+    if phi <= -np.pi / 2:
+        return cw, phi, phi + np.pi, -1.0
+    return cw, phi, phi, 1.0

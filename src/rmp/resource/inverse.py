@@ -11,49 +11,36 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.resource import _kernels as K
+from rmp.resource.kernels import (
+    ToolConstants,
+    branch_signs,
+    evaluate_in_chunks,
+    flatten_poses,
+    ik_branch,
+    pose_chunk,
+    status_bits,
+    status_chunk,
+    tool_constants,
+)
 from rmp.resource.robot import EndEffector, Robot
-
-#: Tolerance of :func:`within_limits`, rad.
-LIMIT_TOL = 1e-9
-#: States per chunk in the vectorised kernels (cache-sized).
-CHUNK = 8192
+from rmp.tolerances import JOINT_LIMIT_TOL
 
 
-def _pose_components(t: np.ndarray, sl: slice):
-    rot = tuple(tuple(np.ascontiguousarray(t[sl, i, j]) for j in range(3)) for i in range(3))
-    pos = tuple(np.ascontiguousarray(t[sl, i, 3]) for i in range(3))
-    return rot, pos
-
-
-def solve_branch(tc: K.ToolConstants, poses: np.ndarray, status) -> tuple[np.ndarray, np.ndarray]:
+def solve_branch(tc: ToolConstants, poses: np.ndarray, status) -> tuple[np.ndarray, np.ndarray]:
     """IK of one Status for poses of the frame ``tc`` was built for, shape (n, 4, 4).
 
     ``status`` is an int or an int array of shape (n,). Returns ``q (n, 6)`` and ``ok (n,)``.
     """
-    n = poses.shape[0]
     status = np.asarray(status, dtype=np.int64)
-    q_out = np.empty((n, 6))
-    ok_out = np.empty(n, dtype=bool)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for start in range(0, n, CHUNK):
-            sl = slice(start, min(start + CHUNK, n))
-            st = status if status.ndim == 0 else status[sl]
-            sf, se, sw = K.branch_signs(tc.arm, st)
-            rot, pos = _pose_components(poses, sl)
-            q, ok, _ = K.ik_branch(tc, rot, pos, sf, se, sw)
-            for i in range(6):
-                q_out[sl, i] = q[i]
-            ok_out[sl] = ok
+
+    def kernel(sl):
+        signs = branch_signs(tc.arm, status_chunk(status, sl))
+        q, ok, _ = ik_branch(tc, pose_chunk(poses, sl), signs)
+        return q, ok
+
+    q_out, ok_out = evaluate_in_chunks(poses.shape[0], kernel, (6, None), (float, bool))
     q_out[~ok_out] = np.nan
     return q_out, ok_out
-
-
-def _flat_poses(poses) -> tuple[np.ndarray, tuple[int, ...]]:
-    t = np.asarray(poses, dtype=float)
-    if t.shape[-2:] != (4, 4):
-        raise ValueError(f"poses need shape (..., 4, 4), got {t.shape}")
-    return t.reshape(-1, 4, 4), t.shape[:-2]
 
 
 def ik_for_status(robot: Robot, T_base_flange, status) -> tuple[np.ndarray, np.ndarray]:
@@ -74,11 +61,11 @@ def ik_for_status(robot: Robot, T_base_flange, status) -> tuple[np.ndarray, np.n
     ok : ndarray of bool, shape (...)
         Reachable (joint limits are not checked: see :func:`within_limits`).
     """
-    t, batch = _flat_poses(T_base_flange)
+    t, batch = flatten_poses(T_base_flange)
     st = np.asarray(status, dtype=np.int64)
     if st.ndim:
         st = np.broadcast_to(st, batch).reshape(-1)
-    q, ok = solve_branch(K.tool_constants(robot, None), t, st)
+    q, ok = solve_branch(tool_constants(robot, None), t, st)
     return q.reshape(batch + (6,)), ok.reshape(batch)
 
 
@@ -86,11 +73,11 @@ def ik_tcp_for_status(
     robot: Robot, ee: EndEffector, T_base_tcp, status
 ) -> tuple[np.ndarray, np.ndarray]:
     """Like :func:`ik_for_status` for TCP poses ``T_base_tcp`` of the end-effector ``ee``."""
-    t, batch = _flat_poses(T_base_tcp)
+    t, batch = flatten_poses(T_base_tcp)
     st = np.asarray(status, dtype=np.int64)
     if st.ndim:
         st = np.broadcast_to(st, batch).reshape(-1)
-    q, ok = solve_branch(K.tool_constants(robot, ee), t, st)
+    q, ok = solve_branch(tool_constants(robot, ee), t, st)
     return q.reshape(batch + (6,)), ok.reshape(batch)
 
 
@@ -109,8 +96,8 @@ def inverse_kinematics(robot: Robot, T_base_flange) -> tuple[np.ndarray, np.ndar
     ok : ndarray of bool, shape (..., 8)
         Reachable (joint limits are separate: :func:`within_limits`).
     """
-    t, batch = _flat_poses(T_base_flange)
-    tc = K.tool_constants(robot, None)
+    t, batch = flatten_poses(T_base_flange)
+    tc = tool_constants(robot, None)
     n = t.shape[0]
     q = np.empty((n, 8, 6))
     ok = np.empty((n, 8), dtype=bool)
@@ -135,13 +122,14 @@ def status_turn(robot: Robot, q) -> tuple[np.ndarray, np.ndarray]:
     """
     q = np.asarray(q, dtype=float)
     cols = [q[..., i] for i in range(6)]
-    s = K.status_bits(robot.arm, cols)
+    s = status_bits(robot.arm, cols)
     t = sum((q[..., i] < 0).astype(np.int64) << i for i in range(6))
     return np.asarray(s, dtype=np.int64), np.asarray(t, dtype=np.int64)
 
 
 def within_limits(robot: Robot, q) -> np.ndarray:
-    """True where every joint is within its limits (tolerance :data:`LIMIT_TOL`); NaN is outside.
+    """True where every joint is within its limits (tolerance
+    :data:`~rmp.tolerances.JOINT_LIMIT_TOL`); NaN is outside.
 
     Parameters
     ----------
@@ -152,7 +140,7 @@ def within_limits(robot: Robot, q) -> np.ndarray:
     ndarray of bool, shape (...)
     """
     q = np.asarray(q, dtype=float)
-    inside = (q >= robot.q_min - LIMIT_TOL) & (q <= robot.q_max + LIMIT_TOL)
+    inside = (q >= robot.q_min - JOINT_LIMIT_TOL) & (q <= robot.q_max + JOINT_LIMIT_TOL)
     return np.all(inside, axis=-1)
 
 

@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-TWO_PI = 2.0 * np.pi
+from rmp.tolerances import GIMBAL_LOCK_COS
 
-#: Below this value of cos B the ABC extraction treats the matrix as gimbal-locked (B = ±90°).
-GIMBAL_EPS = 1e-10
+TWO_PI = 2.0 * np.pi
 
 
 def wrap_angle(angle):
@@ -98,8 +97,9 @@ def abc_from_matrix(rotation):
     """KUKA angles A, B, C (degrees) of rotation matrices, inverse of :func:`matrix_from_abc`.
 
     B is in [-90°, 90°], A and C in (-180°, 180°]. At gimbal lock (``cos B`` below
-    :data:`GIMBAL_EPS`) only A − C (B = +90°) or A + C (B = −90°) is defined: C is set to 0 and
-    A carries the whole rotation about the tool axis, so the result is deterministic.
+    :data:`~rmp.tolerances.GIMBAL_LOCK_COS`) only A − C (B = +90°) or A + C (B = −90°) is
+    defined: C is set to 0 and A carries the whole rotation about the tool axis, so the result is
+    deterministic.
 
     Parameters
     ----------
@@ -112,7 +112,7 @@ def abc_from_matrix(rotation):
     r = np.asarray(rotation, dtype=float)
     cb = np.hypot(r[..., 0, 0], r[..., 1, 0])
     b = np.arctan2(-r[..., 2, 0], cb)
-    locked = cb < GIMBAL_EPS
+    locked = cb < GIMBAL_LOCK_COS
     a = np.where(
         locked, np.arctan2(-r[..., 0, 1], r[..., 1, 1]), np.arctan2(r[..., 1, 0], r[..., 0, 0])
     )

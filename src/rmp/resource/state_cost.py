@@ -11,9 +11,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.resource import _kernels as K
-from rmp.resource.inverse import CHUNK, _flat_poses, _pose_components, within_limits
+from rmp.resource.compliance import compliance_columns, eq6_deflection_deg
+from rmp.resource.inverse import within_limits
+from rmp.resource.kernels import (
+    ToolConstants,
+    Vec3,
+    add_angles,
+    branch_signs,
+    const_vec3,
+    evaluate_in_chunks,
+    ik_branch,
+    joint_torque_kernel,
+    joint_trig_of_q,
+    kernel_deltas,
+    point_displacement,
+    pose_chunk,
+    status_chunk,
+    tool_constants,
+)
+from rmp.resource.kernels.chunks import columns, flatten_poses
+from rmp.resource.kernels.soa import mat_vec, norm
 from rmp.resource.robot import EndEffector, Robot
+from rmp.resource.statics import N_PER_KG_FROM_MM_S2
 
 
 @dataclass
@@ -50,7 +69,7 @@ class TcpEvaluation:
 def state_cost(dx_mm) -> np.ndarray:
     """Euclidean norm of TCP deviations, Eq. 10: shape (..., 3) -> (...)."""
     dx = np.asarray(dx_mm, dtype=float)
-    return np.sqrt(np.sum(dx * dx, axis=-1))
+    return norm(Vec3(dx[..., 0], dx[..., 1], dx[..., 2]))
 
 
 def tcp_deviation(robot: Robot, ee: EndEffector | None, q, dq) -> np.ndarray:
@@ -72,49 +91,38 @@ def tcp_deviation(robot: Robot, ee: EndEffector | None, q, dq) -> np.ndarray:
     batch = np.broadcast_shapes(q.shape[:-1], dq.shape[:-1])
     qf = np.broadcast_to(q, batch + (6,)).reshape(-1, 6)
     dqf = np.broadcast_to(dq, batch + (6,)).reshape(-1, 6)
-    tc = K.tool_constants(robot, ee)
+    tc = tool_constants(robot, ee)
     arm = robot.arm
-    n = qf.shape[0]
-    out = np.empty((n, 3))
-    for start in range(0, n, CHUNK):
-        sl = slice(start, min(start + CHUNK, n))
-        trig = K.trig_of(K.kernel_angles(arm, [qf[sl, i] for i in range(6)]))
-        trig2 = K.trig_add(trig, K.kernel_deltas(arm, [dqf[sl, i] for i in range(6)]))
-        p0 = K.point_position_kernel(arm, trig, tc.r_tcp7)
-        p1 = K.point_position_kernel(arm, trig2, tc.r_tcp7)
-        d = [b - a for a, b in zip(p0, p1, strict=True)]
-        for i in range(3):
-            out[sl, i] = K.lin(arm.c0[i], d)
+
+    def kernel(sl):
+        trig = joint_trig_of_q(arm, columns(qf, sl))
+        deflected = add_angles(trig, kernel_deltas(arm, columns(dqf, sl)))
+        return (point_displacement(arm, trig, deflected, tc.tcp_in_k7),)
+
+    (out,) = evaluate_in_chunks(qf.shape[0], kernel, (3,))
     return out.reshape(batch + (3,))
 
 
-def _chunk(tc, comp, poses, force, gravity, status, sl):
+def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, status):
+    """The kernel of the state-cost chain for :func:`evaluate_in_chunks`: on the chunk ``sl``
+    of n states it returns q, ok, τ (6, n), δq (6, n) rad, δx (Vec3, mm) and |δx| (n,)."""
     arm = tc.arm
-    st = status if status.ndim == 0 else status[sl]
-    sf, se, sw = K.branch_signs(arm, st)
-    rot, pos = _pose_components(poses, sl)
-    q, ok, trig = K.ik_branch(tc, rot, pos, sf, se, sw)
-    if force.ndim == 1:
-        f = K.const_vec(arm.c0.T @ force)
-    else:
-        fc = (force[sl, 0], force[sl, 1], force[sl, 2])
-        f = tuple(K.lin(arm.c0[:, k], fc) for k in range(3))
-    tau = K.joint_torque_kernel(tc, trig, f, gravity)
-    n = sl.stop - sl.start
-    tau = np.stack([np.broadcast_to(x, (n,)) for x in tau])
-    t = tau
-    low = comp[2] * t + comp[3]
-    mid = ((comp[4] * t + comp[5]) * t + comp[6]) * t + comp[7]
-    high = comp[0] * t + comp[1]
-    dq = np.where(t < comp[8], low, np.where(t > comp[9], high, mid))
-    dq *= np.pi / 180.0
-    dt = K.kernel_deltas(arm, dq)
-    trig2 = K.trig_add(trig, dt)
-    p0 = K.point_position_kernel(arm, trig, tc.r_tcp7)
-    p1 = K.point_position_kernel(arm, trig2, tc.r_tcp7)
-    d = [b - a for a, b in zip(p0, p1, strict=True)]
-    dx = [K.lin(arm.c0[i], d) for i in range(3)]
-    return q, ok, tau, dq, dx
+
+    def kernel(sl):
+        signs = branch_signs(arm, status_chunk(status, sl))
+        q, ok, trig = ik_branch(tc, pose_chunk(poses, sl), signs)
+        f = force if isinstance(force, Vec3) else mat_vec(arm.c0.T, columns(force, sl))
+        n = sl.stop - sl.start
+        tau = np.stack(
+            [np.broadcast_to(t, (n,)) for t in joint_torque_kernel(tc, trig, f, gravity)]
+        )
+        dq = eq6_deflection_deg(columns_eq6, tau)
+        dq *= np.pi / 180.0
+        deflected = add_angles(trig, kernel_deltas(arm, dq))
+        dx = point_displacement(arm, trig, deflected, tc.tcp_in_k7)
+        return q, ok, tau, dq, dx, norm(dx)
+
+    return kernel
 
 
 def evaluate_tcp_poses(
@@ -144,7 +152,7 @@ def evaluate_tcp_poses(
     -------
     TcpEvaluation
     """
-    poses, batch = _flat_poses(T_base_tcp)
+    poses, batch = flatten_poses(T_base_tcp)
     n = poses.shape[0]
     force = np.asarray(force_base_N, dtype=float)
     if force.shape not in ((3,), (n, 3)):
@@ -155,31 +163,14 @@ def evaluate_tcp_poses(
     status = np.asarray(status, dtype=np.int64)
     if status.ndim:
         status = np.broadcast_to(status, batch).reshape(-1)
-    tc = K.tool_constants(robot, ee)
-    gravity = K.const_vec(robot.arm.c0.T @ (g * 1e-3))
-    c = robot.compliance
-    comp = [
-        v[:, None]
-        for v in (c.s_a, c.s_b, c.s_c, c.s_d, c.s_e, c.s_f, c.s_g, c.s_h, c.s_min, c.s_max)
-    ]
-    q_out = np.empty((n, 6))
-    tau_out = np.empty((n, 6))
-    dq_out = np.empty((n, 6))
-    dx_out = np.empty((n, 3))
-    cost = np.empty(n)
-    ok_out = np.empty(n, dtype=bool)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for start in range(0, n, CHUNK):
-            sl = slice(start, min(start + CHUNK, n))
-            q, ok, tau, dq, dx = _chunk(tc, comp, poses, force, gravity, status, sl)
-            for i in range(6):
-                q_out[sl, i] = q[i]
-            tau_out[sl] = tau.T
-            dq_out[sl] = dq.T
-            for i in range(3):
-                dx_out[sl, i] = dx[i]
-            cost[sl] = np.sqrt(dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2])
-            ok_out[sl] = ok
+    tc = tool_constants(robot, ee)
+    gravity = const_vec3(robot.arm.c0.T @ (g * N_PER_KG_FROM_MM_S2))
+    if force.ndim == 1:
+        force = const_vec3(robot.arm.c0.T @ force)
+    kernel = _chain_kernel(tc, compliance_columns(robot.compliance), poses, force, gravity, status)
+    q_out, ok_out, tau_out, dq_out, dx_out, cost = evaluate_in_chunks(
+        n, kernel, (6, None, 6, 6, 3, None), (float, bool, float, float, float, float)
+    )
     bad = ~ok_out
     if bad.any():
         for arr in (q_out, tau_out, dq_out, dx_out, cost):

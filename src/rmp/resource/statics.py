@@ -4,12 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.resource import _kernels as K
-from rmp.resource.inverse import CHUNK
+from rmp.resource.kernels import (
+    const_vec3,
+    evaluate_in_chunks,
+    joint_torque_kernel,
+    joint_trig_of_q,
+    tool_constants,
+)
+from rmp.resource.kernels.chunks import columns
+from rmp.resource.kernels.soa import Vec3
 from rmp.resource.robot import EndEffector, Robot
 
 #: Floor-mounted robot: gravity along base -z, mm/s².
 GRAVITY_FLOOR_MM_S2 = (0.0, 0.0, -9810.0)
+#: Gravity in mm/s² times this is the weight per kilogram in N/kg.
+N_PER_KG_FROM_MM_S2 = 1e-3
 
 
 def joint_torques(
@@ -56,28 +65,28 @@ def joint_torques(
         () if moment_Nmm is None else np.shape(moment_Nmm)[:-1],
     )
     qf = np.broadcast_to(q, batch + (6,)).reshape(-1, 6)
-    n = qf.shape[0]
-    tc = K.tool_constants(robot, ee)
+    tc = tool_constants(robot, ee)
     c0 = robot.arm.c0
-    loads = [np.asarray(force_N, dtype=float), np.asarray(gravity_mm_s2, dtype=float) * 1e-3]
+    loads = [
+        np.asarray(force_N, dtype=float),
+        np.asarray(gravity_mm_s2, dtype=float) * N_PER_KG_FROM_MM_S2,
+    ]
     if moment_Nmm is not None:
         loads.append(np.asarray(moment_Nmm, dtype=float))
-    # Constant loads become component constants; per-state loads are sliced per chunk.
-    fixed = [K.const_vec(c0.T @ v) if v.ndim == 1 else None for v in loads]
-    full = [None if v.ndim == 1 else np.broadcast_to(v, batch + (3,)).reshape(-1, 3) for v in loads]
-    out = np.empty((n, 6))
-    for start in range(0, n, CHUNK):
-        sl = slice(start, min(start + CHUNK, n))
-        comps = [
-            fixed[i]
-            if full[i] is None
-            else tuple(np.ascontiguousarray(full[i][sl] @ c0[:, k]) for k in range(3))
-            for i in range(len(loads))
-        ]
-        trig = K.trig_of(K.kernel_angles(robot.arm, [qf[sl, i] for i in range(6)]))
-        tau = K.joint_torque_kernel(
-            tc, trig, comps[0], comps[1], comps[2] if len(comps) > 2 else None
-        )
-        for i in range(6):
-            out[sl, i] = tau[i]
+    # Constant loads become constant vectors; per-state loads are turned into B' per state.
+    loads = [
+        const_vec3(c0.T @ v) if v.ndim == 1 else np.broadcast_to(v, batch + (3,)).reshape(-1, 3)
+        for v in loads
+    ]
+
+    def kernel(sl):
+        comps = [v if isinstance(v, Vec3) else _canonical(v[sl], c0) for v in loads]
+        return (joint_torque_kernel(tc, joint_trig_of_q(robot.arm, columns(qf, sl)), *comps),)
+
+    (out,) = evaluate_in_chunks(qf.shape[0], kernel, (6,))
     return out.reshape(batch + (6,))
+
+
+def _canonical(v: np.ndarray, c0: np.ndarray) -> Vec3:
+    """Vectors ``v`` (shape (n, 3), base frame) as a B' :class:`Vec3` of arrays."""
+    return Vec3(*(np.ascontiguousarray(v @ c0[:, k]) for k in range(3)))

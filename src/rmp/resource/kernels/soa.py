@@ -1,0 +1,149 @@
+"""Structure-of-arrays vectors: a 3-vector is three component arrays over a chunk of states.
+
+A component is either an array of shape (n,) (a state quantity) or a Python ``float`` (a robot
+or tool constant). A constant that is exactly 0 is a *structural zero*: products and sums skip
+it instead of running an array operation. The joint chains of industrial robots are full of such
+zeros (axis-aligned links, permutation matrices between frames); measured on the state-cost chain
+of ``benchmarks/bench_resource.py``, skipping them in :func:`weighted_sum` (constant matrices)
+saves 13-19 % of the time of IK and of the whole chain, in :func:`mul`, :func:`add` and
+:func:`sub` (cross products, turns of constant vectors) another 5-9 % of the torques; elsewhere
+(products by the constants ±1, scaling by a constant) it saved nothing measurable and is not done.
+Only a Python ``float`` is a constant: an ``np.float64`` (a subclass of ``float``) comes from an
+array and is never taken for a structural zero.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+#: The structural zero component.
+ZERO = 0.0
+
+
+class Vec3(NamedTuple):
+    """A 3-vector of components (arrays of shape (n,) or constant floats)."""
+
+    x: object
+    y: object
+    z: object
+
+
+class CosSin(NamedTuple):
+    """Cosine and sine of an angle (arrays of a common shape, or constant floats)."""
+
+    cos: object
+    sin: object
+
+
+def is_structural_zero(value) -> bool:
+    """True for the constant ``0.0`` (a Python float), False for arrays and numpy scalars."""
+    return type(value) is float and value == 0.0
+
+
+def const_vec3(values) -> Vec3:
+    """Constant vector from 3 numbers (exact zeros become structural zeros)."""
+    x, y, z = (float(v) for v in values)
+    return Vec3(x, y, z)
+
+
+def weighted_sum(coefs, comps):
+    """``Σ c_k · x_k`` over constant coefficients ``c_k``, skipping the zero terms."""
+    acc = None
+    for c, x in zip(coefs, comps, strict=True):
+        c = float(c)
+        if c == 0.0 or is_structural_zero(x):
+            continue
+        acc = c * x if acc is None else acc + c * x
+    return ZERO if acc is None else acc
+
+
+def mat_vec(m: np.ndarray, v) -> Vec3:
+    """Constant 3×3 matrix ``m`` times the vector ``v``."""
+    return Vec3(weighted_sum(m[0], v), weighted_sum(m[1], v), weighted_sum(m[2], v))
+
+
+def mul(a, b):
+    """``a · b``, a structural zero when either factor is one."""
+    if is_structural_zero(a) or is_structural_zero(b):
+        return ZERO
+    return a * b
+
+
+def add(a, b):
+    """``a + b`` without adding a structural zero."""
+    if is_structural_zero(a):
+        return b
+    if is_structural_zero(b):
+        return a
+    return a + b
+
+
+def sub(a, b):
+    """``a − b`` without subtracting a structural zero."""
+    if is_structural_zero(b):
+        return a
+    if is_structural_zero(a):
+        return -b
+    return a - b
+
+
+def vadd(a: Vec3, b: Vec3) -> Vec3:
+    """``a + b`` componentwise."""
+    return Vec3(add(a.x, b.x), add(a.y, b.y), add(a.z, b.z))
+
+
+def vscale(k: float, a: Vec3) -> Vec3:
+    """Constant ``k`` times ``a`` (a structural zero stays one: ``k · 0.0`` is a float)."""
+    return Vec3(k * a.x, k * a.y, k * a.z)
+
+
+def cross(a: Vec3, b: Vec3) -> Vec3:
+    """Cross product ``a × b``."""
+    return Vec3(
+        sub(mul(a.y, b.z), mul(a.z, b.y)),
+        sub(mul(a.z, b.x), mul(a.x, b.z)),
+        sub(mul(a.x, b.y), mul(a.y, b.x)),
+    )
+
+
+def norm(v: Vec3):
+    """Euclidean norm ``sqrt(x² + y² + z²)`` of array components."""
+    return np.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
+
+
+# --------------------------------------------------------------------------------------------
+# Turns about the coordinate axes (the joint rotations of the kernels)
+
+
+def turn(t: CosSin, x, y):
+    """Counter-clockwise planar turn of ``(x, y)`` by the angle ``t``."""
+    return sub(mul(t.cos, x), mul(t.sin, y)), add(mul(t.sin, x), mul(t.cos, y))
+
+
+def inverse(t: CosSin) -> CosSin:
+    """The angle ``-t``."""
+    return CosSin(t.cos, -t.sin)
+
+
+def rz(t: CosSin, v: Vec3) -> Vec3:
+    """``Rz(t) · v``."""
+    x, y = turn(t, v.x, v.y)
+    return Vec3(x, y, v.z)
+
+
+def rz_t(t: CosSin, v: Vec3) -> Vec3:
+    """``Rz(t)ᵀ · v``."""
+    return rz(inverse(t), v)
+
+
+def ry(t: CosSin, v: Vec3) -> Vec3:
+    """``Ry(t) · v`` (the turn takes z towards x)."""
+    z, x = turn(t, v.z, v.x)
+    return Vec3(x, v.y, z)
+
+
+def ry_t(t: CosSin, v: Vec3) -> Vec3:
+    """``Ry(t)ᵀ · v``."""
+    return ry(inverse(t), v)
