@@ -16,10 +16,11 @@ DEFAULT_TIME_LIMIT_S = 10.0
 class PlanOptions:
     """Everything ``rmp plan`` needs besides the job file (picklable for worker processes).
 
-    ``None`` means: take the job's own setting, else rmp's default.
+    ``None`` means: take the job's own setting, else rmp's default. ``planner`` is the request
+    (``auto``: T-RRT where OMPL is available, else the grid optimum; see ``rmp.planner_choice``).
     """
 
-    planner: str = "trrt"
+    planner: str = "auto"
     objective: str = "work"
     seed: int = DEFAULT_SEED
     time_limit_s: float = DEFAULT_TIME_LIMIT_S

@@ -36,9 +36,12 @@ def plan_job(
     """
     from rmp import output, planning
     from rmp.job import load_job
+    from rmp.planner_choice import choose_planner
     from rmp.programming import build_motion
     from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 
+    choice = choose_planner(options.planner)
+    options = options.with_(planner=choice.planner)
     job = load_job(job_file, cells_dir=options.cells_dir)
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
@@ -98,6 +101,7 @@ def plan_job(
             motion=motion,
             rmp_version=__version__,
             max_lines=options.max_lines,
+            planner_choice=choice,
         )
     return summary, Path(out_dir)
 

@@ -19,6 +19,7 @@ from rmp.options import DEFAULT_SEED, DEFAULT_TIME_LIMIT_S, PlanOptions
 
 
 class Planner(StrEnum):
+    auto = "auto"
     trrt = "trrt"
     grid = "grid"
     none = "none"
@@ -40,7 +41,12 @@ def plan(
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Output folder (one job) or parent folder (several jobs)."
     ),
-    planner: Planner = typer.Option(Planner.trrt, "--planner", help="Planner to use."),
+    planner: Planner = typer.Option(
+        Planner.auto,
+        "--planner",
+        help="Planner: auto (T-RRT where OMPL is installed, else the exact grid optimum), trrt, "
+        "grid or none (δα = 0).",
+    ),
     objective: Objective = typer.Option(Objective.work, "--objective", help="Plan objective."),
     seed: int = typer.Option(DEFAULT_SEED, "--seed", help="Random seed of T-RRT."),
     time_limit: float = typer.Option(
@@ -79,6 +85,13 @@ def plan(
         raise InputError(f"must be at least 100, got {max_lines}", "--max-lines")
     if workers < 1:
         raise InputError(f"must be at least 1, got {workers}", "--workers")
+    from rmp.planner_choice import choose_planner
+
+    notice = choose_planner(planner.value).notice()  # trrt without OMPL: InputError, exit 2
+    if notice is not None:
+        from rmp.cli import print_warning
+
+        print_warning(notice)
     interactive = sys.stderr.isatty() and not quiet
     options = PlanOptions(
         planner=planner.value,

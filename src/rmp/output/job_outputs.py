@@ -26,7 +26,9 @@ FIXED_FILES = ("costmap.csv", "path.csv", "summary.json", "costmap.png", "deviat
 _CUT = ("plunge", "path", "corner")
 
 
-def robot_program(job, motion, planned, options, rmp_version: str) -> RobotProgram:
+def robot_program(
+    job, motion, planned, options, rmp_version: str, planner_note: str | None = None
+) -> RobotProgram:
     """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion."""
     from rmp.resource import status_turn, xyzabc_from_pose
 
@@ -61,6 +63,7 @@ def robot_program(job, motion, planned, options, rmp_version: str) -> RobotProgr
         dalpha_deg=motion.dalpha_deg,
         T_base_BASE=np.asarray(getattr(cell, "T_base_krl_base", np.eye(4)), float),
         T_world_base=np.asarray(getattr(cell, "T_world_base", np.eye(4)), float),
+        planner_note=planner_note,
     )
 
 
@@ -103,6 +106,7 @@ def write_job_outputs(
     motion,
     rmp_version: str,
     max_lines: int = DEFAULT_MAX_LINES,
+    planner_choice=None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the summary.
 
@@ -120,11 +124,15 @@ def write_job_outputs(
     rmp_version : str
     max_lines : int
         Line limit of one KRL module.
+    planner_choice : PlannerChoice or None
+        The request behind ``options.planner`` (the planner that ran); None: it was asked for.
     """
     from rmp.output.plots import plot_costmap, plot_deviation
     from rmp.pipeline import path_loads
+    from rmp.planner_choice import PlannerChoice
 
-    program = robot_program(job, motion, planned, options, rmp_version)
+    choice = planner_choice or PlannerChoice(options.planner, options.planner)
+    program = robot_program(job, motion, planned, options, rmp_version, choice.header_note())
     loads = path_loads(job, motion)
     cut = np.isin(program.kind, _CUT)
     on_path = np.isin(program.kind, ("plunge", "path"))
@@ -188,6 +196,8 @@ def write_job_outputs(
             files=written,
             optimum_objective_value=None if optimum is None else float(optimum.value),
             warnings=_warnings(job, planned, baseline),
+            planner_requested=choice.requested,
+            planner_fallback=choice.fallback,
         )
         write_summary(tmp / "summary.json", summary)
     return summary

@@ -229,6 +229,7 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
         f"; job: {_ascii(program.job)}",
         f"; planner: {_ascii(program.planner)}, objective: {_ascii(program.objective)}, "
         f"seed: {seed}",
+        *([f"; {_ascii(program.planner_note)}"] if program.planner_note else []),
         f"; points: {program.n_points}, modules: {1 + n_parts}",
         "; the controller must hold these frames:",
         f"; TOOL_DATA[{program.tool_number}]={tool} (flange to TCP)",

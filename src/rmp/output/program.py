@@ -115,6 +115,8 @@ class RobotProgram:
         ``$VEL.CP`` of the retract; None: the entering feed.
     ptp_vel_pct : float
         ``BAS(#VEL_PTP, ...)`` axis speed of the PTP moves, percent.
+    planner_note : str or None
+        Header line on the planner choice (why ``auto`` did not run T-RRT); None for none.
     T_base_tcp : ndarray, shape (N, 4, 4)
         Commanded TCP frames in the robot base frame.
     q : ndarray, shape (N, 6)
@@ -157,6 +159,7 @@ class RobotProgram:
     T_world_base: np.ndarray = field(default_factory=lambda: np.eye(4))
     retract_feed_m_s: float | None = None
     ptp_vel_pct: float = 20.0
+    planner_note: str | None = None
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):

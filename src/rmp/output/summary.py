@@ -28,6 +28,8 @@ SUMMARY_SCHEMA: dict = {
         "job",
         "program",
         "planner",
+        "planner_requested",
+        "planner_fallback",
         "objective",
         "seed",
         "rmp_version",
@@ -41,7 +43,16 @@ SUMMARY_SCHEMA: dict = {
     "properties": {
         "job": {"type": "string", "description": "job name"},
         "program": {"type": "string", "description": "KRL module name (files <program>.src/.dat)"},
-        "planner": {"type": "string", "description": "trrt, grid or none"},
+        "planner": {"type": "string", "description": "the planner that ran: trrt, grid or none"},
+        "planner_requested": {
+            "type": "string",
+            "description": "the planner asked for: auto (T-RRT where OMPL is available), trrt, "
+            "grid or none",
+        },
+        "planner_fallback": {
+            "type": ["string", "null"],
+            "description": "why auto ran the grid optimum instead of T-RRT; null: no fallback",
+        },
         "objective": {"type": "string", "description": "plan objective (work, mean, max)"},
         "seed": {"type": ["integer", "null"], "description": "random seed of the planner"},
         "rmp_version": {"type": "string"},
@@ -223,12 +234,15 @@ def build_summary(
     optimum_objective_value: float | None = None,
     warnings: Sequence[str] = (),
     extra: Mapping | None = None,
+    planner_requested: str | None = None,
+    planner_fallback: str | None = None,
 ) -> dict:
     """Assemble and validate a summary document.
 
     ``costmap`` is :func:`costmap_stats`; ``plan`` and ``baseline`` hold the keys the schema
     requires (extra keys are kept). ``improvement_pct`` and ``optimum.gap`` are computed here.
-    ``extra`` adds further top-level keys.
+    ``extra`` adds further top-level keys. ``planner_requested`` defaults to ``planner``;
+    ``planner_fallback`` says why ``auto`` did not run T-RRT (None: no fallback).
 
     Raises
     ------
@@ -241,6 +255,8 @@ def build_summary(
         "job": job,
         "program": program,
         "planner": planner,
+        "planner_requested": planner if planner_requested is None else planner_requested,
+        "planner_fallback": planner_fallback,
         "objective": objective,
         "seed": None if seed is None else int(seed),
         "rmp_version": rmp_version,

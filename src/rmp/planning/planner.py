@@ -156,7 +156,8 @@ def plan(
     Raises
     ------
     InputError
-        Unknown planner or objective, non-positive time limit or rate, negative ε, bad map.
+        Unknown planner or objective, non-positive time limit or rate, negative ε, bad map;
+        ``trrt`` where OMPL is not available.
     InfeasibleTaskError
         No valid start or goal, or no feasible path (names the first blocked k band and edge).
     """
@@ -172,6 +173,9 @@ def plan(
     if rotation_limit_deg is not None and not (rotation_limit_deg > 0):
         raise InputError(f"rotation limit must be positive, got {rotation_limit_deg!r} deg")
     if planner == "trrt":
+        from rmp.planner_choice import choose_planner
+
+        choose_planner("trrt")  # InputError without OMPL
         from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
     problem = prepare(costmap, rate_deg_per_mm)
