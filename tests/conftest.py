@@ -1,4 +1,9 @@
-"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line."""
+"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line.
+
+Tests marked ``ompl`` need T-RRT and are skipped where OMPL is not available (rmp installs
+without it off Linux and on CPython 3.13); ``test_packaging`` checks that OMPL is available
+exactly where ``pyproject.toml`` installs it, so nothing is skipped where T-RRT should run.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from rmp import _ompl
 
 REPO = Path(__file__).resolve().parents[1]
 JOBS = REPO / "jobs"
@@ -22,6 +29,19 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
         cwd=cwd,
         timeout=timeout,
     )
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "ompl: needs OMPL (T-RRT); skipped where it is unavailable")
+
+
+def pytest_collection_modifyitems(config, items):
+    if _ompl.AVAILABLE:
+        return
+    skip = pytest.mark.skip(reason=f"T-RRT not available: {_ompl.UNAVAILABLE_REASON}")
+    for item in items:
+        if "ompl" in item.keywords:
+            item.add_marker(skip)
 
 
 @pytest.fixture

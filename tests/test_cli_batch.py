@@ -63,6 +63,18 @@ def test_two_jobs_with_the_same_name_are_bad_input(tmp_path):
     assert "job name is also the name of" in records[1]["error"]
 
 
+def test_job_names_that_differ_only_in_case_share_a_folder_so_are_duplicates(tmp_path):
+    from rmp.report import _duplicate_names
+
+    text = (JOBS / "paper_square" / "job.aml").read_text()
+    assert 'Name="paper_square"' in text
+    other = tmp_path / "job.aml"
+    other.write_text(text.replace('Name="paper_square"', 'Name="Paper_Square"', 1))
+    first = JOBS / "paper_square" / "job.aml"
+    assert _duplicate_names([first, other]) == {1: first}
+    assert _duplicate_names([first, JOBS / "hex_boss" / "job.aml"]) == {}
+
+
 def test_worker_and_single_process_runs_give_identical_files(tmp_path):
     jobs = [JOBS / name / "job.aml" for name in SHIPPED_JOBS]
     seeds = ("--seed", "3")

@@ -165,6 +165,9 @@ def _break(tmp_path, old, new, file="job.aml", name="paper_square"):
     [
         ('SchemaVersion="3.0"', 'SchemaVersion="2.15"', "SchemaVersion"),
         ('Name="paper_square"', 'Name="../../escape"', "job name"),
+        ('Name="paper_square"', 'Name="nul"', "device name on Windows"),
+        ('Name="paper_square"', 'Name="COM1.v2"', "device name on Windows"),
+        ('Name="paper_square"', 'Name="square."', "trailing '.'"),
         ("<Value>block.stl</Value>", "<Value>../hex_boss/plate.stl</Value>", "outside"),
         ("<Value>block.stl</Value>", "<Value>/etc/passwd</Value>", "absolute"),
         ("<Value>block.stl</Value>", "<Value>https://example.com/block.stl</Value>", "URL"),

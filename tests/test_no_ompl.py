@@ -100,13 +100,6 @@ def test_environment_hook_disables_ompl_and_says_so():
     assert "RMP_NO_OMPL=1" in proc.stdout.splitlines()[1]
 
 
-def test_ompl_is_available_in_this_environment():
-    from rmp import _ompl
-
-    assert _ompl.AVAILABLE and _ompl.UNAVAILABLE_REASON == ""
-    assert hasattr(_ompl.geometric, "TRRT")
-
-
 def test_planning_api_refuses_trrt_without_ompl():
     code = (
         "import sys; sys.modules['ompl'] = None\n"

@@ -3,6 +3,10 @@
 import subprocess
 import sys
 
+import pytest
+
+pytestmark = pytest.mark.ompl
+
 
 def test_importing_ompl_module_exits_cleanly():
     code = "import rmp._ompl as m; si = m.base.RealVectorStateSpace(2); print('ok')"

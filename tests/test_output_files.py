@@ -124,6 +124,33 @@ def test_atomic_dir_replaces_outputs_and_removes_stale_parts(tmp_path):
     assert _leftovers(tmp_path, "job") == []
 
 
+def test_atomic_dir_file_held_open_is_bad_input_and_leaves_folder_unchanged(tmp_path, monkeypatch):
+    """Windows refuses to replace a file another program holds open (a sharing violation)."""
+    import rmp.output.outdir as outdir
+
+    out = tmp_path / "job"
+    out.mkdir()
+    for name in ("a.src", "b.csv", "c.json"):
+        (out / name).write_text("old " + name)
+    before = _snapshot(out)
+    real_replace = os.replace
+
+    def replace(src, dst):  # the open file cannot be moved away
+        if Path(src) == out / "b.csv":
+            raise PermissionError(13, "The process cannot access the file")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(outdir.os, "replace", replace)
+    with pytest.raises(InputError) as err:
+        with atomic_output_dir(out) as tmp:
+            for name in ("a.src", "b.csv", "c.json"):
+                (tmp / name).write_text("new " + name)
+    assert err.value.exit_code == 2 and err.value.path == str(out / "b.csv")
+    assert "cannot access the file" in err.value.message and "open" in err.value.message
+    assert _snapshot(out) == before
+    assert _leftovers(tmp_path, "job") == []
+
+
 def test_atomic_dir_rejects_a_file(tmp_path):
     (tmp_path / "f").write_text("x")
     with pytest.raises(InputError, match="not a folder"):

@@ -273,6 +273,9 @@ def test_base_frame_expresses_points_in_base(tmp_path):
         ("paper square (v2)", "paper_square_v2"),
         ("123 job", "P_123_job"),
         ("lin", "lin_PRG"),
+        ("con-", "con_PRG"),  # CON.src cannot be a file on Windows
+        ("LPT1", "LPT1_PRG"),
+        ("console", "console"),
         ("", "rmp_program"),
         ("Fräs-Job", "Fr_s_Job"),
     ],

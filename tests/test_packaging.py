@@ -50,6 +50,15 @@ def test_the_notice_names_the_pythons_the_marker_allows():
     assert "x86_64" in TRRT_PLATFORMS and "aarch64" in TRRT_PLATFORMS
 
 
+def test_ompl_imports_exactly_where_the_marker_installs_it():
+    """Where pip installs OMPL, T-RRT must be available (so its tests are not silently skipped)."""
+    from rmp import _ompl
+
+    assert _ompl.AVAILABLE is REQUIREMENTS["ompl"].marker.evaluate(), _ompl.UNAVAILABLE_REASON
+    if _ompl.AVAILABLE:
+        assert _ompl.UNAVAILABLE_REASON == "" and hasattr(_ompl.geometric, "TRRT")
+
+
 def test_every_other_dependency_installs_everywhere():
     others = {name: req for name, req in REQUIREMENTS.items() if name != "ompl"}
     assert set(others) == {"numpy", "typer", "trimesh", "lxml", "rich", "matplotlib"}

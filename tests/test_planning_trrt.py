@@ -7,6 +7,11 @@ import sys
 import numpy as np
 import pytest
 
+from rmp import _ompl
+
+if not _ompl.AVAILABLE:
+    pytest.skip(f"T-RRT not available: {_ompl.UNAVAILABLE_REASON}", allow_module_level=True)
+
 from rmp._ompl import base
 from rmp.planning import gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp

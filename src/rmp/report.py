@@ -11,6 +11,7 @@ from rich.table import Table
 
 from rmp.batch import JobOutcome, run_many, worst_exit_code
 from rmp.errors import EXIT_BAD_INPUT, RmpError
+from rmp.filenames import same_folder_key
 from rmp.options import PlanOptions
 
 
@@ -118,10 +119,11 @@ def _duplicate_names(jobs: list[Path]) -> dict[int, Path]:
         name = _job_name(job)
         if name is None:
             continue
-        if name in first:
-            dup[i] = first[name]
+        key = same_folder_key(name)  # Part and part share a folder on Windows and macOS
+        if key in first:
+            dup[i] = first[key]
         else:
-            first[name] = job
+            first[key] = job
     return dup
 
 

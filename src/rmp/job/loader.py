@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.filenames import unportable_name_reason
 from rmp.job import caex
 from rmp.job.cells import find_cells_dir, load_cell
 from rmp.job.frames import invert_frame
@@ -117,6 +118,9 @@ def read_job_element(path: Path):
             "output folder)",
             path,
         )
+    unportable = unportable_name_reason(name)
+    if unportable is not None:
+        raise InputError(f"job name '{name}' cannot name the output folder: {unportable}", path)
     return job_ie, name
 
 

@@ -3,7 +3,8 @@
 Files are written into a fresh temporary folder next to the output folder (same file system, so
 every move is a rename). Only when the ``with`` block ends without an exception are they moved
 in; any exception — including ``KeyboardInterrupt`` — removes the temporary folder and leaves the
-output folder untouched.
+output folder untouched. Every move is ``os.replace`` (replace-on-rename on Windows too); Windows
+refuses it for a file another program holds open, which is reported as bad input naming the file.
 """
 
 from __future__ import annotations
@@ -102,6 +103,7 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...]) -> None:
     backup = _make_temp(out, "old")
     moved_old: list[str] = []
     moved_new: list[str] = []
+    name = ""
     try:
         for name in new:
             if os.path.lexists(out / name):
@@ -112,7 +114,8 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...]) -> None:
         for name in stale:
             os.replace(out / name, backup / name)
             moved_old.append(name)
-    except BaseException:
+    except BaseException as exc:
+        failed = out / name
         for name in reversed(moved_new):
             path = out / name
             if path.is_dir() and not path.is_symlink():
@@ -122,5 +125,11 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...]) -> None:
         for name in reversed(moved_old):
             os.replace(backup / name, out / name)
         shutil.rmtree(backup, ignore_errors=True)
+        if isinstance(exc, PermissionError):  # Windows: the file is open in another program
+            raise InputError(
+                f"cannot replace the file: {exc.strerror} (on Windows: is it open in another "
+                "program? close it and run again)",
+                failed,
+            ) from None
         raise
     shutil.rmtree(backup, ignore_errors=True)

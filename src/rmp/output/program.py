@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rmp.filenames import is_windows_device_name
+
 #: Motion kinds of a program point, in the order they appear in a program.
 KINDS = ("approach", "plunge", "path", "corner", "retract")
 
@@ -47,7 +49,8 @@ def make_program_name(job_name: str) -> str:
     """A valid, deterministic KRL module name for a job (at most 20 characters).
 
     Letters, digits and ``_`` are kept, every other run of characters becomes one ``_``; a name
-    starting with a digit gets the prefix ``P_``; a KRL keyword gets the suffix ``_PRG``. Names
+    starting with a digit gets the prefix ``P_``; a KRL keyword or a Windows device name (``CON``,
+    ``NUL`` …, which cannot name a file there) gets the suffix ``_PRG``. Names
     longer than 20 characters are cut to 11 characters plus ``_`` and 8 hex digits of the
     SHA-1 of the job name, so distinct long names stay distinct. The 20-character limit leaves
     room for the ``_P01`` suffix of split parts within KRL's 24 characters.
@@ -62,7 +65,7 @@ def make_program_name(job_name: str) -> str:
         name = "rmp_program"
     if name[0].isdigit():
         name = "P_" + name
-    if name.upper() in _KRL_RESERVED:
+    if name.upper() in _KRL_RESERVED or is_windows_device_name(name):
         name += "_PRG"
     if len(name) > PROGRAM_NAME_MAX:
         digest = hashlib.sha1(text.encode("utf-8")).hexdigest()[:8]
