@@ -39,6 +39,7 @@ def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(job, tmp_pat
     assert summary["optimum"]["gap"] == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.ompl
 def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_path):
     out = tmp_path / "paper"
     summary = _plan("paper_square", out)
@@ -87,7 +88,8 @@ def test_failed_run_leaves_the_output_folder_as_it_was(tmp_path):
     bad.write_text("<CAEXFile")
     proc = run_rmp("plan", bad, "--out", out)
     assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ")
+    lines = [s for s in proc.stderr.splitlines() if not s.startswith("warning: T-RRT")]
+    assert len(lines) == 1 and lines[0].startswith("error: ")  # (the notice where no OMPL)
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
 
 

@@ -40,6 +40,7 @@ def test_every_shipped_job_is_pinned():
     assert sorted(PINS) == SHIPPED_JOBS
 
 
+@pytest.mark.ompl
 @pytest.mark.parametrize("job", sorted(PINS))
 def test_outputs_match_their_pins(job, tmp_path):
     out = tmp_path / job

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from rmp import _ompl
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import find_blocking, plan
 from rmp.planning.synthetic import synthetic_costmap
@@ -27,7 +28,7 @@ def test_fully_invalid_band_is_named_by_every_planner():
     b = find_blocking(cm)
     assert (b.first_row, b.last_row, b.edge) == (60, 65, 1)
     assert b.message() == "no feasible path: no valid tool rotation at k 120-130 (edge 2)"
-    for planner in ("grid", "trrt"):
+    for planner in ("grid", "trrt") if _ompl.AVAILABLE else ("grid",):
         with pytest.raises(InfeasibleTaskError, match=r"k 120-130 \(edge 2\)"):
             plan(cm, planner, time_limit_s=0.2)
 
