@@ -53,7 +53,7 @@ def test_auto_is_trrt_with_ompl_and_the_grid_optimum_without():
     assert without.fallback == "OMPL is not installed (X)"
     notice = without.notice()
     assert "\n" not in notice and "OMPL is not installed (X)" in notice
-    assert "Linux" in notice and "3.10-3.12" in notice and "--planner grid" in notice
+    assert "Linux" in notice and "3.11-3.12" in notice and "--planner grid" in notice
     assert without.header_note().startswith("planner auto -> grid:")
 
 
@@ -130,7 +130,7 @@ def test_default_plan_without_ompl_is_the_grid_optimum_with_one_notice(tmp_path)
     assert "Traceback" not in proc.stderr
     notices = _notices(proc.stderr)
     assert len(notices) == 1 and notices[0].startswith("warning: ")
-    assert "OMPL is not installed" in notices[0] and "3.10-3.12" in notices[0]
+    assert "OMPL is not installed" in notices[0] and "3.11-3.12" in notices[0]
     summary = json.loads(proc.stdout)
     assert summary["planner"] == "grid" and summary["planner_requested"] == "auto"
     assert summary["planner_fallback"].startswith("OMPL is not installed")

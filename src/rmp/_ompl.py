@@ -19,8 +19,9 @@ import os
 import platform
 import sys
 
-#: Where T-RRT runs: where ``ompl==1.7.0`` has wheels (keep in step with ``pyproject.toml``).
-TRRT_PLATFORMS = "Linux x86_64/aarch64 with CPython 3.10-3.12 (on Windows: WSL)"
+#: Where T-RRT runs: where ``ompl==1.7.0`` has wheels and rmp installs (CPython 3.11 or newer);
+#: keep in step with the marker in ``pyproject.toml``.
+TRRT_PLATFORMS = "Linux x86_64/aarch64 with CPython 3.11-3.12 (on Windows: WSL)"
 #: Set to ``1`` to make the OMPL import fail as on a platform without OMPL wheels.
 DISABLE_ENV = "RMP_NO_OMPL"
 
