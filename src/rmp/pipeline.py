@@ -226,6 +226,8 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> 
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
         warnings=_warnings(job, plans),
+        planner_requested=settings.planner_choice.requested,
+        planner_fallback=settings.planner_choice.fallback,
     )
 
 

@@ -14,6 +14,8 @@ temporary folders of its own host in its parent folder whose owner is gone (kill
 a live run's folder is never touched. Moving files in
 happens under an advisory lock (:func:`output_dir_lock`), so runs into the same folder are
 serialised and the folder always holds one run's complete set.
+Every move is ``os.replace`` (replace-on-rename on Windows too); Windows refuses it for a file
+another program holds open, which is reported as bad input naming the file.
 """
 
 from __future__ import annotations
@@ -285,6 +287,7 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...], shown) -> None:
     backup = _make_temp(out, "old", shown)
     moved_old: list[str] = []
     moved_new: list[str] = []
+    name = ""
     try:
         for name in new:
             if os.path.lexists(out / name):
@@ -295,7 +298,8 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...], shown) -> None:
         for name in stale:
             os.replace(out / name, backup / name)
             moved_old.append(name)
-    except BaseException:
+    except BaseException as exc:
+        failed = out / name
         for name in reversed(moved_new):
             path = out / name
             if path.is_dir() and not path.is_symlink():
@@ -305,5 +309,11 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...], shown) -> None:
         for name in reversed(moved_old):
             os.replace(backup / name, out / name)
         shutil.rmtree(backup, ignore_errors=True)
+        if isinstance(exc, PermissionError):  # Windows: the file is open in another program
+            raise InputError(
+                f"cannot replace the file: {exc.strerror} (on Windows: is it open in another "
+                "program? close it and run again)",
+                failed,
+            ) from None
         raise
     shutil.rmtree(backup, ignore_errors=True)
