@@ -1,4 +1,9 @@
-"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line."""
+"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line.
+
+Tests marked ``ompl`` need T-RRT and are skipped where OMPL is not available (rmp installs
+without it off Linux and on CPython 3.13); ``test_packaging`` checks that OMPL is available
+exactly where ``pyproject.toml`` installs it, so nothing is skipped where T-RRT should run.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from rmp import _ompl
 
 REPO = Path(__file__).resolve().parents[1]
 JOBS = REPO / "jobs"
@@ -24,25 +31,78 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
     )
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "ompl: needs OMPL (T-RRT); skipped where it is unavailable")
+
+
+def pytest_collection_modifyitems(config, items):
+    if _ompl.AVAILABLE:
+        return
+    skip = pytest.mark.skip(reason=f"T-RRT not available: {_ompl.UNAVAILABLE_REASON}")
+    for item in items:
+        if "ompl" in item.keywords:
+            item.add_marker(skip)
+
+
 @pytest.fixture
 def rmp():
     return run_rmp
 
 
-# --- KRL and verify: the KR 270 and the off-axis spindle of the shipped cells ---------------
-KR270_FILE = REPO / "cells/robots/kuka_kr270_r2700_ultra.toml"
-OFFAXIS_SPINDLE_FILE = REPO / "cells/tools/milling_spindle_offaxis.toml"
+@pytest.fixture
+def two_edge_map():
+    """Factory of ``synthetic_maps.two_edge_map(seed, n_blobs=3)``: a fresh small 2-edge map per
+    call (tests may edit it)."""
+    from synthetic_maps import two_edge_map as make
+
+    return make
+
+
+@pytest.fixture
+def short_edge_map():
+    """Factory of ``synthetic_maps.short_edge_map(n_edges=8)``: edges below one column per row
+    and corner shifts off the δα grid."""
+    from synthetic_maps import short_edge_map as make
+
+    return make
+
+
+# --- the robot and tool of the shipped cell -------------------------------------------------
+
+ROBOT_FILE = REPO / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml"
+TOOL_FILE = REPO / "cells" / "tools" / "milling_spindle_offaxis.toml"
 
 
 @pytest.fixture(scope="session")
-def kr270_robot():
+def robot():
+    """The KUKA KR 270 R2700 ultra of ``cells/robots``."""
     from rmp.resource import load_robot
 
-    return load_robot(KR270_FILE)
+    return load_robot(ROBOT_FILE)
 
 
 @pytest.fixture(scope="session")
-def offaxis_spindle_ee():
+def ee():
+    """The off-axis milling spindle of ``cells/tools``."""
     from rmp.resource import load_end_effector
 
-    return load_end_effector(OFFAXIS_SPINDLE_FILE)
+    return load_end_effector(TOOL_FILE)
+
+
+def random_joint_values(robot, n, seed, margin_rad=None):
+    """``n`` random joint configurations within the limits, shape (n, 6), rad.
+
+    With ``margin_rad``, only configurations at least that far from the wrist singularity
+    (|sin A5| > sin margin) and from the stretched elbow are kept.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    if margin_rad is None:
+        return rng.uniform(robot.q_min, robot.q_max, size=(n, 6))
+    q = rng.uniform(robot.q_min, robot.q_max, size=(4 * n, 6))
+    keep = (np.abs(np.sin(q[:, 4])) > np.sin(margin_rad)) & (
+        np.abs(q[:, 2] - robot.arm.q3_stretched) > margin_rad
+    )
+    assert keep.sum() >= n, "too few configurations away from the singularities"
+    return q[keep][:n]

@@ -37,8 +37,7 @@ def _rz(deg):
 
 
 @pytest.fixture(scope="module")
-def square_job(kr270_robot, offaxis_spindle_ee):
-    robot, ee = kr270_robot, offaxis_spindle_ee
+def square_job(robot, ee):
     corners = np.array([[1550, -43, 900], [1636, -43, 900], [1636, 43, 900], [1550, 43, 900.0]])
     starts, ends = corners, np.roll(corners, -1, axis=0)
     rotations = edge_rotation(ends - starts, np.tile([0, 0, -1.0], (4, 1)))

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp import __version__, planning
-from rmp.errors import InfeasibleTaskError
+from rmp.errors import InfeasibleTaskError, naming
 from rmp.job import Job, load_job
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
 from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
@@ -90,7 +90,7 @@ def plan_job(
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     space = RmpSpace.from_job(job)
-    with (progress or (lambda name: NoProgress()))(job.name) as reporter:
+    with naming(job.path), (progress or (lambda name: NoProgress()))(job.name) as reporter:
         t0 = time.perf_counter()
         costmap = build_costmap(
             job,
@@ -226,6 +226,8 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> 
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
         warnings=_warnings(job, plans),
+        planner_requested=settings.planner_choice.requested,
+        planner_fallback=settings.planner_choice.fallback,
     )
 
 

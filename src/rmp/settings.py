@@ -14,6 +14,8 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from rmp.planner_choice import PlannerChoice, choose_planner
+
 if TYPE_CHECKING:  # pragma: no cover - types only
     from rmp.job.model import Job
 
@@ -32,6 +34,16 @@ class Objective(StrEnum):
     work = "work"
     mean = "mean"
     max = "max"
+
+
+class PlannerRequest(StrEnum):
+    """What ``--planner`` asks for: ``auto`` is T-RRT where OMPL is available, else the grid
+    optimum (:mod:`rmp.planner_choice`); the others are a :class:`Planner`."""
+
+    auto = "auto"
+    trrt = "trrt"
+    grid = "grid"
+    none = "none"
 
 
 PLANNERS = tuple(p.value for p in Planner)
@@ -57,10 +69,11 @@ DEFAULT_MAX_LINES = 2000
 class PlanOptions:
     """What the command line says about a run (picklable for worker processes).
 
-    ``None`` means: take the job's own setting, else rmp's default.
+    ``None`` means: take the job's own setting, else rmp's default. ``planner`` is the request
+    (a :class:`PlannerRequest`).
     """
 
-    planner: str = Planner.trrt.value
+    planner: str = PlannerRequest.auto.value
     objective: str = Objective.work.value
     seed: int = DEFAULT_SEED
     time_limit_s: float = DEFAULT_TIME_LIMIT_S
@@ -84,10 +97,12 @@ class Settings:
     """Everything a planning run of one job uses, resolved (see the module docstring).
 
     ``grid_source`` names the command-line options that set the grid steps (for error
-    messages; None when they came from the job or the defaults).
+    messages; None when they came from the job or the defaults). ``planner`` is the planner that
+    runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
     """
 
     planner: Planner
+    planner_choice: PlannerChoice
     objective: Objective
     seed: int
     time_limit_s: float
@@ -114,10 +129,12 @@ def _pick(option: float | None, job_value, default: float) -> float:
 def resolve_settings(job: Job, options: PlanOptions) -> Settings:
     """Merge ``options`` (command line), ``job.settings`` (PlanningSettings) and the defaults."""
     js = job.settings
+    choice = choose_planner(options.planner)
     given = [n for n, v in (("--dk", options.dk), ("--dalpha-step", options.dalpha_step_deg))
              if v is not None]  # fmt: skip
     return Settings(
-        planner=Planner(options.planner),
+        planner=Planner(choice.planner),
+        planner_choice=choice,
         objective=Objective(options.objective),
         seed=int(options.seed),
         time_limit_s=float(options.time_limit_s),

@@ -3,7 +3,8 @@
 One job is planned in this process; several jobs each in a fresh worker process (``--workers``),
 so every job's seed reproduces its plan. With one job ``--out`` is that job's folder (default
 ``build/<job name>/``); with several it is the parent of one folder per job (default ``build/``).
-The exit code is the worst of the jobs: 0 done, 2 bad input, 3 infeasible task, 1 internal error.
+The exit code is the worst of the jobs: 0 done, 3 infeasible task, 2 bad input, 4 environment
+error, 1 internal error; 128 + N when a signal N ends the run (``docs/reliability.md``).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from rmp.settings import (
     DEFAULT_SEED,
     DEFAULT_TIME_LIMIT_S,
     Objective,
-    Planner,
+    PlannerRequest,
     PlanOptions,
 )
 
@@ -34,7 +35,12 @@ def plan(
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Output folder (one job) or parent folder (several jobs)."
     ),
-    planner: Planner = typer.Option(Planner.trrt, "--planner", help="Planner to use."),
+    planner: PlannerRequest = typer.Option(
+        PlannerRequest.auto,
+        "--planner",
+        help="Planner: auto (T-RRT where OMPL is installed, else the exact grid optimum), trrt, "
+        "grid or none (δα = 0).",
+    ),
     objective: Objective = typer.Option(Objective.work, "--objective", help="Plan objective."),
     seed: int = typer.Option(DEFAULT_SEED, "--seed", help="Random seed of T-RRT."),
     time_limit: float = typer.Option(
@@ -75,6 +81,13 @@ def plan(
         raise InputError(f"must be at least 100, got {max_lines}", "--max-lines")
     if workers < 1:
         raise InputError(f"must be at least 1, got {workers}", "--workers")
+    from rmp.planner_choice import choose_planner
+
+    notice = choose_planner(planner.value).notice()  # trrt without OMPL: InputError, exit 2
+    if notice is not None:
+        from rmp.console import print_warning
+
+        print_warning(notice)
     interactive = sys.stderr.isatty() and not quiet
     options = PlanOptions(
         planner=planner.value,

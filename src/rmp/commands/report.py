@@ -11,6 +11,7 @@ from rich.console import Console
 from rmp.batch import JobOutcome, run_many, worst_exit_code
 from rmp.console import batch_table, job_table, print_error, print_warning
 from rmp.errors import EXIT_BAD_INPUT, RmpError
+from rmp.filenames import same_folder_key
 from rmp.job import read_job_element
 from rmp.settings import PlanOptions
 
@@ -27,7 +28,7 @@ def _job_name(path: Path) -> str | None:
         return None
 
 
-def _duplicate_names(jobs: list[Path]) -> dict[int, Path]:
+def duplicate_names(jobs: list[Path]) -> dict[int, Path]:
     """Jobs whose name an earlier job of the batch already has: {index of later job: first job}."""
     first: dict[str, Path] = {}
     dup: dict[int, Path] = {}
@@ -35,10 +36,11 @@ def _duplicate_names(jobs: list[Path]) -> dict[int, Path]:
         name = _job_name(job)
         if name is None:
             continue
-        if name in first:
-            dup[i] = first[name]
+        key = same_folder_key(name)  # Part and part share a folder on Windows and macOS
+        if key in first:
+            dup[i] = first[key]
         else:
-            first[name] = job
+            first[key] = job
     return dup
 
 
@@ -70,7 +72,7 @@ def run_jobs(
 
     parent = out if out is not None else Path("build")
     outcomes: list[JobOutcome] = []
-    duplicates = _duplicate_names(jobs)
+    duplicates = duplicate_names(jobs)
     todo = [i for i in range(len(jobs)) if i not in duplicates]
     pending: dict[int, JobOutcome] = {}
     next_line = 0

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.filenames import unportable_name_reason
 from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.io.units import unit_factor
@@ -129,6 +130,9 @@ def read_job_element(path: Path):
             "output folder)",
             path,
         )
+    unportable = unportable_name_reason(name)
+    if unportable is not None:
+        raise InputError(f"job name '{name}' cannot name the output folder: {unportable}", path)
     return job_ie, name
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rmp.filenames import is_windows_device_name
 from rmp.job.model import Job
 from rmp.motion import KINDS, Motion
 from rmp.resource import status_turn, xyzabc_from_pose
@@ -50,7 +51,8 @@ def make_program_name(job_name: str) -> str:
     """A valid, deterministic KRL module name for a job (at most 20 characters).
 
     Letters, digits and ``_`` are kept, every other run of characters becomes one ``_``; a name
-    starting with a digit gets the prefix ``P_``; a KRL keyword gets the suffix ``_PRG``. Names
+    starting with a digit gets the prefix ``P_``; a KRL keyword or a Windows device name (``CON``,
+    ``NUL`` …, which cannot name a file there) gets the suffix ``_PRG``. Names
     longer than 20 characters are cut to 11 characters plus ``_`` and 8 hex digits of the
     SHA-1 of the job name, so distinct long names stay distinct. The 20-character limit leaves
     room for the ``_P01`` suffix of split parts within KRL's 24 characters.
@@ -65,7 +67,7 @@ def make_program_name(job_name: str) -> str:
         name = "rmp_program"
     if name[0].isdigit():
         name = "P_" + name
-    if name.upper() in _KRL_RESERVED:
+    if name.upper() in _KRL_RESERVED or is_windows_device_name(name):
         name += "_PRG"
     if len(name) > PROGRAM_NAME_MAX:
         digest = hashlib.sha1(text.encode("utf-8")).hexdigest()[:8]
@@ -118,6 +120,8 @@ class RobotProgram:
         ``$VEL.CP`` of the retract; None: the entering feed.
     ptp_vel_pct : float
         ``BAS(#VEL_PTP, ...)`` axis speed of the PTP moves, percent.
+    planner_note : str or None
+        Header line on the planner choice (why ``auto`` did not run T-RRT); None for none.
     T_base_tcp : ndarray, shape (N, 4, 4)
         Commanded TCP frames in the robot base frame.
     q : ndarray, shape (N, 6)
@@ -160,6 +164,7 @@ class RobotProgram:
     T_world_base: np.ndarray = field(default_factory=lambda: np.eye(4))
     retract_feed_m_s: float | None = None
     ptp_vel_pct: float = 20.0
+    planner_note: str | None = None
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):
@@ -235,4 +240,5 @@ def program_from_motion(
         dalpha_deg=motion.dalpha_deg,
         T_base_krlbase=np.asarray(cell.T_base_krlbase, float),
         T_world_base=np.asarray(cell.T_world_base, float),
+        planner_note=settings.planner_choice.header_note(),
     )

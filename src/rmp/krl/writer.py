@@ -224,6 +224,7 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
             f"; job: {ascii_line(program.job)}",
             f"; planner: {ascii_line(program.planner)}, "
             f"objective: {ascii_line(program.objective)}, seed: {seed}",
+            *([f"; {ascii_line(program.planner_note)}"] if program.planner_note else []),
             f"; points: {program.n_points}, modules: {1 + n_parts}",
             "; the controller must hold these frames:",
             f"; {tool_field} (flange to TCP)",

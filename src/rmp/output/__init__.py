@@ -5,7 +5,7 @@ A leaf: it writes what it is given (the cost map, the program's points and the l
 them) and computes no physics of its own.
 """
 
-from rmp.output.outdir import atomic_output_dir
+from rmp.output.outdir import atomic_output_dir, output_dir_lock
 from rmp.output.summary import (
     SUMMARY_SCHEMA,
     build_summary,
@@ -34,6 +34,7 @@ __all__ = [
     "costmap_csv_text",
     "costmap_stats",
     "improvement_pct",
+    "output_dir_lock",
     "optimality_gap",
     "path_csv_text",
     "summary_text",
