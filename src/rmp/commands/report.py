@@ -9,7 +9,7 @@ from pathlib import Path
 from rich.console import Console
 
 from rmp.batch import JobOutcome, run_many, worst_exit_code
-from rmp.console import batch_table, job_table, print_error, print_warning
+from rmp.console import Progress, batch_table, job_table, print_error, print_warning
 from rmp.errors import EXIT_BAD_INPUT, RmpError
 from rmp.filenames import same_folder_key
 from rmp.job import read_job_element
@@ -53,87 +53,97 @@ def run_jobs(
     quiet: bool,
 ) -> int:
     """Plan every job and report; returns the exit code (the worst of the jobs)."""
-
     err = Console(stderr=True, highlight=False)
     if len(jobs) == 1:
-        from rmp.pipeline import plan_job
-
-        bars = (lambda name: Progress(True, name)) if options.progress else None
-        summary, _ = plan_job(
-            jobs[0], out, options, progress=bars
-        )  # RmpError → one line in rmp.cli.main
-        for warning in summary.get("warnings", []):
-            print_warning(warning)
-        if json_out:
-            sys.stdout.write(_json_line(summary) + "\n")
-        if not quiet:
-            err.print(job_table(summary))
-        return 0
-
-    parent = out if out is not None else Path("build")
-    outcomes: list[JobOutcome] = []
+        return _run_single(jobs[0], out, options, json_out, quiet, err)
+    lines = _OrderedReport(json_out)
     duplicates = duplicate_names(jobs)
+    early = [_duplicate_outcome(jobs, i, other) for i, other in duplicates.items()]
+    for outcome in early:
+        lines.done(outcome)
     todo = [i for i in range(len(jobs)) if i not in duplicates]
-    pending: dict[int, JobOutcome] = {}
-    next_line = 0
+    outcomes = early + _run_batch(jobs, todo, out, options, workers, lines, err)
+    if not quiet:
+        _print_batch_table(outcomes, len(jobs), err)
+    return worst_exit_code(o.exit_code for o in outcomes)
 
-    def done(outcome: JobOutcome) -> None:
-        # errors at once; JSON Lines in the order of the jobs on the command line
-        nonlocal next_line
+
+def _run_single(job: Path, out, options: PlanOptions, json_out: bool, quiet: bool, err) -> int:
+    """One job in this process; an RmpError reaches ``rmp.cli.main`` (one line, its exit code)."""
+    from rmp.pipeline import plan_job
+
+    bars = (lambda name: Progress(True, name)) if options.progress else None
+    summary, _ = plan_job(job, out, options, progress=bars)
+    for warning in summary.get("warnings", []):
+        print_warning(warning)
+    if json_out:
+        sys.stdout.write(_json_line(summary) + "\n")
+    if not quiet:
+        err.print(job_table(summary))
+    return 0
+
+
+class _OrderedReport:
+    """Errors as soon as a job ends; JSON Lines in the order of the jobs on the command line."""
+
+    def __init__(self, json_out: bool):
+        self.json_out = json_out
+        self.pending: dict[int, JobOutcome] = {}
+        self.next_line = 0
+
+    def done(self, outcome: JobOutcome) -> None:
         if outcome.error:
             print_error(outcome.error)
-        pending[outcome.index] = outcome
-        while next_line in pending:
-            if json_out:
-                sys.stdout.write(_json_line(pending[next_line].record()) + "\n")
+        self.pending[outcome.index] = outcome
+        while self.next_line in self.pending:
+            if self.json_out:
+                sys.stdout.write(_json_line(self.pending[self.next_line].record()) + "\n")
                 sys.stdout.flush()
-            next_line += 1
+            self.next_line += 1
 
-    early = []
-    for i, other in duplicates.items():
-        outcome = JobOutcome(
-            str(jobs[i]),
-            EXIT_BAD_INPUT,
-            None,
-            f"{jobs[i]}: job name is also the name of {other}; each job of a batch needs its "
-            "own name (it names the output folder)",
-            index=i,
-        )
-        early.append(outcome)
-        done(outcome)
+
+def _duplicate_outcome(jobs: list[Path], i: int, other: Path) -> JobOutcome:
+    return JobOutcome(
+        str(jobs[i]),
+        EXIT_BAD_INPUT,
+        None,
+        f"{jobs[i]}: job name is also the name of {other}; each job of a batch needs its "
+        "own name (it names the output folder)",
+        index=i,
+    )
+
+
+def _run_batch(jobs, todo, out, options, workers, lines: _OrderedReport, err) -> list[JobOutcome]:
+    """The jobs ``todo`` (indices into ``jobs``) in worker processes, with a progress bar on a
+    terminal."""
+    parent = out if out is not None else Path("build")
+    job_files = [str(jobs[i]) for i in todo]
+    out_parents = [str(parent)] * len(job_files)
 
     def done_mapped(outcome: JobOutcome) -> None:
         outcome.index = todo[outcome.index]
-        done(outcome)
+        lines.done(outcome)
 
-    job_files = [str(jobs[i]) for i in todo]
-    out_parents = [str(parent)] * len(job_files)
-    if options.progress:
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+    if not options.progress:
+        return run_many(job_files, out_parents, options, workers, done_mapped)
+    from rich.progress import BarColumn, MofNCompleteColumn, TimeElapsedColumn
+    from rich.progress import Progress as RichProgress
 
-        with Progress(
-            "[progress.description]{task.description}",
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=err,
-            transient=True,
-        ) as bar:
-            task = bar.add_task("planning jobs", total=len(job_files))
+    columns = ("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn())
+    with RichProgress(*columns, TimeElapsedColumn(), console=err, transient=True) as bar:
+        task = bar.add_task("planning jobs", total=len(job_files))
 
-            def done_with_bar(outcome: JobOutcome) -> None:
-                bar.advance(task)
-                done_mapped(outcome)
+        def done_with_bar(outcome: JobOutcome) -> None:
+            bar.advance(task)
+            done_mapped(outcome)
 
-            outcomes = run_many(job_files, out_parents, options, workers, done_with_bar)
-    else:
-        outcomes = run_many(job_files, out_parents, options, workers, done_mapped)
-    outcomes = early + outcomes
-    if not quiet:
-        good = [o.summary for o in outcomes if o.exit_code == 0]
-        if good:
-            err.print(batch_table(good, title=f"rmp plan: {len(good)} of {len(jobs)} jobs"))
-        failed = len(outcomes) - len(good)
-        if failed:
-            err.print(f"{failed} of {len(jobs)} jobs failed", style="bold red")
-    return worst_exit_code(o.exit_code for o in outcomes)
+        return run_many(job_files, out_parents, options, workers, done_with_bar)
+
+
+def _print_batch_table(outcomes: list[JobOutcome], n_jobs: int, err) -> None:
+    good = [o.summary for o in outcomes if o.exit_code == 0]
+    if good:
+        err.print(batch_table(good, title=f"rmp plan: {len(good)} of {n_jobs} jobs"))
+    failed = len(outcomes) - len(good)
+    if failed:
+        err.print(f"{failed} of {n_jobs} jobs failed", style="bold red")
