@@ -1,4 +1,8 @@
-"""End-to-end runs of ``rmp plan`` and ``rmp verify`` on the shipped jobs."""
+"""End-to-end runs of ``rmp plan`` and ``rmp verify`` on the shipped jobs.
+
+Grid-planner runs and bad options go through :func:`rmp.cli.main` in this process (the ``cli``
+fixture); T-RRT runs, whose OMPL random generator is one per process, run in fresh interpreters.
+"""
 
 from __future__ import annotations
 
@@ -11,26 +15,26 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 DETERMINISTIC = ("costmap.csv", "path.csv")
 
 
-def _plan(job: str, out, *extra) -> dict:
-    """Plan a shipped job and check the program it wrote with ``rmp verify``."""
-    proc = run_rmp("plan", JOBS / job / "job.aml", "--out", out, "--json", "--quiet", *extra)
+def _plan(run, job: str, out, *extra) -> dict:
+    """Plan a shipped job with ``run`` (``cli`` or ``run_rmp``) and ``rmp verify`` its program."""
+    proc = run("plan", JOBS / job / "job.aml", "--out", out, "--json", "--quiet", *extra)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
     summary = json.loads(proc.stdout)
-    _verify(out, summary, job)
+    _verify(run, out, summary, job)
     return summary
 
 
-def _verify(out, summary, job: str) -> None:
+def _verify(run, out, summary, job: str) -> None:
     src = out / f"{summary['program']}.src"
-    proc = run_rmp("verify", src, "--job", JOBS / job / "job.aml")
+    proc = run("verify", src, "--job", JOBS / job / "job.aml")
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
 @pytest.mark.parametrize("job", SHIPPED_JOBS)
-def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(job, tmp_path):
+def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(cli, job, tmp_path):
     out = tmp_path / job
-    summary = _plan(job, out, "--planner", "grid", "--no-plots")
+    summary = _plan(cli, job, out, "--planner", "grid", "--no-plots")
     files = sorted(p.name for p in out.iterdir())
     assert files == sorted(summary["files"])
     assert {f"{summary['program']}.src", f"{summary['program']}.dat"} <= set(files)
@@ -41,7 +45,7 @@ def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(job, tmp_pat
 
 def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_path):
     out = tmp_path / "paper"
-    summary = _plan("paper_square", out)
+    summary = _plan(run_rmp, "paper_square", out)
     assert summary["planner"] == "trrt" and summary["objective"] == "work"
     assert summary["seed"] is not None
     assert summary["optimum"]["gap"] >= -1e-9  # T-RRT is never better than the grid optimum
@@ -50,24 +54,24 @@ def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_
 
 
 def test_mean_objective_beats_the_baseline_on_paper_square(tmp_path):
-    summary = _plan("paper_square", tmp_path / "o", "--objective", "mean", "--no-plots")
+    summary = _plan(run_rmp, "paper_square", tmp_path / "o", "--objective", "mean", "--no-plots")
     assert summary["plan"]["mean_dev_mm"] < summary["baseline"]["mean_dev_mm"]
     assert summary["improvement_pct"] > 0
 
 
 def test_same_inputs_and_seed_give_identical_bytes_in_separate_processes(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    s1 = _plan("paper_square", a, "--seed", "7", "--no-plots")
-    s2 = _plan("paper_square", b, "--seed", "7", "--no-plots")
+    s1 = _plan(run_rmp, "paper_square", a, "--seed", "7", "--no-plots")
+    s2 = _plan(run_rmp, "paper_square", b, "--seed", "7", "--no-plots")
     names = [f"{s1['program']}.src", f"{s1['program']}.dat", *DETERMINISTIC]
     for name in names:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     assert s1["plan"]["objective_value"] == s2["plan"]["objective_value"]
 
 
-def test_path_csv_matches_the_summary(tmp_path):
+def test_path_csv_matches_the_summary(cli, tmp_path):
     out = tmp_path / "o"
-    summary = _plan("paper_square", out, "--planner", "grid", "--no-plots")
+    summary = _plan(cli, "paper_square", out, "--planner", "grid", "--no-plots")
     lines = (out / "path.csv").read_text().splitlines()
     header = lines[0].split(",")
     rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
@@ -79,13 +83,13 @@ def test_path_csv_matches_the_summary(tmp_path):
     np.testing.assert_allclose(np.unique(rows[:, header.index("k")]), np.arange(401.0))
 
 
-def test_failed_run_leaves_the_output_folder_as_it_was(tmp_path):
+def test_failed_run_leaves_the_output_folder_as_it_was(cli, tmp_path):
     out = tmp_path / "o"
     out.mkdir()
     (out / "keep.txt").write_text("old")
     bad = tmp_path / "job.aml"
     bad.write_text("<CAEXFile")
-    proc = run_rmp("plan", bad, "--out", out)
+    proc = cli("plan", bad, "--out", out)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ")
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
@@ -94,10 +98,8 @@ def test_failed_run_leaves_the_output_folder_as_it_was(tmp_path):
 @pytest.mark.parametrize(
     ("option", "value"), [("--time-limit", "0"), ("--time-limit", "-1"), ("--rate", "0")]
 )
-def test_non_positive_options_are_bad_input(option, value, tmp_path):
-    proc = run_rmp(
-        "plan", JOBS / "paper_square" / "job.aml", "--out", tmp_path / "o", option, value
-    )
+def test_non_positive_options_are_bad_input(cli, option, value, tmp_path):
+    proc = cli("plan", JOBS / "paper_square" / "job.aml", "--out", tmp_path / "o", option, value)
     assert proc.returncode == 2
     assert (
         proc.stderr.strip() == f"error: {option}: must be a positive number, got {float(value):g}"
@@ -105,8 +107,8 @@ def test_non_positive_options_are_bad_input(option, value, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_version_and_help(rmp):
-    proc = rmp("--version")
+def test_version_and_help(cli):
+    proc = cli("--version")
     assert proc.returncode == 0 and proc.stdout.startswith("rmp ")
-    proc = rmp("plan", "--help")
+    proc = cli("plan", "--help")
     assert proc.returncode == 0 and "--planner" in proc.stdout

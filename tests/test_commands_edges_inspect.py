@@ -6,30 +6,15 @@ code 2 and no traceback.
 
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-JOBS = ROOT / "jobs"
-CELLS = ROOT / "cells"
+from conftest import CELLS, JOBS
 
 
-def rmp(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-c", "from rmp.cli import main; main()", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=120,
-    )
-
-
-def test_edges_json_lists_merged_edges_with_normals():
-    r = rmp("edges", "--json", JOBS / "paper_square" / "block.stl")
+def test_edges_json_lists_merged_edges_with_normals(cli):
+    r = cli("edges", "--json", JOBS / "paper_square" / "block.stl")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     assert doc["feature_angle_deg"] == 30 and doc["unit"] == "mm"
@@ -45,20 +30,20 @@ def test_edges_json_lists_merged_edges_with_normals():
     assert len(floor) == 4 and all(e["length_mm"] == 86 for e in floor)
 
 
-def test_edges_table_and_a_bad_stl(tmp_path):
-    r = rmp("edges", JOBS / "hex_boss" / "plate.stl")
+def test_edges_table_and_a_bad_stl(cli, tmp_path):
+    r = cli("edges", JOBS / "hex_boss" / "plate.stl")
     assert r.returncode == 0 and "E30" in r.stdout and "concave" in r.stdout
     bad = tmp_path / "bad.stl"
     bad.write_bytes(b"solid x\nfacet normal 0 0 1\nendsolid\n")
-    r = rmp("edges", bad)
+    r = cli("edges", bad)
     assert r.returncode == 2
     assert r.stderr.splitlines() == [r.stderr.strip()]
     assert r.stderr.startswith(f"error: {bad}: ")
 
 
 @pytest.mark.parametrize("name", ["paper_square", "hex_boss", "inclined_pocket"])
-def test_inspect_json(name):
-    r = rmp("inspect", "--json", JOBS / name / "job.aml")
+def test_inspect_json(cli, name):
+    r = cli("inspect", "--json", JOBS / name / "job.aml")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     prod, proc, res = doc["product"], doc["process"], doc["resource"]
@@ -81,8 +66,8 @@ def test_inspect_json(name):
         assert abs(prod["edges"][0]["tool_axis"][2]) < 0.95
 
 
-def test_inspect_tables():
-    r = rmp("inspect", JOBS / "paper_square" / "job.aml")
+def test_inspect_tables(cli):
+    r = cli("inspect", JOBS / "paper_square" / "job.aml")
     assert r.returncode == 0, r.stderr
     assert "142.54 N" in r.stdout and "KUKA KR 270 R2700 ultra" in r.stdout
 
@@ -198,10 +183,10 @@ def _out_of_range(d):
         _out_of_range,
     ],
 )
-def test_bad_input_gives_one_error_line_and_exit_2(tmp_path, breaker):
+def test_bad_input_gives_one_error_line_and_exit_2(cli, tmp_path, breaker):
     d = _job_copy(tmp_path)
     file, words = breaker(d)
-    r = rmp("inspect", d / "job.aml", "--cells", CELLS)
+    r = cli("inspect", d / "job.aml", "--cells", CELLS)
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.splitlines()
     assert len(lines) == 1, r.stderr

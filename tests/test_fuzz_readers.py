@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import CELLS, JOBS, ROBOT_FILE, TOOL_FILE
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
@@ -39,11 +40,6 @@ from rmp.product import EdgeRequest, feature_edges, load_stl, select_edges
 from rmp.product.selection import FACE_WORDS
 from rmp.resource import load_end_effector, load_robot
 
-REPO = Path(__file__).resolve().parents[1]
-CELLS = REPO / "cells"
-JOBS = REPO / "jobs"
-ROBOT_FILE = CELLS / "robots" / "kuka_kr270_r2700_ultra.toml"
-TOOL_FILE = CELLS / "tools" / "milling_spindle_offaxis.toml"
 SHIPPED = ("paper_square", "hex_boss", "inclined_pocket")
 #: a reader call taking longer than this is a hang (generous: the calls take milliseconds)
 HANG_S = 10.0

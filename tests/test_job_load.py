@@ -5,16 +5,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import CELLS, JOBS, ROOT, SHIPPED_JOBS
 from lxml import etree
 
 from rmp.errors import InputError
 from rmp.job import find_cells_dir, load_job
 from rmp.resource import ik_tcp_for_status, pose_from_xyzabc, within_limits
-
-ROOT = Path(__file__).resolve().parents[1]
-JOBS = ROOT / "jobs"
-CELLS = ROOT / "cells"
-SHIPPED = sorted(p.parent.name for p in JOBS.glob("*/job.aml"))
 
 
 def _schema_path() -> Path | None:
@@ -38,10 +34,10 @@ def test_shipped_aml_files_are_valid_caex_3(aml):
 
 
 def test_shipped_jobs_exist():
-    assert {"paper_square", "hex_boss", "inclined_pocket"} <= set(SHIPPED)
+    assert {"paper_square", "hex_boss", "inclined_pocket"} <= set(SHIPPED_JOBS)
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", SHIPPED_JOBS)
 def test_shipped_jobs_load_and_are_reachable(name):
     job = load_job(JOBS / name / "job.aml")
     assert job.name == name

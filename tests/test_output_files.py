@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DOCS
 
 from rmp.errors import InputError
 from rmp.output import (
@@ -27,8 +28,6 @@ from rmp.output import (
     write_summary,
 )
 from rmp.rmpspace import CostMap
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def synthetic_costmap(n_edges=4, l_units=100, dk=10.0, da=10.0):
@@ -157,7 +156,6 @@ def test_costmap_csv_columns_rows_and_values(tmp_path):
 
 
 def test_path_csv_columns_and_units():
-    pytest.importorskip("rmp.resource")
     n = 5
     T = np.tile(np.eye(4), (n, 1, 1))
     T[:, :3, :3] = np.diag([1.0, -1.0, -1.0])  # A 0, B 0, C 180
@@ -272,7 +270,7 @@ def test_summary_file_is_sorted_indented_and_reproducible(tmp_path):
 
 
 def test_docs_schema_matches_the_code():
-    text = (ROOT / "docs/outputs.md").read_text()
+    text = (DOCS / "outputs.md").read_text()
     block = re.search(r"<!-- summary-schema -->\s*```json\n(.*?)```", text, re.S)
     assert block, "docs/outputs.md lacks the summary schema block"
     assert json.loads(block.group(1)) == SUMMARY_SCHEMA

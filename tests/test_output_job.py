@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import PAPER_JOB as JOB
 
 from rmp import planning
 from rmp.job import load_job
@@ -17,9 +17,6 @@ from rmp.pipeline import Plans, write_outputs
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 from rmp.settings import PlanOptions, resolve_settings
 from rmp.verify import verify_program
-
-ROOT = Path(__file__).resolve().parents[1]
-JOB = ROOT / "jobs/paper_square/job.aml"
 
 
 @pytest.fixture(scope="module")

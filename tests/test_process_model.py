@@ -1,15 +1,12 @@
 """Eq. 2 process frames and the materials table."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import CELLS
 
 from rmp.errors import InputError
 from rmp.process import build_process_model, find_material, load_materials, read_process_xml
 from rmp.resource import matrix_from_abc
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _model(tmp_path, a_nom=0.0, offset=(0.0, 0.0, 0.0), b=0.0, c=0.0, lo=-180, hi=180):
@@ -31,7 +28,7 @@ def _model(tmp_path, a_nom=0.0, offset=(0.0, 0.0, 0.0), b=0.0, c=0.0, lo=-180, h
 </ProcessFrameConstraints></Process>"""
     f = tmp_path / "p.xml"
     f.write_text(text)
-    mats = load_materials(ROOT / "cells" / "materials.toml")
+    mats = load_materials(CELLS / "materials.toml")
     return build_process_model(read_process_xml(f), find_material(mats, "st 44 / s275jr", None))
 
 
@@ -65,7 +62,7 @@ def test_eq2_with_fixed_values_uses_kuka_euler(tmp_path):
 
 
 def test_materials_table_is_complete_and_sourced():
-    mats = load_materials(ROOT / "cells" / "materials.toml")
+    mats = load_materials(CELLS / "materials.toml")
     names = {m.name for m in mats.values()}
     assert {
         "St 44 / S275JR",

@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 import trimesh
+from conftest import JOBS
 
 from rmp.product import feature_edges, load_stl
 from rmp.product.features import FeatureEdge
-
-JOBS = __import__("pathlib").Path(__file__).resolve().parents[1] / "jobs"
 
 
 def _roundtrip(mesh, tmp_path, name="m.stl"):

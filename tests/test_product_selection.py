@@ -1,14 +1,12 @@
 """Edge selection: by id / by snapped coordinates, direction, machined face, path checks."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import JOBS
 
 from rmp.errors import InputError
 from rmp.product import EdgeRequest, feature_edges, load_stl, parse_face, select_edges
 
-JOBS = Path(__file__).resolve().parents[1] / "jobs"
 A, B, C, D = (
     np.array(p, float) for p in ([-43, -43, 59], [43, -43, 59], [43, 43, 59], [-43, 43, 59])
 )

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 
 # --- product, process, job ------------------------------------------------------------------
+#: A cell's Home joint position within this of a joint limit (rad) is inside the range.
+HOME_LIMIT_TOL_RAD = 1e-9
 
 
 # --- RMP space and planning -----------------------------------------------------------------

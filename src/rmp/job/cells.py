@@ -33,6 +33,7 @@ from rmp.io.safexml import read_xml, resolve_ref
 from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Cutter, Table
 from rmp.resource import load_end_effector, load_robot
+from rmp.tolerances import HOME_LIMIT_TOL_RAD
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
 DEFAULT_GRAVITY_MM_S2 = np.array([0.0, 0.0, -9810.0])
@@ -81,17 +82,8 @@ def _int_in(el, name, path, lo, hi, default):
     return v
 
 
-def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
-    """Read a cell AML file and the robot and tool files it references.
-
-    Raises
-    ------
-    InputError
-        Hostile or malformed XML, missing elements or attributes, references outside the
-        library, bad values, or a robot/tool file the resource loaders reject.
-    """
-    p = Path(path)
-    root_dir = Path(cells_root).resolve()
+def _cell_element(p: Path):
+    """The cell file's one top-level InternalElement and the cell's name."""
     root = read_xml(p, what="cell file")
     caex.check_caex_root(root, p)
     tops = caex.instance_elements(root)
@@ -99,36 +91,51 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         raise InputError(
             f"a cell file needs exactly one top-level InternalElement, has {len(tops)}", p
         )
-    cell_ie = tops[0]
-    name = cell_ie.get("Name") or p.parent.name
+    return tops[0], tops[0].get("Name") or p.parent.name
 
-    robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
-    T_world_base = frame_pose(robot_ie, p)
-    T_world_base = np.eye(4) if T_world_base is None else T_world_base
-    robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
-    robot = load_robot(robot_path)
 
-    tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
-    tool_path = _ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES)
-    end_effector = load_end_effector(tool_path)
-    cutter = None
+def _cutter(tool_ie, p: Path) -> Cutter | None:
+    """The tool's optional ``Cutter`` attribute (Name, Diameter > 0, NrTeeth ≥ 1)."""
     cut = caex.attribute(tool_ie, "Cutter", p)
-    if cut is not None:
-        dia = caex.attr_quantity(cut, "Diameter", "length", p, required=True)
-        if not dia > 0:
-            raise InputError(f"cutter diameter must be > 0 (got {dia:g})", p)
-        teeth = caex.attr_int(cut, "NrTeeth", p)
-        if teeth is not None and teeth < 1:
-            raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", p)
-        cutter = Cutter(caex.attr_str(cut, "Name", p, default="cutter"), dia, teeth)
+    if cut is None:
+        return None
+    dia = caex.attr_quantity(cut, "Diameter", "length", p, required=True)
+    if not dia > 0:
+        raise InputError(f"cutter diameter must be > 0 (got {dia:g})", p)
+    teeth = caex.attr_int(cut, "NrTeeth", p)
+    if teeth is not None and teeth < 1:
+        raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", p)
+    return Cutter(caex.attr_str(cut, "Name", p, default="cutter"), dia, teeth)
 
+
+def _gravity_base(cell_ie, p: Path, T_world_base: np.ndarray) -> np.ndarray:
+    """The cell's ``Gravity`` (world frame, about 9.81 m/s²) in the robot base, mm/s², (3,)."""
     g_world = caex.vector_attr(cell_ie, "Gravity", "acceleration", p)
     g_world = DEFAULT_GRAVITY_MM_S2 if g_world is None else g_world
     g_norm = float(np.linalg.norm(g_world))
     if not 9000.0 <= g_norm <= 10500.0:
         raise InputError(f"Gravity has magnitude {g_norm / 1000:g} m/s^2 (expected about 9.81)", p)
-    gravity_base = T_world_base[:3, :3].T @ g_world
+    return T_world_base[:3, :3].T @ g_world
 
+
+def _home_rad(ctrl, p: Path, robot) -> np.ndarray:
+    """The controller's ``Home`` (A1..A6, rad; default the robot's), inside the joint limits."""
+    home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
+    home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
+    q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    outside = (home < q_min - HOME_LIMIT_TOL_RAD) | (home > q_max + HOME_LIMIT_TOL_RAD)
+    if np.any(outside):
+        bad = int(np.flatnonzero(outside)[0])
+        raise InputError(
+            f"Home A{bad + 1} = {np.degrees(home[bad]):g} deg is outside the robot's range "
+            f"[{np.degrees(q_min[bad]):g}, {np.degrees(q_max[bad]):g}] deg",
+            p,
+        )
+    return home
+
+
+def _controller(cell_ie, p: Path, name: str, robot) -> dict:
+    """The RobotController element's settings, as keyword arguments of :class:`Cell`."""
     ctrl = caex.one_with_role(cell_ie, "RobotController", p, f"cell '{name}'")
     tool_number = _int_in(ctrl, "ToolDataIndex", p, 1, 16, 1)
     base_number = _int_in(ctrl, "BaseDataIndex", p, 0, 32, 0)
@@ -140,54 +147,78 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     if not 0.0 < approach <= 2000.0:
         raise InputError(f"SafeApproachHeight {approach:g} mm outside (0, 2000] mm", p)
     T_base_krl = frame_pose(ctrl, p, name="BaseFrame")
-    T_base_krl = np.eye(4) if T_base_krl is None else T_base_krl
-    home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
-    home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
-    q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
-    if np.any(home < q_min - 1e-9) or np.any(home > q_max + 1e-9):
-        bad = int(np.flatnonzero((home < q_min - 1e-9) | (home > q_max + 1e-9))[0])
-        raise InputError(
-            f"Home A{bad + 1} = {np.degrees(home[bad]):g} deg is outside the robot's range "
-            f"[{np.degrees(q_min[bad]):g}, {np.degrees(q_max[bad]):g}] deg",
-            p,
-        )
-    controller = caex.attr_str(ctrl, "ControllerType", p, default="KR C4")
+    return dict(
+        tool_number=tool_number,
+        base_number=base_number,
+        spindle_output=spindle_output,
+        spindle_dwell_s=float(dwell),
+        T_base_krlbase=_frozen(np.eye(4) if T_base_krl is None else T_base_krl),
+        home_rad=_frozen(_home_rad(ctrl, p, robot)),
+        approach_mm=float(approach),
+        controller=caex.attr_str(ctrl, "ControllerType", p, default="KR C4"),
+    )
 
-    table = None
+
+def _table(cell_ie, p: Path) -> Table | None:
+    """The cell's optional table (role StaticObject): top-face frame and positive size."""
     tables = caex.descendants_with_role(cell_ie, "StaticObject")
     if len(tables) > 1:
         raise InputError("a cell may have one table (role StaticObject)", p)
-    if tables:
-        t = tables[0]
-        T_table = frame_pose(t, p)
-        size = caex.vector_attr(t, "Size", "length", p)
-        if size is not None and np.any(size <= 0):
-            raise InputError("table Size must be positive", p)
-        table = Table(
-            t.get("Name") or "table",
-            np.eye(4) if T_table is None else T_table,
-            np.zeros(3) if size is None else size,
-        )
+    if not tables:
+        return None
+    t = tables[0]
+    T_table = frame_pose(t, p)
+    size = caex.vector_attr(t, "Size", "length", p)
+    if size is not None and np.any(size <= 0):
+        raise InputError("table Size must be positive", p)
+    return Table(
+        t.get("Name") or "table",
+        np.eye(4) if T_table is None else T_table,
+        np.zeros(3) if size is None else size,
+    )
 
-    for a in (T_world_base, gravity_base, T_base_krl, home):
-        a.setflags(write=False)
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
+    """Read a cell AML file and the robot and tool files it references.
+
+    Raises
+    ------
+    InputError
+        Hostile or malformed XML, missing elements or attributes, references outside the
+        library, bad values, or a robot/tool file the resource loaders reject.
+    """
+    p = Path(path)
+    root_dir = Path(cells_root).resolve()
+    cell_ie, name = _cell_element(p)
+
+    robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
+    T_world_base = frame_pose(robot_ie, p)
+    T_world_base = np.eye(4) if T_world_base is None else T_world_base
+    robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
+    robot = load_robot(robot_path)
+
+    tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
+    tool_path = _ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES)
+    end_effector = load_end_effector(tool_path)
+    cutter = _cutter(tool_ie, p)
+    gravity_base = _gravity_base(cell_ie, p, T_world_base)
+    controller = _controller(cell_ie, p, name, robot)
+    table = _table(cell_ie, p)
     return Cell(
         name=name,
         path=p,
         robot=robot,
         end_effector=end_effector,
-        T_world_base=T_world_base,
-        gravity_base_mm_s2=gravity_base,
-        tool_number=tool_number,
-        base_number=base_number,
-        spindle_output=spindle_output,
-        spindle_dwell_s=float(dwell),
+        T_world_base=_frozen(T_world_base),
+        gravity_base_mm_s2=_frozen(gravity_base),
         cutter=cutter,
-        T_base_krlbase=T_base_krl,
-        home_rad=home,
-        approach_mm=float(approach),
-        controller=controller,
         robot_path=robot_path,
         end_effector_path=tool_path,
         table=table,
+        **controller,
     )

@@ -33,12 +33,13 @@ from rmp.io.safexml import read_xml, resolve_ref
 from rmp.io.units import unit_factor
 from rmp.job.cells import find_cells_dir, load_cell
 from rmp.job.frames import frame_pose
-from rmp.job.model import Job
+from rmp.job.model import Cell, Job
 from rmp.process import build_process_model, find_material, load_materials, read_process_xml
 from rmp.product import (
     DEFAULT_FEATURE_ANGLE_DEG,
     DEFAULT_SNAP_TOL_MM,
     EdgeRequest,
+    ProductModel,
     build_product_model,
     feature_edges,
     load_stl,
@@ -132,54 +133,38 @@ def read_job_element(path: Path):
     return job_ie, name
 
 
-def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
-    """Read and interpret an AutomationML job (all poses in the robot base frame).
-
-    Parameters
-    ----------
-    path : path-like
-        The job ``.aml`` file.
-    cells_dir : path-like, optional
-        The cells library (default: the nearest ``cells/`` folder above the job, else the
-        library bundled with rmp).
-
-    Raises
-    ------
-    InputError
-        Anything wrong in the job, the cell, the STL, the edge selection, the process XML or the
-        material, naming the file it is in.
-    """
-    p = Path(path)
-    job_ie, name = read_job_element(p)
-    job_dir = p.resolve().parent
-    warnings: list[str] = []
-
-    # resource: the cell from the library
-    lib = find_cells_dir(p, cells_dir)
+def _load_resource(job_ie, p: Path, name: str, lib: Path) -> Cell:
+    """The job's cell: the Resource element's reference into the cells library."""
     res_ie = caex.one_with_role(job_ie, "Resource", p, f"job '{name}'")
     ref = caex.one_external_ref(res_ie, p)
     cell_path = resolve_ref(ref.uri, base_dir=lib, root=lib, source=p, what="cell")
-    cell = load_cell(cell_path, lib)
+    return load_cell(cell_path, lib)
 
-    # product: workpiece placement, STL, material, edges
-    prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
+
+def _part_placement(prod_ie, p: Path, cell: Cell) -> np.ndarray:
+    """``T_base_part (4, 4)``: the workpiece ``Frame`` in the robot base (from world or base)."""
     T_ref_part = frame_pose(prod_ie, p, required=True)
     frame_ref = (caex.attr_str(prod_ie, "FrameReference", p, default="world") or "").lower()
     if frame_ref == "world":
-        T_base_part = invert_pose(cell.T_world_base) @ T_ref_part
-    elif frame_ref in ("robot_base", "robotbase", "base"):
-        T_base_part = T_ref_part
-    else:
-        raise InputError(f"FrameReference '{frame_ref}' must be world or robot_base", p)
-    material_name = caex.attr_str(prod_ie, "Material", p, required=True)
+        return invert_pose(cell.T_world_base) @ T_ref_part
+    if frame_ref in ("robot_base", "robotbase", "base"):
+        return T_ref_part
+    raise InputError(f"FrameReference '{frame_ref}' must be world or robot_base", p)
+
+
+def _workpiece_mesh(prod_ie, p: Path, job_dir: Path):
+    """The workpiece STL (in mm) and its path; ``ModelUnit`` is checked as the job's error."""
     model_unit = caex.attr_str(prod_ie, "ModelUnit", p, default="mm")
-    unit_factor(model_unit, "length", f"ModelUnit of {caex.describe(prod_ie)}", p)  # job's error
+    unit_factor(model_unit, "length", f"ModelUnit of {caex.describe(prod_ie)}", p)
     stl_ref = caex.one_external_ref(prod_ie, p, STL_MIMES)
     stl_path = resolve_ref(
         stl_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="workpiece STL"
     )
-    mesh = load_stl(stl_path, model_unit)
+    return load_stl(stl_path, model_unit), stl_path
 
+
+def _machining_path(prod_ie, p: Path, mesh) -> tuple[float, float, tuple, tuple]:
+    """The MachiningPath element: feature angle, snap tolerance, feature edges, selection."""
     paths = [
         c for c in caex.children(prod_ie, "InternalElement") if c.get("Name") == "MachiningPath"
     ]
@@ -200,40 +185,95 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         raise InputError(f"SnapTolerance {tol:g} mm outside [1e-6, 10] mm", p)
     edges = feature_edges(mesh, angle)
     selected = select_edges(edges, _edge_requests(path_ie, p), tol, p)
+    return float(angle), float(tol), edges, selected
 
-    settings = _settings(job_ie, p, warnings)
+
+def _place_product(selected, T_base_part: np.ndarray, l_units: int, p: Path) -> ProductModel:
+    """Algorithm 1's product model in the robot base; a degenerate placement is bad input."""
     try:
-        product = build_product_model(selected, T_base_part, settings["l"])
+        return build_product_model(selected, T_base_part, l_units)
     except ValueError as exc:  # e.g. an edge that vanishes numerically after the placement
         raise InputError(
             f"the machining path cannot be placed in the robot base: {exc}", p
         ) from None
 
-    # process: XML next to the job, material from the library
+
+def _load_process(
+    job_ie,
+    p: Path,
+    name: str,
+    job_dir: Path,
+    lib: Path,
+    material_name: str,
+    cell: Cell,
+    warnings: list[str],
+):
+    """The process model (XML next to the job), its path and the material from the library."""
     proc_ie = caex.one_with_role(job_ie, "Process", p, f"job '{name}'")
     proc_ref = caex.one_external_ref(proc_ie, p, XML_MIMES)
     proc_path = resolve_ref(
         proc_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="process XML"
     )
     desc = read_process_xml(proc_path)
-    materials_path = lib / "materials.toml"
-    material = find_material(load_materials(materials_path), material_name, p)
+    material = find_material(load_materials(lib / "materials.toml"), material_name, p)
     cutter_d = None if cell.cutter is None else cell.cutter.diameter_mm
     process = build_process_model(desc, material, cutter_d)
     if cell.cutter is not None and cell.cutter.teeth not in (None, process.teeth):
         warnings.append(
             f"NrToolTeeth {process.teeth} differs from the cell's cutter ({cell.cutter.teeth})"
         )
+    return process, proc_path, material
 
-    if cell.table is not None:
-        T_world_part = cell.T_world_base @ T_base_part
-        z_low = float((mesh.vertices @ T_world_part[:3, :3].T + T_world_part[:3, 3])[:, 2].min())
-        below = cell.table.top_z_world_mm - z_low
-        if below > 1.0:
-            warnings.append(
-                f"the workpiece reaches {below:.1f} mm below the top of the table "
-                f"'{cell.table.name}'"
-            )
+
+def _check_table(cell: Cell, mesh, T_base_part: np.ndarray, warnings: list[str]) -> None:
+    """Warn when the workpiece reaches more than 1 mm below the top of the cell's table."""
+    if cell.table is None:
+        return
+    T_world_part = cell.T_world_base @ T_base_part
+    z_low = float((mesh.vertices @ T_world_part[:3, :3].T + T_world_part[:3, 3])[:, 2].min())
+    below = cell.table.top_z_world_mm - z_low
+    if below > 1.0:
+        warnings.append(
+            f"the workpiece reaches {below:.1f} mm below the top of the table '{cell.table.name}'"
+        )
+
+
+def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
+    """Read and interpret an AutomationML job (all poses in the robot base frame).
+
+    Parameters
+    ----------
+    path : path-like
+        The job ``.aml`` file.
+    cells_dir : path-like, optional
+        The cells library (default: the nearest ``cells/`` folder above the job, else the
+        library bundled with rmp).
+
+    Raises
+    ------
+    InputError
+        Anything wrong in the job, the cell, the STL, the edge selection, the process XML or the
+        material, naming the file it is in.
+    """
+    p = Path(path)
+    job_ie, name = read_job_element(p)
+    job_dir = p.resolve().parent
+    lib = find_cells_dir(p, cells_dir)
+    warnings: list[str] = []
+    cell = _load_resource(job_ie, p, name, lib)
+
+    prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
+    T_base_part = _part_placement(prod_ie, p, cell)
+    material_name = caex.attr_str(prod_ie, "Material", p, required=True)
+    mesh, stl_path = _workpiece_mesh(prod_ie, p, job_dir)
+    angle, tol, edges, selected = _machining_path(prod_ie, p, mesh)
+    settings = _settings(job_ie, p, warnings)
+    product = _place_product(selected, T_base_part, settings["l"], p)
+
+    process, proc_path, material = _load_process(
+        job_ie, p, name, job_dir, lib, material_name, cell, warnings
+    )
+    _check_table(cell, mesh, T_base_part, warnings)
 
     T_base_part = np.array(T_base_part)
     T_base_part.setflags(write=False)
@@ -250,8 +290,8 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         process_path=proc_path,
         cells_dir=lib,
         T_base_part=T_base_part,
-        feature_angle_deg=float(angle),
-        snap_tol_mm=float(tol),
+        feature_angle_deg=angle,
+        snap_tol_mm=tol,
         edges=edges,
         selected=selected,
         mesh=mesh,

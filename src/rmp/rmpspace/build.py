@@ -156,6 +156,84 @@ def _corner_shift_deg(R_end: np.ndarray, R_next: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(M[1, 0], M[0, 0])))
 
 
+@dataclass(frozen=True)
+class _MapLayers:
+    """Cost, deviation and validity layers of the (k, δα) grid, shape (n_k, n_a[, 3])."""
+
+    cost: np.ndarray
+    dx: np.ndarray
+    reach: np.ndarray
+    limits: np.ndarray
+    wrist: np.ndarray
+
+
+def _evaluate_grid(
+    job: Job,
+    space: RmpSpace,
+    k: np.ndarray,
+    dalpha: np.ndarray,
+    status: int,
+    margin: float,
+    on_progress=None,
+) -> _MapLayers:
+    """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time."""
+    n_k, n_a = len(k), len(dalpha)
+    out = _MapLayers(
+        np.empty((n_k, n_a)),
+        np.empty((n_k, n_a, 3)),
+        np.empty((n_k, n_a), bool),
+        np.empty((n_k, n_a), bool),
+        np.empty((n_k, n_a), bool),
+    )
+    rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
+    for r0 in range(0, n_k, rows_per_chunk):
+        r1 = min(n_k, r0 + rows_per_chunk)
+        T = space.grid_transform(k[r0:r1], dalpha).reshape(-1, 4, 4)
+        c, d, re, li, wr = _evaluate(job, T, status, margin)
+        out.cost[r0:r1] = c.reshape(r1 - r0, n_a)
+        out.dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
+        out.reach[r0:r1] = re.reshape(r1 - r0, n_a)
+        out.limits[r0:r1] = li.reshape(r1 - r0, n_a)
+        out.wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
+        if on_progress is not None:
+            on_progress(r1, n_k)
+    return out
+
+
+def _corner_turns(
+    job: Job,
+    space: RmpSpace,
+    k: np.ndarray,
+    edge: np.ndarray,
+    junction_rows: np.ndarray,
+    step_deg: float,
+    status: int,
+    margin: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The in-place corner turns: a full circle of tool rotations at each junction row.
+
+    Sampled in the frame of the ending edge at the corner point, with the map's δα step.
+
+    Returns corner_alpha (n_c,), corner_cost (n_j, n_c), corner_valid (n_j, n_c) and the frame
+    change ψ of each corner (n_j,) (see :func:`_corner_shift_deg`).
+    """
+    n_c = int(round(360.0 / step_deg))
+    corner_alpha = -180.0 + np.arange(n_c) * step_deg
+    n_j = len(junction_rows)
+    corner_cost = np.empty((n_j, n_c))
+    corner_valid = np.empty((n_j, n_c), bool)
+    corner_shift = np.empty(n_j)
+    if n_j:
+        T = space.grid_transform(k[junction_rows], corner_alpha).reshape(-1, 4, 4)
+        c, _, _, li, wr = _evaluate(job, T, status, margin)
+        corner_cost[:] = c.reshape(n_j, n_c)
+        corner_valid[:] = (li & wr).reshape(n_j, n_c)
+        rotations = space.product.rotations
+        for j, i in enumerate(junction_rows):
+            corner_shift[j] = _corner_shift_deg(rotations[edge[i]], rotations[edge[i + 1]])
+    return corner_alpha, corner_cost, corner_valid, corner_shift
+
+
 def build_costmap(
     job: Job,
     space: RmpSpace | None = None,
@@ -192,64 +270,27 @@ def build_costmap(
     k, dalpha = grid_axes(space, grid, grid_source or job.path)
     status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
-    n_k, n_a = len(k), len(dalpha)
-
-    cost = np.empty((n_k, n_a))
-    dx = np.empty((n_k, n_a, 3))
-    reach = np.empty((n_k, n_a), bool)
-    limits = np.empty((n_k, n_a), bool)
-    wrist = np.empty((n_k, n_a), bool)
-    rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
-    for r0 in range(0, n_k, rows_per_chunk):
-        r1 = min(n_k, r0 + rows_per_chunk)
-        T = space.grid_transform(k[r0:r1], dalpha).reshape(-1, 4, 4)
-        c, d, re, li, wr = _evaluate(job, T, status, margin)
-        cost[r0:r1] = c.reshape(r1 - r0, n_a)
-        dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
-        reach[r0:r1] = re.reshape(r1 - r0, n_a)
-        limits[r0:r1] = li.reshape(r1 - r0, n_a)
-        wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
-        if on_progress is not None:
-            on_progress(r1, n_k)
+    layers = _evaluate_grid(job, space, k, dalpha, status, margin, on_progress)
 
     edge = np.asarray(space.product.edge_of(k), int)
     lengths = np.asarray(space.product.lengths_mm, float)
-    mm_per_k = lengths[edge] / float(space.product.l)
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
-
-    # In-place corner turns: a full circle of tool rotations at each junction, in the frame of
-    # the ending edge, at the corner point (same step as the map's δα axis).
-    step = grid.dalpha_step_deg
-    n_c = int(round(360.0 / step))
-    corner_alpha = -180.0 + np.arange(n_c) * step
-    n_j = len(junction_rows)
-    corner_cost = np.empty((n_j, n_c))
-    corner_valid = np.empty((n_j, n_c), bool)
-    corner_shift = np.empty(n_j)
-    if n_j:
-        T = space.grid_transform(k[junction_rows], corner_alpha).reshape(-1, 4, 4)
-        c, _, _, li, wr = _evaluate(job, T, status, margin)
-        corner_cost[:] = c.reshape(n_j, n_c)
-        corner_valid[:] = (li & wr).reshape(n_j, n_c)
-        for j, i in enumerate(junction_rows):
-            R_end = space.product.rotations[edge[i]]
-            R_next = space.product.rotations[edge[i + 1]]
-            corner_shift[j] = _corner_shift_deg(R_end, R_next)
-
-    valid = limits & wrist
+    corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
+        job, space, k, edge, junction_rows, grid.dalpha_step_deg, status, margin
+    )
     return CostMap(
         k=k,
         dalpha_deg=dalpha,
-        cost_mm=cost,
-        valid=valid,
-        dx_mm=dx,
+        cost_mm=layers.cost,
+        valid=layers.limits & layers.wrist,
+        dx_mm=layers.dx,
         edge=edge,
-        mm_per_k=mm_per_k,
+        mm_per_k=lengths[edge] / float(space.product.l),
         junction_rows=junction_rows,
         corner_shift_deg=corner_shift,
         corner_alpha_deg=corner_alpha,
         corner_cost_mm=corner_cost,
         corner_valid=corner_valid,
-        layers={"reachable": reach, "joint_limits": limits, "wrist": wrist},
+        layers={"reachable": layers.reach, "joint_limits": layers.limits, "wrist": layers.wrist},
         status=status,
     )

@@ -7,13 +7,19 @@ adds none (Eq. 13). Its bounds are ``k ∈ [0, n·l]`` and ``δα ∈ [δα_min,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rmp.errors import InputError
 
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rmp.job.model import Job
+    from rmp.process import ProcessModel
+    from rmp.product import ProductModel
 
-def determine_dim(product, process, resource=None) -> int:
+
+def determine_dim(product: ProductModel, process: ProcessModel, resource=None) -> int:
     """Eq. 13: dim_RMP = dim_product + dim_process + dim_resource.
 
     The product contributes its path parameter k (Algorithm 1), the process its free rotation
@@ -50,8 +56,8 @@ class RmpSpace:
         Eq. 14.
     """
 
-    product: object
-    process: object
+    product: ProductModel
+    process: ProcessModel
     dim: int
     k_min: float
     k_max: float
@@ -59,7 +65,7 @@ class RmpSpace:
     dalpha_max_deg: float
 
     @classmethod
-    def from_job(cls, job) -> RmpSpace:
+    def from_job(cls, job: Job) -> RmpSpace:
         """Interpret a job (Algorithm 2, lines 1-4)."""
         dim = determine_dim(job.product, job.process)
         k_min, k_max, a_min, a_max = determine_bounds(job.product, job.process)
@@ -100,7 +106,9 @@ class RmpSpace:
         return T_p[:, None] @ T_proc[None, :]
 
 
-def determine_bounds(product, process) -> tuple[float, float, float, float]:
+def determine_bounds(
+    product: ProductModel, process: ProcessModel
+) -> tuple[float, float, float, float]:
     """Eq. 14: ``k ∈ [0, n·l]``, ``δα ∈ [δα_min, δα_max]`` from the process XML's Range."""
     a_min, a_max = float(process.dalpha_min_deg), float(process.dalpha_max_deg)
     if not a_min < a_max:
