@@ -40,9 +40,10 @@ def _one_error_line(proc) -> str:
     return lines[0]
 
 
-def _verify_cli(out: Path, job: str) -> None:
+def _verify_cli(run, out: Path, job: str) -> None:
+    """``rmp verify`` (run by ``cli`` or ``run_rmp``) passes the program planned into ``out``."""
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    proc = run_rmp("verify", out / f"{summary['program']}.src", "--job", JOBS / job / "job.aml")
+    proc = run("verify", out / f"{summary['program']}.src", "--job", JOBS / job / "job.aml")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "✗" not in proc.stdout and "FAIL" not in proc.stdout, proc.stdout
 
@@ -51,9 +52,9 @@ def _verify_cli(out: Path, job: str) -> None:
     "job",
     SHIPPED_JOBS,
 )
-def test_baseline_planner_is_refused_as_infeasible_or_its_program_verifies(job, tmp_path):
+def test_baseline_planner_is_refused_as_infeasible_or_its_program_verifies(cli, job, tmp_path):
     out = tmp_path / "out"
-    proc = run_rmp(
+    proc = cli(
         "plan", JOBS / job / "job.aml", "--out", out, "--planner", "none", "--quiet", "--no-plots"
     )
     if proc.returncode == 3:
@@ -62,7 +63,7 @@ def test_baseline_planner_is_refused_as_infeasible_or_its_program_verifies(job, 
         assert not out.exists() or not any(out.iterdir())
         return
     assert proc.returncode == 0, proc.stderr
-    _verify_cli(out, job)
+    _verify_cli(cli, out, job)
 
 
 def _plan_cli(job: str, out: Path):
@@ -70,7 +71,7 @@ def _plan_cli(job: str, out: Path):
 
 
 @pytest.mark.parametrize("job", SHIPPED_JOBS)
-def test_two_runs_in_separate_processes_give_identical_bytes_and_verify(job, tmp_path):
+def test_two_runs_in_separate_processes_give_identical_bytes_and_verify(cli, job, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     with ThreadPoolExecutor(max_workers=2) as pool:
         pa, pb = pool.map(lambda o: _plan_cli(job, o), (a, b))
@@ -80,7 +81,7 @@ def test_two_runs_in_separate_processes_give_identical_bytes_and_verify(job, tmp
     for name in names:
         assert (a / name).read_bytes() == (b / name).read_bytes(), f"{job}: {name} differs"
     assert sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
-    _verify_cli(a, job)
+    _verify_cli(cli, a, job)
 
 
 # --------------------------------------------------------------------------------------------

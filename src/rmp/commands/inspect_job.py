@@ -5,9 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
+
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rich.table import Table
+
+    from rmp.job import Cell, Job
+    from rmp.process import Material
 
 
 def _r(x, nd: int = 6):
@@ -18,11 +25,9 @@ def _r(x, nd: int = 6):
     return [_r(v, nd) for v in a]
 
 
-def inspect_document(job) -> dict:
-    """The JSON document ``rmp inspect --json`` prints for a loaded :class:`~rmp.job.Job`."""
-    from rmp.resource import abc_from_matrix
-
-    prod, proc, cell = job.product, job.process, job.cell
+def _product_doc(job: Job) -> dict:
+    """The ``product`` part: placement, feature settings and every selected edge."""
+    prod = job.product
     l = prod.l
     edges = [
         {
@@ -38,8 +43,99 @@ def inspect_document(job) -> dict:
         }
         for m in range(prod.n_edges)
     ]
-    mat = proc.material
+    return {
+        "stl": str(job.workpiece_path),
+        "T_base_part": _r(job.T_base_part),
+        "feature_angle_deg": job.feature_angle_deg,
+        "snap_tolerance_mm": job.snap_tol_mm,
+        "n_edges": prod.n_edges,
+        "l": l,
+        "k_max": prod.k_max,
+        "edges": edges,
+    }
+
+
+def _material_doc(mat: Material | None) -> dict | None:
+    if mat is None:
+        return None
+    return {
+        "name": mat.name,
+        "kc11_N_mm2": mat.kc11_N_mm2,
+        "mc": mat.mc,
+        "kr_kt": mat.kr_kt,
+        "ka_kt": mat.ka_kt,
+        "source": mat.source,
+        "assumption": mat.assumption,
+    }
+
+
+def _process_doc(job: Job) -> dict:
+    """The ``process`` part: cutting data, the force of section 4.2.1 and Eq. 2's frame."""
+    proc = job.process
+    return {
+        "xml": str(job.process_path),
+        "name": proc.name,
+        "mode": proc.mode,
+        "spindle_speed_rpm": _r(proc.spindle_speed_rpm),
+        "feed_mm_min": _r(proc.feed_mm_min),
+        "entering_feed_mm_min": _r(proc.entering_feed_mm_min),
+        "depth_mm": _r(proc.depth_mm),
+        "radial_engagement_mm": _r(proc.radial_engagement_mm),
+        "tool_diameter_mm": _r(proc.tool_diameter_mm),
+        "teeth": proc.teeth,
+        "feed_per_tooth_mm": _r(proc.feed_per_tooth_mm),
+        "engagement_deg": _r(proc.engagement_deg),
+        "mean_chip_mm": _r(proc.mean_chip_mm),
+        "kc_N_mm2": _r(proc.kc_N_mm2, 3),
+        "force_N": _r(proc.force_N, 3),
+        "force_vector_N": _r(proc.force_vector_N, 3),
+        "engaged_teeth": _r(proc.engaged_teeth),
+        "cutting_speed_m_min": _r(proc.cutting_speed_m_min),
+        "cutting_power_W": _r(proc.cutting_power_W, 3),
+        "offset_mm": _r(proc.offset_mm),
+        "offset_abc_deg": _r(proc.offset_abc_deg),
+        "dalpha_min_deg": _r(proc.dalpha_min_deg),
+        "dalpha_max_deg": _r(proc.dalpha_max_deg),
+        "material": _material_doc(proc.material),
+    }
+
+
+def _resource_doc(cell: Cell) -> dict:
+    """The ``resource`` part: robot, tool, cutter and the controller settings of the cell."""
+    from rmp.resource import abc_from_matrix
+
     ee = cell.end_effector
+    tool_abc = abc_from_matrix(ee.T_flange_tcp[:3, :3])
+    return {
+        "cell": cell.name,
+        "cell_path": str(cell.path),
+        "robot": cell.robot.name,
+        "robot_path": str(cell.robot_path),
+        "tool": ee.name,
+        "tool_path": str(cell.end_effector_path),
+        "tool_data": _r(np.concatenate([ee.T_flange_tcp[:3, 3], tool_abc])),
+        "cutter": None
+        if cell.cutter is None
+        else {
+            "name": cell.cutter.name,
+            "diameter_mm": cell.cutter.diameter_mm,
+            "teeth": cell.cutter.teeth,
+        },
+        "T_world_base": _r(cell.T_world_base),
+        "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
+        "controller": cell.controller,
+        "tool_number": cell.tool_number,
+        "base_number": cell.base_number,
+        "T_base_krlbase": _r(cell.T_base_krlbase),
+        "spindle_output": cell.spindle_output,
+        "spindle_dwell_s": cell.spindle_dwell_s,
+        "home_deg": _r(np.degrees(cell.home_rad)),
+        "approach_mm": cell.approach_mm,
+    }
+
+
+def inspect_document(job: Job) -> dict:
+    """The JSON document ``rmp inspect --json`` prints for a loaded :class:`~rmp.job.Job`."""
     return {
         "job": {
             "name": job.name,
@@ -48,97 +144,20 @@ def inspect_document(job) -> dict:
             "settings": job.settings,
             "warnings": list(job.all_warnings()),
         },
-        "product": {
-            "stl": str(job.workpiece_path),
-            "T_base_part": _r(job.T_base_part),
-            "feature_angle_deg": job.feature_angle_deg,
-            "snap_tolerance_mm": job.snap_tol_mm,
-            "n_edges": prod.n_edges,
-            "l": l,
-            "k_max": prod.k_max,
-            "edges": edges,
-        },
-        "process": {
-            "xml": str(job.process_path),
-            "name": proc.name,
-            "mode": proc.mode,
-            "spindle_speed_rpm": _r(proc.spindle_speed_rpm),
-            "feed_mm_min": _r(proc.feed_mm_min),
-            "entering_feed_mm_min": _r(proc.entering_feed_mm_min),
-            "depth_mm": _r(proc.depth_mm),
-            "radial_engagement_mm": _r(proc.radial_engagement_mm),
-            "tool_diameter_mm": _r(proc.tool_diameter_mm),
-            "teeth": proc.teeth,
-            "feed_per_tooth_mm": _r(proc.feed_per_tooth_mm),
-            "engagement_deg": _r(proc.engagement_deg),
-            "mean_chip_mm": _r(proc.mean_chip_mm),
-            "kc_N_mm2": _r(proc.kc_N_mm2, 3),
-            "force_N": _r(proc.force_N, 3),
-            "force_vector_N": _r(proc.force_vector_N, 3),
-            "engaged_teeth": _r(proc.engaged_teeth),
-            "cutting_speed_m_min": _r(proc.cutting_speed_m_min),
-            "cutting_power_W": _r(proc.cutting_power_W, 3),
-            "offset_mm": _r(proc.offset_mm),
-            "offset_abc_deg": _r(proc.offset_abc_deg),
-            "dalpha_min_deg": _r(proc.dalpha_min_deg),
-            "dalpha_max_deg": _r(proc.dalpha_max_deg),
-            "material": None
-            if mat is None
-            else {
-                "name": mat.name,
-                "kc11_N_mm2": mat.kc11_N_mm2,
-                "mc": mat.mc,
-                "kr_kt": mat.kr_kt,
-                "ka_kt": mat.ka_kt,
-                "source": mat.source,
-                "assumption": mat.assumption,
-            },
-        },
-        "resource": {
-            "cell": cell.name,
-            "cell_path": str(cell.path),
-            "robot": cell.robot.name,
-            "robot_path": str(cell.robot_path),
-            "tool": ee.name,
-            "tool_path": str(cell.end_effector_path),
-            "tool_data": _r(
-                np.concatenate([ee.T_flange_tcp[:3, 3], abc_from_matrix(ee.T_flange_tcp[:3, :3])])
-            ),
-            "cutter": None
-            if cell.cutter is None
-            else {
-                "name": cell.cutter.name,
-                "diameter_mm": cell.cutter.diameter_mm,
-                "teeth": cell.cutter.teeth,
-            },
-            "T_world_base": _r(cell.T_world_base),
-            "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
-            "controller": cell.controller,
-            "tool_number": cell.tool_number,
-            "base_number": cell.base_number,
-            "T_base_krlbase": _r(cell.T_base_krlbase),
-            "spindle_output": cell.spindle_output,
-            "spindle_dwell_s": cell.spindle_dwell_s,
-            "home_deg": _r(np.degrees(cell.home_rad)),
-            "approach_mm": cell.approach_mm,
-        },
+        "product": _product_doc(job),
+        "process": _process_doc(job),
+        "resource": _resource_doc(job.cell),
     }
 
 
-def _tables(doc: dict) -> None:
-    from rich.console import Console
+def _fmt(v) -> str:
+    return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+
+
+def _product_table(prod: dict) -> Table:
+    """The selected edges in the robot base frame."""
     from rich.table import Table
 
-    con = Console(highlight=False)
-
-    def fmt(v):
-        return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
-
-    job, prod, proc, res = doc["job"], doc["product"], doc["process"], doc["resource"]
-    con.print(
-        f"[bold]job[/bold] {job['name']}  material {job['material']}  cell {res['cell']}",
-        markup=True,
-    )
     t = Table(
         title=f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
         "(robot base frame, mm)",
@@ -152,12 +171,17 @@ def _tables(doc: dict) -> None:
             e["label"],
             e["id"],
             f"{e['k_start']}..{e['k_end']}",
-            fmt(e["start"]),
-            fmt(e["end"]),
+            _fmt(e["start"]),
+            _fmt(e["end"]),
             f"{e['length_mm']:.3f}",
-            fmt(e["tool_axis"]),
+            _fmt(e["tool_axis"]),
         )
-    con.print(t)
+    return t
+
+
+def _process_table(proc: dict) -> Table:
+    """Cutting data and force of the process."""
+    from rich.table import Table
 
     t = Table(title=f"process: {proc['name']} ({proc['mode']})", title_justify="left")
     t.add_column("quantity")
@@ -175,11 +199,11 @@ def _tables(doc: dict) -> None:
         ("mean chip h_m", f"{proc['mean_chip_mm']:.4f} mm"),
         ("k_c", f"{proc['kc_N_mm2']:.1f} N/mm^2"),
         ("force F per engaged edge", f"{proc['force_N']:.2f} N"),
-        ("mean force vector (x feed, z tool)", fmt(proc["force_vector_N"]) + " N"),
+        ("mean force vector (x feed, z tool)", _fmt(proc["force_vector_N"]) + " N"),
         ("cutting power", f"{proc['cutting_power_W']:.1f} W"),
         (
             "process frame offset",
-            fmt(proc["offset_mm"]) + " mm, ABC " + fmt(proc["offset_abc_deg"]) + " deg",
+            _fmt(proc["offset_mm"]) + " mm, ABC " + _fmt(proc["offset_abc_deg"]) + " deg",
         ),
         ("free rotation δα", f"[{proc['dalpha_min_deg']:g}, {proc['dalpha_max_deg']:g}] deg"),
     ]
@@ -188,7 +212,12 @@ def _tables(doc: dict) -> None:
         rows.append(("material", f"{m['name']}: k_c1.1 {m['kc11_N_mm2']:g}, m_c {m['mc']:g}"))
     for r in rows:
         t.add_row(*r)
-    con.print(t)
+    return t
+
+
+def _resource_table(res: dict) -> Table:
+    """Robot, tool and controller settings of the cell."""
+    from rich.table import Table
 
     t = Table(title=f"resource: {res['cell']}", title_justify="left")
     t.add_column("item")
@@ -208,14 +237,28 @@ def _tables(doc: dict) -> None:
             else f"{res['cutter']['name']} (D {res['cutter']['diameter_mm']:g} mm)",
         ),
         ("base", f"BASE_DATA[{res['base_number']}]"),
-        ("robot base in world", fmt(np.asarray(res["T_world_base"])[:3, 3]) + " mm"),
-        ("gravity (base)", fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
+        ("robot base in world", _fmt(np.asarray(res["T_world_base"])[:3, 3]) + " mm"),
+        ("gravity (base)", _fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
         ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
-        ("home", fmt(res["home_deg"]) + " deg"),
+        ("home", _fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
     ):
         t.add_row(*r)
-    con.print(t)
+    return t
+
+
+def _tables(doc: dict) -> None:
+    from rich.console import Console
+
+    con = Console(highlight=False)
+    job, res = doc["job"], doc["resource"]
+    con.print(
+        f"[bold]job[/bold] {job['name']}  material {job['material']}  cell {res['cell']}",
+        markup=True,
+    )
+    con.print(_product_table(doc["product"]))
+    con.print(_process_table(doc["process"]))
+    con.print(_resource_table(res))
 
 
 def inspect(
