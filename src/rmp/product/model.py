@@ -12,9 +12,14 @@ edge m is index m−1.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rmp.product.selection import SelectedEdge
 
 
 def edge_rotation(direction, tool_axis) -> np.ndarray:
@@ -133,7 +138,9 @@ class ProductModel:
         return T
 
 
-def build_product_model(selected, T_base_part, l: int = 100) -> ProductModel:
+def build_product_model(
+    selected: Sequence[SelectedEdge], T_base_part: np.ndarray, l: int = 100
+) -> ProductModel:
     """Algorithm 1 from selected edges (STL frame, :class:`~rmp.product.SelectedEdge`) placed in
     the robot base by ``T_base_part`` (4, 4): positions, directions and tool axes transformed."""
     T = np.asarray(T_base_part, float)

@@ -9,6 +9,7 @@ joint limits, wrist-singularity margin |A5| ≥ margin.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -174,7 +175,7 @@ def _evaluate_grid(
     dalpha: np.ndarray,
     status: int,
     margin: float,
-    on_progress=None,
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> _MapLayers:
     """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time."""
     n_k, n_a = len(k), len(dalpha)
@@ -238,7 +239,7 @@ def build_costmap(
     job: Job,
     space: RmpSpace | None = None,
     grid: GridSpec | None = None,
-    on_progress=None,
+    on_progress: Callable[[int, int], None] | None = None,
     grid_source: str | None = None,
     status: int | None = None,
 ) -> CostMap:
