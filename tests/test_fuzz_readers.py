@@ -293,6 +293,47 @@ def test_fuzz_job_aml(job, workspace):
     seen.check()
 
 
+#: Every PlanningSettings attribute, so the fuzzer mutates each of them (the shipped jobs set only
+#: a few).
+ALL_SETTINGS = (
+    '<Attribute Name="PlanningSettings">'
+    '<Attribute Name="Status" AttributeDataType="xs:int"><Value>2</Value></Attribute>'
+    '<Attribute Name="WristMargin" Unit="deg" AttributeDataType="xs:double"><Value>5</Value>'
+    "</Attribute>"
+    '<Attribute Name="CornerSpeed" Unit="deg/s" AttributeDataType="xs:double"><Value>30</Value>'
+    "</Attribute>"
+    '<Attribute Name="BlendDistance" Unit="mm" AttributeDataType="xs:double"><Value>0.5</Value>'
+    "</Attribute>"
+)
+
+
+def test_fuzz_planning_settings(workspace):
+    from rmp.settings import PlanOptions, resolve_settings
+
+    folder, lib = workspace / "jobs" / "paper_square", workspace / "cells"
+    text = (JOBS / "paper_square" / "job.aml").read_text(encoding="utf-8")
+    original = text.replace('<Attribute Name="PlanningSettings">', ALL_SETTINGS, 1).encode()
+    assert b"BlendDistance" in original
+
+    @fuzz_settings(120)
+    @given(mutated_xml(original, AML_ATTRS))
+    def run(data):
+        (folder / "job.aml").write_bytes(data)
+        loaded = read_or_refuse(lambda: load_job(folder / "job.aml", cells_dir=lib), seen)
+        if loaded is not None:
+            s = resolve_settings(loaded, PlanOptions(planner="grid"))
+            assert 0.1 <= s.corner_speed_deg_s <= 500 and 0 <= s.blend_mm <= 10
+            assert s.status is None or 0 <= s.status <= 7
+            assert 0 <= s.wrist_margin_deg <= 45 and s.dk > 0 and s.dalpha_step_deg > 0
+
+    seen = Outcomes()
+    try:
+        run()
+    finally:
+        (folder / "job.aml").write_bytes((JOBS / "paper_square" / "job.aml").read_bytes())
+    seen.check()
+
+
 def test_fuzz_cell_aml(workspace):
     lib = workspace / "cells"
     cell_file = lib / "kr270_milling" / "cell.aml"

@@ -141,7 +141,8 @@ def unit_factor(unit: str | None, kind: str, what: str, path: str | PathLike | N
     key = "" if unit is None else str(unit).strip().lower()
     if key not in table:
         known = ", ".join(sorted(k for k in table if k)) or "none"
-        raise InputError(f"{what}: unknown {kind} unit '{unit}' (use one of: {known})", path)
+        label = kind.replace("_", " ")
+        raise InputError(f"{what}: unknown {label} unit '{unit}' (use one of: {known})", path)
     return table[key]
 
 
