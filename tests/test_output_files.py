@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from conftest import DOCS
 
-from rmp.errors import InputError
+from rmp.errors import EXIT_ENVIRONMENT, EnvironmentFault, InputError
 from rmp.output import (
     SUMMARY_SCHEMA,
     atomic_output_dir,
@@ -123,7 +123,9 @@ def test_atomic_dir_replaces_outputs_and_removes_stale_parts(tmp_path):
     assert _leftovers(tmp_path, "job") == []
 
 
-def test_atomic_dir_file_held_open_is_bad_input_and_leaves_folder_unchanged(tmp_path, monkeypatch):
+def test_atomic_dir_file_held_open_is_an_environment_error_and_leaves_folder_unchanged(
+    tmp_path, monkeypatch
+):
     """Windows refuses to replace a file another program holds open (a sharing violation)."""
     import rmp.output.outdir as outdir
 
@@ -140,12 +142,12 @@ def test_atomic_dir_file_held_open_is_bad_input_and_leaves_folder_unchanged(tmp_
         real_replace(src, dst)
 
     monkeypatch.setattr(outdir.os, "replace", replace)
-    with pytest.raises(InputError) as err:
+    with pytest.raises(EnvironmentFault) as err:
         with atomic_output_dir(out) as tmp:
             for name in ("a.src", "b.csv", "c.json"):
                 (tmp / name).write_text("new " + name)
-    assert err.value.exit_code == 2 and err.value.path == str(out / "b.csv")
-    assert "cannot access the file" in err.value.message and "open" in err.value.message
+    assert err.value.exit_code == EXIT_ENVIRONMENT and err.value.path == str(out / "b.csv")
+    assert "while replacing it" in err.value.message and "open" in err.value.message
     assert _snapshot(out) == before
     assert _leftovers(tmp_path, "job") == []
 

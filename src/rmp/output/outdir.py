@@ -310,10 +310,10 @@ def _commit(tmp: Path, out: Path, patterns: tuple[str, ...], shown) -> None:
             os.replace(backup / name, out / name)
         shutil.rmtree(backup, ignore_errors=True)
         if isinstance(exc, PermissionError):  # Windows: the file is open in another program
-            raise InputError(
-                f"cannot replace the file: {exc.strerror} (on Windows: is it open in another "
-                "program? close it and run again)",
+            raise environment_fault(
+                exc,
                 failed,
+                "replacing it (on Windows: is it open in another program? close it and run again)",
             ) from None
         raise
     shutil.rmtree(backup, ignore_errors=True)
