@@ -2,27 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import NamedTuple
 
 import numpy as np
 
 from rmp.resource.robot import JointCompliance
 
-
-class ComplianceColumns(NamedTuple):
-    """Eq. 6 coefficients of :class:`JointCompliance` as (6, 1) columns, for torques laid out
-    joint by joint, shape (6, n)."""
-
-    s_a: np.ndarray
-    s_b: np.ndarray
-    s_c: np.ndarray
-    s_d: np.ndarray
-    s_e: np.ndarray
-    s_f: np.ndarray
-    s_g: np.ndarray
-    s_h: np.ndarray
-    s_min: np.ndarray
-    s_max: np.ndarray
+#: Eq. 6 coefficients of :class:`JointCompliance` as (6, 1) columns, for torques laid out joint
+#: by joint, shape (6, n): the same fields as :class:`JointCompliance`.
+ComplianceColumns = NamedTuple(
+    "ComplianceColumns", [(f.name, np.ndarray) for f in fields(JointCompliance)]
+)
 
 
 def compliance_columns(compliance: JointCompliance) -> ComplianceColumns:
