@@ -174,7 +174,8 @@ def test_path_csv_columns_and_units():
     expected = (
         "k,dalpha_deg,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg,a1_deg,a2_deg,a3_deg,a4_deg,a5_deg,a6_deg,"
         "s,t,tau1_Nm,tau2_Nm,tau3_Nm,tau4_Nm,tau5_Nm,tau6_Nm,dq1_deg,dq2_deg,dq3_deg,dq4_deg,"
-        "dq5_deg,dq6_deg,dev_mm,dev_x_mm,dev_y_mm,dev_z_mm"
+        "dq5_deg,dq6_deg,dev_mm,dev_x_mm,dev_y_mm,dev_z_mm,dev_gravity_mm,dev_process_mm,"
+        "dev_both_mm,x_cmd_mm,y_cmd_mm,z_cmd_mm,a_cmd_deg,b_cmd_deg,c_cmd_deg,residual_mm"
     )
     assert ",".join(rows[0]) == expected
     assert len(rows) == n + 1
@@ -188,6 +189,9 @@ def test_path_csv_columns_and_units():
     assert float(r["dq2_deg"]) == pytest.approx(-2e-3) and float(r["dq6_deg"]) == 5e-4
     assert float(r["dev_mm"]) == pytest.approx(0.13, abs=1e-6)
     assert r["dev_z_mm"] == "0.120000"
+    # without compensation the programmed pose is the nominal one and the residual the deviation
+    assert (r["x_cmd_mm"], r["c_cmd_deg"], r["residual_mm"]) == (r["x_mm"], r["c_deg"], r["dev_mm"])
+    assert r["dev_gravity_mm"] == "nan"  # no split given
     assert text.endswith("\n") and "\r" not in text
 
 

@@ -17,21 +17,21 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 PINS = {
     "hex_boss": {
         "hex_boss.src": "d6e9549cad8013624e255ccf8cf37bc90eadde0bb6c56017b45b274921c5b401",
-        "hex_boss.dat": "ef5f3a167beb99d1c68c29447859e7376e74edba81257b783d2ace783ff4c636",
-        "path.csv": "dd66e578cfa9c27f44dc24206184900ade63bf0e18d650ebe4c249c83eb57bc2",
-        "costmap.csv": "4f631e50bb03495a1935e4eb869da8d847516a57410873968918046b4755916b",
+        "hex_boss.dat": "988a73b0cd857343f2e2ec1989d2c09a2652920b1911930cc1c9113249aa2903",
+        "path.csv": "d02e669bf6e2c0cd6ed2405275565224da28f7704995175b202dd8a6f8e9917b",
+        "costmap.csv": "fd258559681e887f51374a350312ace405dff3eacdf7310d133814b383d54cf4",
     },
     "inclined_pocket": {
-        "inclined_pocket.src": "fb756f8d2cbd19572e27274171b63586ce1e14db8112af49af3c62736bd9ed77",
-        "inclined_pocket.dat": "f79be96c5e93c89d5e5994a6efc977df53877758d421be4c828db303c0cf5038",
-        "path.csv": "2762540541bb2d6b5c9178c44cfce4041540383d1445c04821c22224a582c1c4",
-        "costmap.csv": "f6e020c5bb199a82efe4064e6f6bafc1488f29b910f077cd30567e091fa631ca",
+        "inclined_pocket.src": "bb003548b2f4735f5e5eefded646ee0ed20ad0b02d49f1a4fc4ff661040e7b85",
+        "inclined_pocket.dat": "0ff13fbea58ee249fc4f5b7105de2febfe4ee78b03100dc4e9d86833543d89a8",
+        "path.csv": "d87a794601470a71aa0a86566f28ca982cc785f75120a68fb86c128b7943f3a7",
+        "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
     "paper_square": {
-        "paper_square.src": "8153d36f36aca176261ab357b6e44d805e25309b731c781bb61fad115aeee46e",
-        "paper_square.dat": "a6b707fa8e96fabfaaa17db91c802f027a33d6696435a2bf3aba15106a5e123a",
-        "path.csv": "aa49dd28fe43790d711b245fb9dad7a0f621a81d6b33d71f7e03b94730ea098c",
-        "costmap.csv": "59add06542b811bd9591e3b3815fee642e1f2da4dc8d7076a8a04beabd2c70bf",
+        "paper_square.src": "7f1cef22ef07dfc83a57444c108adfb2b810be56f6979fbd51383992b06f9e3a",
+        "paper_square.dat": "d32292a9779b991623fb8a94b413327d2799fef8e95f8e44db2b3655be50602e",
+        "path.csv": "47d5d3db2653d3aec5a7d1eb59c2456f87c3aca6c3715635410088ebf4760828",
+        "costmap.csv": "c0b6c9d2bae58374454c4b260b8263bdb456a11a78913898f845675381e42280",
     },
 }
 

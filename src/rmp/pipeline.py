@@ -25,6 +25,12 @@ from rmp.errors import InfeasibleTaskError
 from rmp.job import Job, load_job
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
 from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
+from rmp.motion.compensation import (
+    CompensatedMotion,
+    compensate_motion,
+    cutting_stats,
+    force_error_residual,
+)
 from rmp.output import (
     atomic_output_dir,
     build_summary,
@@ -104,9 +110,11 @@ def plan_job(
         plans = run_planners(job, costmap, settings, reporter)
         reporter.stage("writing program and files")
         motion = build_motion(job, space, costmap, plans.planned, settings)
+        compensated = compensate_motion(job, motion, settings) if settings.compensate else None
         summary = write_outputs(
-            job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion
-        )
+            job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion,
+            compensated=compensated, space=space,
+        )  # fmt: skip
     return summary, Path(out_dir)
 
 
@@ -163,24 +171,28 @@ def _warnings(job: Job, plans: Plans) -> list[str]:
     return out
 
 
-def _write_tables(tmp: Path, costmap: CostMap, program: RobotProgram, loads: PathLoads) -> None:
+def _write_tables(tmp, costmap, program, loads, compensated) -> None:
     cut = is_kind(program.kind, CUTTING)
     write_costmap_csv(tmp / "costmap.csv", costmap)
+    nominal = program.T_base_tcp if compensated is None else compensated.T_nominal
     write_path_csv(
         tmp / "path.csv",
         k=program.k[cut],
         dalpha_deg=program.dalpha_deg[cut],
-        T_base_tcp=program.T_base_tcp[cut],
+        T_base_tcp=nominal[cut],
         q=program.q[cut],
         status=program.status[cut],
         turn=program.turn[cut],
         tau_Nmm=loads.tau_Nmm[cut],
         dq_rad=loads.dq_rad[cut],
         dx_mm=loads.dx_mm[cut],
+        dx_by_cause_mm=(loads.dx_gravity_mm[cut], loads.dx_process_mm[cut], loads.dx_both_mm[cut]),
+        T_cmd=program.T_base_tcp[cut],
+        residual_mm=None if compensated is None else compensated.residual_mm[cut],
     )
 
 
-def _write_plots(tmp, job, settings, costmap, plans, program, loads) -> None:
+def _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated) -> None:
     from rmp.output.plots import plot_costmap, plot_deviation
 
     labels = tuple(job.product.labels) or tuple(job.product.edge_ids)
@@ -192,14 +204,46 @@ def _write_plots(tmp, job, settings, costmap, plans, program, loads) -> None:
         tmp / "costmap.png", costmap, planned.k, planned.dalpha_deg,
         baseline.k, baseline.dalpha_deg, edge_labels=labels, title=title,
     )  # fmt: skip
+    residual = None if compensated is None else compensated.residual_mm[on_path]
     plot_deviation(
-        tmp / "deviation.png", program.k[on_path], loads.dx_mm[on_path],
+        tmp / "deviation.png", program.k[on_path], before.dx_mm[on_path],
         baseline.k, base_dx, costmap=costmap, edge_labels=labels, title=title,
-        baseline_valid=base_valid,
+        baseline_valid=base_valid, residual_mm=residual,
     )  # fmt: skip
 
 
-def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> dict:
+def _deviation_block(job: Job, program: RobotProgram, loads: PathLoads) -> dict:
+    """The deviation along the program's cutting points split by cause (summary ``deviation``)."""
+
+    def norm(dx):
+        return cutting_stats(np.linalg.norm(dx, axis=1), program.kind)
+
+    return {
+        "controller_compensation": job.cell.deflection_compensation,
+        "gravity": norm(loads.dx_gravity_mm),
+        "process": norm(loads.dx_process_mm),
+        "both": norm(loads.dx_both_mm),
+        "remaining": norm(loads.dx_mm),
+    }
+
+
+def _compensation_block(job, space, costmap, plans, program, before, compensated) -> dict:
+    """The summary ``compensation`` entry: deviation before and after, iterations, and the
+    residual under a force 20 % above the model for the plan and the baseline."""
+    kinds = program.kind
+    return {
+        "before": cutting_stats(np.linalg.norm(before.dx_mm, axis=1), kinds),
+        "after": cutting_stats(compensated.residual_mm, kinds),
+        "after_max_deg": float(np.max(compensated.residual_deg[is_kind(kinds, CUTTING)])),
+        "iterations": int(compensated.iterations),
+        "residual_force_plus20_mm": {
+            "plan": force_error_residual(job, space, costmap, plans.planned),
+            "baseline": force_error_residual(job, space, costmap, plans.baseline),
+        },
+    }
+
+
+def _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra) -> dict:
     planned, baseline = plans.planned, plans.baseline
     return build_summary(
         job=job.name,
@@ -226,6 +270,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> 
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
         warnings=_warnings(job, plans),
+        extra=extra,
     )
 
 
@@ -237,20 +282,32 @@ def write_outputs(
     costmap_seconds: float,
     plans: Plans,
     motion: Motion,
+    compensated: CompensatedMotion | None = None,
+    space: RmpSpace | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
-    summary."""
-    program = program_from_motion(job, motion, settings, plans.planned.seed, __version__)
-    loads = path_loads(job, motion)
+    summary. With ``compensated`` the program holds its pre-deflected targets."""
+    run = motion if compensated is None else compensated.motion
+    program = program_from_motion(
+        job, run, settings, plans.planned.seed, __version__, compensated=compensated is not None
+    )
+    before = path_loads(job, motion)
+    loads = before if compensated is None else path_loads(job, run)
+    extra = {"deviation": _deviation_block(job, program, loads)}
+    if compensated is not None:
+        space = space or RmpSpace.from_job(job)
+        extra["compensation"] = _compensation_block(
+            job, space, costmap, plans, program, before, compensated
+        )
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
-        _write_tables(tmp, costmap, program, loads)
+        _write_tables(tmp, costmap, program, loads, compensated)
         files += ["costmap.csv", "path.csv"]
         if settings.plots:
-            _write_plots(tmp, job, settings, costmap, plans, program, loads)
+            _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated)
             files += ["costmap.png", "deviation.png"]
         files.append("summary.json")
-        summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files)
+        summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)
         write_summary(tmp / "summary.json", summary)
     return summary

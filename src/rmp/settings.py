@@ -74,6 +74,7 @@ class PlanOptions:
     plots: bool = True
     max_lines: int = DEFAULT_MAX_LINES
     progress: bool = False
+    compensate: bool | None = None
 
     def with_(self, **changes) -> PlanOptions:
         return replace(self, **changes)
@@ -84,7 +85,8 @@ class Settings:
     """Everything a planning run of one job uses, resolved (see the module docstring).
 
     ``grid_source`` names the command-line options that set the grid steps (for error
-    messages; None when they came from the job or the defaults).
+    messages; None when they came from the job or the defaults). ``compensate``: write
+    pre-deflected targets (``--compensate`` or the job's ``Compensate``).
     """
 
     planner: Planner
@@ -103,6 +105,7 @@ class Settings:
     plots: bool
     max_lines: int
     grid_source: str | None = None
+    compensate: bool = False
 
 
 def _pick(option: float | None, job_value, default: float) -> float:
@@ -141,4 +144,7 @@ def resolve_settings(job: Job, options: PlanOptions) -> Settings:
         plots=bool(options.plots),
         max_lines=int(options.max_lines),
         grid_source="/".join(given) or None,
+        compensate=bool(
+            options.compensate if options.compensate is not None else js.get("compensate")
+        ),
     )

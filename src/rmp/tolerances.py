@@ -11,6 +11,12 @@ from __future__ import annotations
 
 
 # --- resource: kinematics, statics, compliance ----------------------------------------------
+#: Offline deflection compensation: the loaded TCP within this distance (mm) and rotation (deg)
+#: of the nominal pose (a tenth of the 1 µm and 0.001° asked for), in at most this many Newton
+#: steps.
+COMPENSATION_TOL_MM = 1e-4
+COMPENSATION_TOL_DEG = 1e-4
+COMPENSATION_MAX_ITER = 30
 
 
 # --- product, process, job ------------------------------------------------------------------

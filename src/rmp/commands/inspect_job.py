@@ -121,6 +121,7 @@ def inspect_document(job) -> dict:
             "spindle_dwell_s": cell.spindle_dwell_s,
             "home_deg": _r(np.degrees(cell.home_rad)),
             "approach_mm": cell.approach_mm,
+            "deflection_compensation": cell.deflection_compensation,
         },
     }
 
@@ -213,6 +214,7 @@ def _tables(doc: dict) -> None:
         ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
         ("home", fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
+        ("controller compensates", res["deflection_compensation"]),
     ):
         t.add_row(*r)
     con.print(t)

@@ -58,6 +58,11 @@ def plan(
         False, "--no-optimum", help="Do not compute the grid optimum beside a T-RRT plan."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Do not write the PNG plots."),
+    compensate: bool | None = typer.Option(
+        None,
+        "--compensate/--no-compensate",
+        help="Pre-deflect the targets so the loaded TCP lands on the path (default: job, off).",
+    ),
     max_lines: int = typer.Option(
         DEFAULT_MAX_LINES,
         "--max-lines",
@@ -90,6 +95,7 @@ def plan(
         plots=not no_plots,
         max_lines=max_lines,
         progress=interactive,
+        compensate=compensate,
     )
     from rmp.commands.report import run_jobs
 

@@ -3,9 +3,10 @@
 from rmp.job.cells import bundled_cells_dir, find_cells_dir, load_cell
 from rmp.job.frames import frame_pose
 from rmp.job.loader import load_job, read_job_element
-from rmp.job.model import Cell, Cutter, Job, Table
+from rmp.job.model import CONTROLLER_COMPENSATION, Cell, Cutter, Job, Table
 
 __all__ = [
+    "CONTROLLER_COMPENSATION",
     "Cell",
     "Cutter",
     "Job",

@@ -15,7 +15,9 @@ Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource
 * an element with role ``RobotController``: ``ToolDataIndex``, ``BaseDataIndex``,
   ``BaseFrame`` (Frame of BASE_DATA in the robot base; default the robot base),
   ``SpindleOutput``, ``SpindleDwell`` (time), ``Home`` (A1..A6, angles), ``SafeApproachHeight``
-  (length), ``ControllerType``;
+  (length), ``ControllerType``, ``DeflectionCompensation`` (``none``, the default, or
+  ``gravity``: the controller compensates the deflection under the robot's own weight and the
+  programmed load data);
 * optionally an element with role ``StaticObject`` (the table): ``Frame`` of the top-face centre
   in the world and ``Size`` (x, y, z).
 """
@@ -31,7 +33,7 @@ from rmp.errors import InputError
 from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.job.frames import frame_pose
-from rmp.job.model import Cell, Cutter, Table
+from rmp.job.model import CONTROLLER_COMPENSATION, Cell, Cutter, Table
 from rmp.resource import load_end_effector, load_robot
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
@@ -152,6 +154,13 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
             p,
         )
     controller = caex.attr_str(ctrl, "ControllerType", p, default="KR C4")
+    compensation = caex.attr_str(ctrl, "DeflectionCompensation", p, default="none").strip()
+    if compensation not in CONTROLLER_COMPENSATION:
+        raise InputError(
+            f"DeflectionCompensation '{compensation}' is not one of "
+            f"{', '.join(CONTROLLER_COMPENSATION)}",
+            p,
+        )
 
     table = None
     tables = caex.descendants_with_role(cell_ie, "StaticObject")
@@ -190,4 +199,5 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         robot_path=robot_path,
         end_effector_path=tool_path,
         table=table,
+        deflection_compensation=compensation,
     )

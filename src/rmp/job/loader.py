@@ -14,7 +14,8 @@ it — holding three PPR elements found by role:
 * role ``Process``: ``ExternalDataReference`` to the process XML (Listing 1 form).
 
 Optional ``PlanningSettings`` on the job element: ``l``, ``dk``, ``DalphaStep``,
-``MaxRotationRate``, ``Status``, ``WristMargin``, ``CornerSpeed``, ``BlendDistance``. The
+``MaxRotationRate``, ``Status``, ``WristMargin``, ``CornerSpeed``, ``BlendDistance``,
+``Compensate`` (true/false: offline deflection compensation of the targets). The
 job's STL and process XML must lie in the job's folder (or below it). The format is documented
 in full in docs/job-format.md.
 """
@@ -60,6 +61,7 @@ SETTINGS = {
     "WristMargin": ("wrist_margin_deg", "angle", 0.0, 45.0),
     "CornerSpeed": ("corner_speed_deg_s", "angular_speed", 0.1, 500.0),
     "BlendDistance": ("blend_mm", "length", 0.0, 10.0),
+    "Compensate": ("compensate", "bool", None, None),
 }
 
 
@@ -75,6 +77,9 @@ def _settings(job_ie, path: Path, warnings: list[str]) -> dict:
             warnings.append(f"unknown planning setting '{name}' ignored")
             continue
         key, kind, lo, hi = SETTINGS[name]
+        if kind == "bool":
+            out[key] = caex.attr_bool(block, name, path)
+            continue
         if kind == "int":
             v = caex.attr_int(block, name, path)
         else:

@@ -20,6 +20,13 @@ if TYPE_CHECKING:  # pragma: no cover - types only
     from rmp.resource import EndEffector, Robot
 
 
+#: What the controller compensates of the deflection (cell ``DeflectionCompensation``): nothing
+#: (as in the paper), or the deflection under the robot's own weight and the programmed load
+#: data (KUKA's absolutely accurate robot: gravity on the links and the tool, not the process
+#: force).
+CONTROLLER_COMPENSATION = ("none", "gravity")
+
+
 @dataclass(frozen=True)
 class Cutter:
     """The cutter mounted in the spindle, as the cell describes it."""
@@ -66,6 +73,8 @@ class Cell:
         Safe approach/retract distance along the tool axis above the path ends.
     cutter : Cutter or None
         The cutter the tool file's TCP is calibrated for.
+    deflection_compensation : str
+        One of :data:`CONTROLLER_COMPENSATION`: what the controller already compensates.
     """
 
     name: str
@@ -86,6 +95,12 @@ class Cell:
     robot_path: Path | None = None
     end_effector_path: Path | None = None
     table: Table | None = None
+    deflection_compensation: str = "none"
+
+    @property
+    def controller_gravity(self) -> bool:
+        """The controller compensates the deflection under the weights of robot and tool."""
+        return self.deflection_compensation == "gravity"
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,8 +108,8 @@ class Job:
     """A milling job: product (Algorithm 1), process (Eq. 2, force) and the cell (resource).
 
     ``settings`` always has the keys ``l``, ``dk``, ``dalpha_step_deg``,
-    ``max_rotation_rate_deg_per_mm``, ``status``, ``wrist_margin_deg``, ``corner_speed_deg_s``
-    and ``blend_mm``; a value is None when the job leaves it to the default
+    ``max_rotation_rate_deg_per_mm``, ``status``, ``wrist_margin_deg``, ``corner_speed_deg_s``,
+    ``blend_mm`` and ``compensate``; a value is None when the job leaves it to the default
     (:func:`rmp.settings.resolve_settings`; ``l`` is always set, default 100).
     ``warnings`` are the job's own (cell, material, table, settings); the process XML's are in
     ``process.warnings``; :meth:`all_warnings` gives both.

@@ -13,9 +13,16 @@ from rmp.krl.program import (
     program_from_motion,
 )
 from rmp.krl.reader import KrlMotion, KrlProgram, read_krl, section_kind
-from rmp.krl.writer import DEFAULT_MAX_LINES, krl_file_patterns, render_krl, write_krl
+from rmp.krl.writer import (
+    COMPENSATED_HEADER,
+    DEFAULT_MAX_LINES,
+    krl_file_patterns,
+    render_krl,
+    write_krl,
+)
 
 __all__ = [
+    "COMPENSATED_HEADER",
     "DEFAULT_MAX_LINES",
     "KRL_NAME_MAX",
     "KrlMotion",

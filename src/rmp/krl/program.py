@@ -118,6 +118,8 @@ class RobotProgram:
         ``$VEL.CP`` of the retract; None: the entering feed.
     ptp_vel_pct : float
         ``BAS(#VEL_PTP, ...)`` axis speed of the PTP moves, percent.
+    compensated : bool
+        The targets are pre-deflected (offline deflection compensation, header field).
     T_base_tcp : ndarray, shape (N, 4, 4)
         Commanded TCP frames in the robot base frame.
     q : ndarray, shape (N, 6)
@@ -160,6 +162,7 @@ class RobotProgram:
     T_world_base: np.ndarray = field(default_factory=lambda: np.eye(4))
     retract_feed_m_s: float | None = None
     ptp_vel_pct: float = 20.0
+    compensated: bool = False
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):
@@ -202,9 +205,15 @@ class RobotProgram:
 
 
 def program_from_motion(
-    job: Job, motion: Motion, settings: Settings, seed: int | None, rmp_version: str
+    job: Job,
+    motion: Motion,
+    settings: Settings,
+    seed: int | None,
+    rmp_version: str,
+    compensated: bool = False,
 ) -> RobotProgram:
-    """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion."""
+    """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion
+    (``compensated``: its targets are the pre-deflected commanded poses)."""
     cell, process = job.cell, job.process
     robot, ee = cell.robot, cell.end_effector
     status, turn = status_turn(robot, motion.q)
@@ -235,4 +244,5 @@ def program_from_motion(
         dalpha_deg=motion.dalpha_deg,
         T_base_krlbase=np.asarray(cell.T_base_krlbase, float),
         T_world_base=np.asarray(cell.T_world_base, float),
+        compensated=bool(compensated),
     )

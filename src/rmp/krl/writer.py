@@ -38,6 +38,8 @@ from rmp.krl.program import KRL_NAME_MAX, RobotProgram, is_krl_name
 from rmp.resource import abc_from_matrix
 from rmp.settings import DEFAULT_MAX_LINES
 
+#: Header line of a program whose targets are pre-deflected (read by ``rmp verify``).
+COMPENSATED_HEADER = "deflection compensation: offline, targets pre-deflected"
 #: Smallest accepted line limit (a part needs room for its header and a few motions).
 MIN_MAX_LINES = 100
 #: Line end of KRL files (the KR C4's Windows convention).
@@ -238,6 +240,8 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
         f"C_DIS {fmt_mm(program.cdis_mm)} mm",
         ";ENDFOLD",
     ]
+    if program.compensated:
+        lines.insert(-1, f"; {COMPENSATED_HEADER}")
     return lines
 
 

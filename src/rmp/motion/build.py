@@ -18,6 +18,7 @@ from rmp.job.model import Job
 from rmp.motion.kinds import KIND_DTYPE, MotionKind
 from rmp.motion.timing import check_joint_speeds
 from rmp.planning import PlannedPath
+from rmp.process import feed_frame
 from rmp.resource import Robot, ik_for_status
 from rmp.rmpspace import CostMap, RmpSpace
 from rmp.settings import Settings
@@ -46,6 +47,8 @@ class Motion:
     k, dalpha_deg : ndarray, shape (N,)
         RMP state of each point (NaN for approach/retract; corner points carry the δα of the turn
         in the frame of the ending edge).
+    R_base_feed : ndarray, shape (N, 3, 3)
+        Frame of the process force (x the feed, z the tool axis; :func:`feed_frames_of`).
     """
 
     T_base_tcp: np.ndarray
@@ -54,6 +57,7 @@ class Motion:
     edge: np.ndarray
     k: np.ndarray
     dalpha_deg: np.ndarray
+    R_base_feed: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -137,6 +141,22 @@ def lateral_offset_mm(job: Job, space: RmpSpace, costmap: CostMap) -> float:
     return radius
 
 
+def feed_frames_of(space: RmpSpace, st: RmpStates, T_base_tcp, radius_mm: float) -> np.ndarray:
+    """The frame of the process force at every state (M, 3, 3): x the feed, z the tool axis.
+
+    The feed is the direction the tool centre moves: along the edge (``T_W^p(k)``); on the arc
+    around an outside corner vertex (a lateral offset) the tangent of the arc, which is the
+    ending edge's x axis turned about the tool axis by the arc angle; during a turn in place
+    at a vertex (no lateral offset) the tool does not move on, and the force keeps the feed of
+    the edge it arrived on until it moves along the next one.
+    """
+    turn = np.radians(st.arc_deg) if radius_mm > OFFSET_MIN_MM else np.zeros_like(st.arc_deg)
+    R_path = space.product.frames(st.k)[:, :3, :3]
+    c, s = np.cos(turn), np.sin(turn)
+    x = R_path[:, :, 0] * c[:, None] + R_path[:, :, 1] * s[:, None]
+    return feed_frame(x, np.asarray(T_base_tcp)[:, :3, 2])
+
+
 def lift(T: np.ndarray, distance_mm: float) -> np.ndarray:
     """The frame ``T (4, 4)`` backed out along its tool axis (z) by ``distance_mm``."""
     out = T.copy()
@@ -186,6 +206,8 @@ def build_motion(
     # k = m·l belongs to edge m), the tool rotated by the planned sweep and the process offset
     # carried round the vertex by the arc angle.
     T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
+    R_feed = feed_frames_of(space, st, T_path, radius)
+    R_feed = np.concatenate([R_feed[:1], R_feed, R_feed[-1:]])
     approach = job.cell.approach_mm
     T_all = np.concatenate(
         [lift(T_path[0], approach)[None], T_path, lift(T_path[-1], approach)[None]]
@@ -215,6 +237,6 @@ def build_motion(
         q = centre_wrist_turns(robot, q, ks, edges)
     except InfeasibleTaskError as exc:
         raise InfeasibleTaskError(exc.message, job.path) from None
-    motion = Motion(T_all, q, kinds, edges, ks, als)
+    motion = Motion(T_all, q, kinds, edges, ks, als, R_feed)
     check_joint_speeds(job, motion, settings.corner_speed_deg_s)
     return motion

@@ -162,6 +162,7 @@ def plot_deviation(
     edge_labels=None,
     title: str | None = None,
     baseline_valid=None,
+    residual_mm=None,
 ) -> Path:
     """Write ``deviation.png``: |δx| along k for the plan and the baseline (top), and the plan's
     δx, δy, δz (bottom), as in the paper's Fig. 14.
@@ -178,6 +179,9 @@ def plot_deviation(
         For the edge junction lines and labels.
     baseline_valid : array-like of bool, shape (B,), optional
         Validity of the baseline's states; invalid stretches are drawn dotted and pale.
+    residual_mm : array-like, shape (M,), optional
+        Predicted deviation of the loaded TCP after offline compensation (drawn beside the
+        uncompensated deviation of the plan).
     """
     k = np.asarray(k, float)
     dx = np.asarray(dx_mm, float).reshape(-1, 3)
@@ -196,7 +200,11 @@ def plot_deviation(
         if not ok.all():
             top.plot(bk, np.where(near_bad, bdev, np.nan), color="0.6", lw=1.4, ls=":",
                      label="baseline, infeasible states")  # fmt: skip
-    top.plot(k, np.linalg.norm(dx, axis=1), color="#e8262a", lw=1.8, label="planned")
+    planned = "planned, uncompensated" if residual_mm is not None else "planned"
+    top.plot(k, np.linalg.norm(dx, axis=1), color="#e8262a", lw=1.8, label=planned)
+    if residual_mm is not None:
+        top.plot(k, np.asarray(residual_mm, float), color="#17becf", lw=1.8,
+                 label="planned, compensated")  # fmt: skip
     top.set_ylabel("|δx| (mm)")
     top.legend(loc="upper right", fontsize=9)
     top.grid(alpha=0.3)

@@ -20,6 +20,21 @@ _NUM_OR_NULL = {"type": ["number", "null"]}
 _NONNEG = {"type": "number", "minimum": 0}
 _NONNEG_OR_NULL = {"type": ["number", "null"], "minimum": 0}
 
+_STATS = {
+    "type": "object",
+    "required": ["mean_mm", "max_mm"],
+    "properties": {"mean_mm": _NONNEG, "max_mm": _NONNEG},
+}
+_RESIDUAL = {
+    "type": ["object", "null"],
+    "required": ["mean_mm", "max_mm", "points"],
+    "properties": {
+        "mean_mm": _NONNEG,
+        "max_mm": _NONNEG,
+        "points": {"type": "integer", "minimum": 1},
+    },
+}
+
 SUMMARY_SCHEMA: dict = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
     "title": "rmp plan summary.json",
@@ -106,6 +121,49 @@ SUMMARY_SCHEMA: dict = {
             "description": "100 · (baseline mean_dev − plan mean_dev) / baseline mean_dev",
         },
         "warnings": {"type": "array", "items": {"type": "string"}},
+        "deviation": {
+            "type": "object",
+            "description": "TCP deviation over the program's cutting points, split by cause",
+            "required": ["controller_compensation", "gravity", "process", "both", "remaining"],
+            "properties": {
+                "controller_compensation": {
+                    "type": "string",
+                    "enum": ["none", "gravity"],
+                    "description": "what the controller compensates (cell DeflectionCompensation)",
+                },
+                "gravity": {**_STATS, "description": "weights of robot and tool alone"},
+                "process": {**_STATS, "description": "process force alone"},
+                "both": {**_STATS, "description": "weights and process force"},
+                "remaining": {
+                    **_STATS,
+                    "description": "what the controller leaves (what the cost map counts)",
+                },
+            },
+        },
+        "compensation": {
+            "type": ["object", "null"],
+            "description": "offline deflection compensation (rmp plan --compensate)",
+            "required": [
+                "before",
+                "after",
+                "after_max_deg",
+                "iterations",
+                "residual_force_plus20_mm",
+            ],
+            "properties": {
+                "before": {**_STATS, "description": "predicted deviation, uncompensated"},
+                "after": {**_STATS, "description": "loaded TCP from the nominal path, compensated"},
+                "after_max_deg": {**_NONNEG, "description": "largest orientation residual"},
+                "iterations": {"type": "integer", "minimum": 0, "description": "Newton steps"},
+                "residual_force_plus20_mm": {
+                    "type": "object",
+                    "description": "residual when the real force is 20 % above the model, on "
+                    "the map states of the plan and of the baseline (null: none reachable)",
+                    "required": ["plan", "baseline"],
+                    "properties": {"plan": _RESIDUAL, "baseline": _RESIDUAL},
+                },
+            },
+        },
     },
 }
 

@@ -21,6 +21,8 @@ PATH_COLUMNS = (
     + tuple(f"tau{i}_Nm" for i in range(1, 7))
     + tuple(f"dq{i}_deg" for i in range(1, 7))
     + ("dev_mm", "dev_x_mm", "dev_y_mm", "dev_z_mm")
+    + ("dev_gravity_mm", "dev_process_mm", "dev_both_mm")
+    + ("x_cmd_mm", "y_cmd_mm", "z_cmd_mm", "a_cmd_deg", "b_cmd_deg", "c_cmd_deg", "residual_mm")
 )
 
 #: Decimals per quantity.
@@ -107,7 +109,21 @@ def write_costmap_csv(path, costmap) -> Path:
     return path
 
 
-def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad, dx_mm) -> str:
+def path_csv_text(
+    *,
+    k,
+    dalpha_deg,
+    T_base_tcp,
+    q,
+    status,
+    turn,
+    tau_Nmm,
+    dq_rad,
+    dx_mm,
+    dx_by_cause_mm=None,
+    T_cmd=None,
+    residual_mm=None,
+) -> str:
     """Text of ``path.csv``: one row per program point along the path.
 
     Parameters
@@ -115,7 +131,7 @@ def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad
     k, dalpha_deg : array-like, shape (N,)
         RMP state of each point.
     T_base_tcp : array-like, shape (N, 4, 4)
-        TCP frames in the robot base frame; written as X, Y, Z and KUKA A, B, C.
+        Nominal TCP frames in the robot base frame; written as X, Y, Z and KUKA A, B, C.
     q : array-like, shape (N, 6)
         Joint values, rad.
     status, turn : array-like of int, shape (N,)
@@ -124,7 +140,13 @@ def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad
     dq_rad : array-like, shape (N, 6)
         Joint deflections, rad (Eq. 8); written in degrees.
     dx_mm : array-like, shape (N, 3)
-        TCP deviation vector (Eq. 9); ``dev_mm`` is its norm (Eq. 10).
+        TCP deviation vector the controller leaves (Eq. 9); ``dev_mm`` is its norm (Eq. 10).
+    dx_by_cause_mm : tuple of 3 array-likes, shape (N, 3), optional
+        Deviation under the weights alone, the process force alone and both (default: NaN).
+    T_cmd : array-like, shape (N, 4, 4), optional
+        Programmed (pre-deflected) frames; default the nominal ones.
+    residual_mm : array-like, shape (N,), optional
+        Predicted distance of the loaded TCP from the nominal point; default ``dev_mm``.
     """
 
     T = np.asarray(T_base_tcp, float).reshape(-1, 4, 4)
@@ -138,6 +160,11 @@ def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad
     dq = np.degrees(np.asarray(dq_rad, float).reshape(n, 6))
     dx = np.asarray(dx_mm, float).reshape(n, 3)
     abc = np.asarray(abc_from_matrix(T[:, :3, :3]), float).reshape(n, 3)
+    Tc = T if T_cmd is None else np.asarray(T_cmd, float).reshape(n, 4, 4)
+    abc_c = np.asarray(abc_from_matrix(Tc[:, :3, :3]), float).reshape(n, 3)
+    causes = dx_by_cause_mm if dx_by_cause_mm is not None else [np.full((n, 3), np.nan)] * 3
+    dev = np.linalg.norm(dx, axis=1)
+    res = dev if residual_mm is None else np.asarray(residual_mm, float).reshape(n)
     cols = [_column(k, DEC_K), _column(al, DEC_DEG)]
     cols += [_column(T[:, i, 3], DEC_MM) for i in range(3)]
     cols += [_column(abc[:, i], DEC_DEG) for i in range(3)]
@@ -145,8 +172,12 @@ def path_csv_text(*, k, dalpha_deg, T_base_tcp, q, status, turn, tau_Nmm, dq_rad
     cols += [[str(v) for v in s.tolist()], [str(v) for v in t.tolist()]]
     cols += [_column(tau[:, i], DEC_NM) for i in range(6)]
     cols += [_column(dq[:, i], DEC_DQ_DEG) for i in range(6)]
-    cols += [_column(np.linalg.norm(dx, axis=1), DEC_DEV_MM)]
+    cols += [_column(dev, DEC_DEV_MM)]
     cols += [_column(dx[:, i], DEC_DEV_MM) for i in range(3)]
+    cols += [_column(np.linalg.norm(np.reshape(c, (n, 3)), axis=1), DEC_DEV_MM) for c in causes]
+    cols += [_column(Tc[:, i, 3], DEC_MM) for i in range(3)]
+    cols += [_column(abc_c[:, i], DEC_DEG) for i in range(3)]
+    cols += [_column(res, DEC_DEV_MM)]
     rows = "\n".join(map(",".join, zip(*cols, strict=True)))
     return ",".join(PATH_COLUMNS) + "\n" + rows + ("\n" if rows else "")
 

@@ -94,3 +94,32 @@ def mean_force_vector(teeth, a_p_mm, f_z_mm, K_t, K_r, K_a, theta_entry, theta_e
     i_c = np.sin(t2) - np.sin(t1)  # ∫ cosθ
     c = teeth * a_p_mm * f_z_mm / (2 * np.pi)
     return c * np.array([K_t * i_sc - K_r * i_cc, -K_t * i_cc - K_r * i_sc, K_a * i_c])
+
+
+def feed_frame(feed_direction, tool_axis) -> np.ndarray:
+    """The frame of the mean force: z the tool axis, x the feed made orthogonal to it, y = z × x.
+
+    The mean milling force is set by the feed direction, the engagement and the cutter, not by
+    how the spindle body is turned about the tool axis, so this frame does not depend on δα.
+
+    Parameters
+    ----------
+    feed_direction, tool_axis : array-like, shape (..., 3)
+        Direction the tool centre moves and the tool axis (into the work), robot base frame.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        Columns x (feed), y, z (tool axis).
+    """
+    z = np.asarray(tool_axis, float)
+    z = z / np.linalg.norm(z, axis=-1, keepdims=True)
+    x = np.asarray(feed_direction, float)
+    x = x - np.sum(x * z, axis=-1, keepdims=True) * z
+    x = x / np.linalg.norm(x, axis=-1, keepdims=True)
+    return np.stack([x, np.cross(z, x), z], axis=-1)
+
+
+def force_in_base(R_base_feed, force_feed_N) -> np.ndarray:
+    """The mean force in the robot base frame: ``R_base_feed (..., 3, 3) @ F (3,)`` → (..., 3)."""
+    return np.asarray(R_base_feed, float) @ np.asarray(force_feed_N, float)

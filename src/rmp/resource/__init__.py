@@ -2,7 +2,8 @@
 
 Robot and end-effector files, forward and inverse kinematics (8 branches, KUKA Status/Turn),
 geometric Jacobian, KUKA A/B/C angles, joint torques from loads (Eq. 3-5), joint compliance
-(Eq. 6, 8) and the state-cost chain (Eq. 9-10).
+(Eq. 6, 8), the state-cost chain (Eq. 9-10), the deviation split by cause and offline
+deflection compensation.
 """
 
 from rmp.resource.chain import (
@@ -12,7 +13,14 @@ from rmp.resource.chain import (
     link_frames,
     tcp_pose,
 )
+from rmp.resource.compensation import Compensation, compensate, pose_error
 from rmp.resource.compliance import breakpoint_jumps_deg, deflection_deg, joint_deflection
+from rmp.resource.deflection import (
+    DeviationByCause,
+    deviation_by_cause,
+    loaded_joints,
+    loaded_tcp_pose,
+)
 from rmp.resource.files import load_end_effector, load_robot
 from rmp.resource.geometry import ArmGeometry
 from rmp.resource.inverse import (
@@ -37,6 +45,8 @@ from rmp.resource.statics import GRAVITY_FLOOR_MM_S2, joint_torques
 
 __all__ = [
     "ArmGeometry",
+    "Compensation",
+    "DeviationByCause",
     "EndEffector",
     "GRAVITY_FLOOR_MM_S2",
     "JointCompliance",
@@ -44,7 +54,9 @@ __all__ = [
     "TcpEvaluation",
     "abc_from_matrix",
     "breakpoint_jumps_deg",
+    "compensate",
     "deflection_deg",
+    "deviation_by_cause",
     "evaluate_tcp_poses",
     "forward_kinematics",
     "ik_for_status",
@@ -58,7 +70,10 @@ __all__ = [
     "link_frames",
     "load_end_effector",
     "load_robot",
+    "loaded_joints",
+    "loaded_tcp_pose",
     "matrix_from_abc",
+    "pose_error",
     "pose_from_xyzabc",
     "state_cost",
     "status_turn",

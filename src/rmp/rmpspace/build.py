@@ -2,7 +2,8 @@
 
 For every grid state the commanded TCP frame f(k, δα) (Eq. 7) is solved by inverse kinematics in
 one arm configuration (KUKA Status), the joint torques of Eq. 3-5 are computed from the link and
-end-effector weights and the process force, the joint deflections from Eq. 6 (Eq. 8), and the TCP
+end-effector weights and the process force (in the feed frame of the path, the same for every
+δα: :func:`feed_frames`), the joint deflections from Eq. 6 (Eq. 8), and the TCP
 deviation δx = FK(q + δq) − FK(q) (Eq. 9) and its norm (Eq. 10). Validity layers: IK reachable,
 joint limits, wrist-singularity margin |A5| ≥ margin.
 """
@@ -15,6 +16,7 @@ import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.job.model import Job
+from rmp.process import feed_frame, force_in_base
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.space import RmpSpace
 
@@ -84,14 +86,31 @@ def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, n
     return k, dalpha
 
 
-def _evaluate(job: Job, T: np.ndarray, status: int, wrist_margin_rad: float):
-    """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` in chunks.
+def feed_frames(space: RmpSpace, k, T_base_tcp) -> np.ndarray:
+    """The frame of the process force at path parameters ``k`` (...,): x along the feed of the
+    edge (``T_W^p(k)``, Algorithm 1), z the commanded tool axis of ``T_base_tcp (..., 4, 4)``.
+
+    The force does not turn with δα (:func:`rmp.process.feed_frame`). Returns (..., 3, 3).
+    """
+    R_path = space.product.frames(np.asarray(k, float))[..., :3, :3]
+    R_path = np.broadcast_to(R_path, np.shape(T_base_tcp)[:-2] + (3, 3))
+    return feed_frame(R_path[..., :, 0], np.asarray(T_base_tcp)[..., :3, 2])
+
+
+def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_margin_rad: float):
+    """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` in chunks, the process force in
+    the feed frames ``R_feed (N, 3, 3)``.
+
+    The cost counts only the deviation the controller leaves (the cell's
+    ``DeflectionCompensation``): with ``gravity`` the deviation under the weights alone is taken
+    off, ``FK(q + δq_all) − FK(q + δq_g)``, at the unloaded solution q of the target.
 
     Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,).
     """
-    from rmp.resource import evaluate_tcp_poses
+    from rmp.resource import evaluate_tcp_poses, joint_deflection, joint_torques, tcp_deviation
 
     cell = job.cell
+    robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
     force_proc = np.asarray(job.process.force_vector_N, float)
     n = T.shape[0]
     cost = np.empty(n)
@@ -102,14 +121,17 @@ def _evaluate(job: Job, T: np.ndarray, status: int, wrist_margin_rad: float):
     for s in range(0, n, CHUNK_STATES):
         e = min(n, s + CHUNK_STATES)
         Tc = T[s:e]
-        force_base = Tc[:, :3, :3] @ force_proc  # process frame = commanded TCP frame
-        ev = evaluate_tcp_poses(
-            cell.robot, cell.end_effector, Tc, force_base, cell.gravity_base_mm_s2, status
-        )
+        force_base = force_in_base(R_feed[s:e], force_proc)
+        ev = evaluate_tcp_poses(robot, ee, Tc, force_base, g, status)
         ok = np.asarray(ev.ok, bool)
-        c = np.where(ok, ev.cost_mm, np.nan)
-        cost[s:e] = c
-        dx[s:e] = np.where(ok[:, None], ev.dx_mm, np.nan)
+        d = np.asarray(ev.dx_mm, float)
+        if cell.controller_gravity:
+            q = np.where(ok[:, None], ev.q, 0.0)
+            dq_g = joint_deflection(robot.compliance, joint_torques(robot, ee, q, g, np.zeros(3)))
+            d = d - tcp_deviation(robot, ee, q, dq_g)
+        c = np.sqrt(np.sum(d * d, axis=-1))
+        cost[s:e] = np.where(ok, c, np.nan)
+        dx[s:e] = np.where(ok[:, None], d, np.nan)
         reach[s:e] = ok
         limits[s:e] = ok & np.asarray(ev.within_limits, bool)
         wrist[s:e] = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
@@ -134,11 +156,13 @@ def choose_status(
         return int(named)
     ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
     ai = np.unique(np.linspace(0, len(dalpha) - 1, min(len(dalpha), 37)).round().astype(int))
-    T = space.grid_transform(k[ki], dalpha[ai]).reshape(-1, 4, 4)
+    T = space.grid_transform(k[ki], dalpha[ai])
+    R_feed = feed_frames(space, k[ki][:, None], T).reshape(-1, 3, 3)
+    T = T.reshape(-1, 4, 4)
     margin = np.deg2rad(grid.wrist_margin_deg)
     counts = []
     for status in range(8):
-        _, _, _, limits, wrist = _evaluate(job, T, status, margin)
+        _, _, _, limits, wrist = _evaluate(job, T, R_feed, status, margin)
         counts.append(int(np.count_nonzero(limits & wrist)))
     best = int(np.argmax(counts))
     if counts[best] == 0:
@@ -202,8 +226,9 @@ def build_costmap(
     rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
     for r0 in range(0, n_k, rows_per_chunk):
         r1 = min(n_k, r0 + rows_per_chunk)
-        T = space.grid_transform(k[r0:r1], dalpha).reshape(-1, 4, 4)
-        c, d, re, li, wr = _evaluate(job, T, status, margin)
+        T = space.grid_transform(k[r0:r1], dalpha)
+        R_feed = feed_frames(space, k[r0:r1, None], T).reshape(-1, 3, 3)
+        c, d, re, li, wr = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
         cost[r0:r1] = c.reshape(r1 - r0, n_a)
         dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
         reach[r0:r1] = re.reshape(r1 - r0, n_a)
@@ -218,7 +243,8 @@ def build_costmap(
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
 
     # In-place corner turns: a full circle of tool rotations at each junction, in the frame of
-    # the ending edge, at the corner point (same step as the map's δα axis).
+    # the ending edge, at the corner point (same step as the map's δα axis); the force keeps the
+    # feed of the ending edge (the tool has not yet moved along the next one).
     step = grid.dalpha_step_deg
     n_c = int(round(360.0 / step))
     corner_alpha = -180.0 + np.arange(n_c) * step
@@ -227,8 +253,9 @@ def build_costmap(
     corner_valid = np.empty((n_j, n_c), bool)
     corner_shift = np.empty(n_j)
     if n_j:
-        T = space.grid_transform(k[junction_rows], corner_alpha).reshape(-1, 4, 4)
-        c, _, _, li, wr = _evaluate(job, T, status, margin)
+        T = space.grid_transform(k[junction_rows], corner_alpha)
+        R_feed = feed_frames(space, k[junction_rows, None], T).reshape(-1, 3, 3)
+        c, _, _, li, wr = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
         corner_cost[:] = c.reshape(n_j, n_c)
         corner_valid[:] = (li & wr).reshape(n_j, n_c)
         for j, i in enumerate(junction_rows):

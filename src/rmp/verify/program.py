@@ -19,7 +19,9 @@ the programmed sign, within the limits, nearest the previous point). Checks:
   robot's maxima: time = max(distance / $VEL.CP, swivel / $VEL.ORI1, rotation / $VEL.ORI2);
 * spindle — the spindle output on for every cutting motion, with the dwell waited before.
 
-Approach, retract and home motions are exempt from the path checks, not from the others.
+Approach, retract and home motions are exempt from the path checks, not from the others. A
+compensated program (header) is checked on the predicted loaded TCP of its targets
+(:mod:`rmp.verify.compensation`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from rmp.krl.reader import KrlMotion, KrlProgram, read_krl
 from rmp.motion.kinds import CUTTING
 from rmp.motion.timing import angle_between, lin_joint_speeds
 from rmp.resource import abc_from_matrix, ik_for_status, pose_from_xyzabc, status_turn, tcp_pose
+from rmp.verify.compensation import path_poses
 
 #: Default tolerances of the path checks.
 TOL_MM = 0.01
@@ -387,7 +390,8 @@ def verify_program(
 
     # ---- path checks --------------------------------------------------------------------------
     dist = np.full(n, np.nan)
-    path_checks, coverage = _path_checks(job, motions, T_tcp, dist, tol_mm, tol_deg)
+    T_path = path_poses(src_path, job, motions, q, solved, T_tcp)  # loaded TCP if compensated
+    path_checks, coverage = _path_checks(job, motions, T_path, dist, tol_mm, tol_deg)
     checks += path_checks
     checks.append(coverage)
 
