@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import json
 import re
 
@@ -19,12 +20,13 @@ from rmp.motion import CUTTING, build_motion, is_kind
 from rmp.motion import compensation as mc
 from rmp.motion.loads import process_forces
 from rmp.pipeline import Plans, write_outputs
-from rmp.resource import ik_for_status, loaded_tcp_pose, pose_error
+from rmp.resource import compensate, ik_for_status, loaded_tcp_pose, pose_error
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 from rmp.settings import PlanOptions, resolve_settings
 from rmp.verify import verify_program
 
 
+@functools.cache
 def _plan(name: str):
     job = load_job(JOBS / name / "job.aml")
     space = RmpSpace.from_job(job)
@@ -38,21 +40,18 @@ def _plan(name: str):
     return dict(
         job=job, space=space, costmap=costmap, settings=settings, motion=motion,
         plans=Plans(planned, planned, baseline),
+        compensated=mc.compensate_motion(job, motion, settings),
     )  # fmt: skip
 
 
 @pytest.fixture(scope="module", params=SHIPPED_JOBS)
 def shipped(request):
-    run = _plan(request.param)
-    run["compensated"] = mc.compensate_motion(run["job"], run["motion"], run["settings"])
-    return run
+    return _plan(request.param)
 
 
 @pytest.fixture(scope="module")
 def square():
-    run = _plan("paper_square")
-    run["compensated"] = mc.compensate_motion(run["job"], run["motion"], run["settings"])
-    return run
+    return _plan("paper_square")
 
 
 def test_loaded_tcp_of_the_programmed_poses_lands_on_the_nominal_path(shipped):
@@ -88,11 +87,8 @@ def test_a_stiff_plan_is_less_sensitive_to_force_error_than_the_baseline(square)
 
 
 def test_a_point_that_cannot_be_compensated_is_infeasible(square, monkeypatch):
-    def no_steps(*args, **kwargs):
-        return mc.__dict__["_compensate"](*args, max_iter=0, **kwargs)
-
-    monkeypatch.setitem(mc.__dict__, "_compensate", mc.compensate)
-    monkeypatch.setattr(mc, "compensate", no_steps)
+    real = mc.compensate
+    monkeypatch.setattr(mc, "compensate", lambda *a, **kw: real(*a, max_iter=0, **kw))
     with pytest.raises(InfeasibleTaskError) as err:
         mc.compensate_motion(square["job"], square["motion"], square["settings"])
     assert re.search(r"cannot compensate the deflection at the \w+ point", err.value.message)
@@ -173,3 +169,26 @@ def test_every_shipped_compensated_program_verifies(shipped, tmp_path):
     report = verify_program(src, shipped["job"])
     assert report.ok, "\n".join(report.lines())
     assert report.check("path position").worst <= 0.01
+
+
+def test_with_a_gravity_compensating_controller_only_the_rest_is_pre_deflected(square):
+    job = square["job"]
+    cell = dataclasses.replace(job.cell, deflection_compensation="gravity")
+    gjob = dataclasses.replace(job, cell=cell)
+    motion = square["motion"]
+    comp = mc.compensate_motion(gjob, motion, square["settings"])
+    robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
+    # the controller: the joints whose TCP under the weights is the programmed pose ...
+    ctrl = compensate(robot, ee, comp.motion.T_base_tcp, motion.q, g, np.zeros(3))
+    assert ctrl.converged.all()
+    # ... loaded with weights and process force put the TCP on the nominal path
+    T = loaded_tcp_pose(robot, ee, ctrl.q, g, process_forces(job, motion))
+    dp, w = pose_error(comp.T_nominal, T)
+    assert np.linalg.norm(dp, axis=1).max() <= 1e-3
+    # what is left to pre-deflect is the process force's share: far less than the gravity sag
+    shift = np.linalg.norm(comp.motion.T_base_tcp[:, :3, 3] - comp.T_nominal[:, :3, 3], axis=1)
+    full = square["compensated"]
+    full_shift = np.linalg.norm(full.motion.T_base_tcp[:, :3, 3] - full.T_nominal[:, :3, 3], axis=1)
+    cut = is_kind(motion.kind, CUTTING)
+    assert shift[cut].max() < 0.5 * full_shift[cut].min()
+    assert shift[~cut].max() < 1e-3  # no process force outside the material: nothing left

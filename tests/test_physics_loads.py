@@ -41,7 +41,7 @@ def _planned(name: str, grid: GridSpec):
 
 @pytest.fixture(scope="module")
 def square():
-    return _planned("paper_square", GridSpec(dk=2.0, dalpha_step_deg=2.0))
+    return _planned("paper_square", GridSpec(dk=5.0, dalpha_step_deg=3.0))
 
 
 @pytest.fixture(scope="module")
