@@ -87,6 +87,7 @@ class PlanOptions:
     plots: bool = True
     max_lines: int = DEFAULT_MAX_LINES
     progress: bool = False
+    compensate: bool | None = None
 
     def with_(self, **changes) -> PlanOptions:
         return replace(self, **changes)
@@ -99,6 +100,7 @@ class Settings:
     ``grid_source`` names the command-line options that set the grid steps (for error
     messages; None when they came from the job or the defaults). ``planner`` is the planner that
     runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
+    ``compensate``: write pre-deflected targets (``--compensate`` or the job's ``Compensate``).
     """
 
     planner: Planner
@@ -118,6 +120,7 @@ class Settings:
     plots: bool
     max_lines: int
     grid_source: str | None = None
+    compensate: bool = False
 
 
 def _pick(option: float | None, job_value, default: float) -> float:
@@ -158,4 +161,7 @@ def resolve_settings(job: Job, options: PlanOptions) -> Settings:
         plots=bool(options.plots),
         max_lines=int(options.max_lines),
         grid_source="/".join(given) or None,
+        compensate=bool(
+            options.compensate if options.compensate is not None else js.get("compensate")
+        ),
     )

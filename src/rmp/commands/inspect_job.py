@@ -131,6 +131,7 @@ def _resource_doc(cell: Cell) -> dict:
         "spindle_dwell_s": cell.spindle_dwell_s,
         "home_deg": _r(np.degrees(cell.home_rad)),
         "approach_mm": cell.approach_mm,
+        "deflection_compensation": cell.deflection_compensation,
     }
 
 
@@ -242,6 +243,7 @@ def _resource_table(res: dict) -> Table:
         ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
         ("home", _fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
+        ("controller compensates", res["deflection_compensation"]),
     ):
         t.add_row(*r)
     return t

@@ -15,7 +15,9 @@ Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource
 * an element with role ``RobotController``: ``ToolDataIndex``, ``BaseDataIndex``,
   ``BaseFrame`` (Frame of BASE_DATA in the robot base; default the robot base),
   ``SpindleOutput``, ``SpindleDwell`` (time), ``Home`` (A1..A6, angles), ``SafeApproachHeight``
-  (length), ``ControllerType``;
+  (length), ``ControllerType``, ``DeflectionCompensation`` (``none``, the default, or
+  ``gravity``: the controller compensates the deflection under the robot's own weight and the
+  programmed load data);
 * optionally an element with role ``StaticObject`` (the table): ``Frame`` of the top-face centre
   in the world and ``Size`` (x, y, z).
 """
@@ -31,7 +33,7 @@ from rmp.errors import InputError
 from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.job.frames import frame_pose
-from rmp.job.model import Cell, Cutter, Table
+from rmp.job.model import CONTROLLER_COMPENSATION, Cell, Cutter, Table
 from rmp.resource import load_end_effector, load_robot
 from rmp.tolerances import HOME_LIMIT_TOL_RAD
 
@@ -156,7 +158,20 @@ def _controller(cell_ie, p: Path, name: str, robot) -> dict:
         home_rad=_frozen(_home_rad(ctrl, p, robot)),
         approach_mm=float(approach),
         controller=caex.attr_str(ctrl, "ControllerType", p, default="KR C4"),
+        deflection_compensation=_deflection_compensation(ctrl, p),
     )
+
+
+def _deflection_compensation(ctrl, p: Path) -> str:
+    """What the controller removes of the deflection itself (``DeflectionCompensation``)."""
+    compensation = caex.attr_str(ctrl, "DeflectionCompensation", p, default="none").strip()
+    if compensation not in CONTROLLER_COMPENSATION:
+        raise InputError(
+            f"DeflectionCompensation '{compensation}' is not one of "
+            f"{', '.join(CONTROLLER_COMPENSATION)}",
+            p,
+        )
+    return compensation
 
 
 def _table(cell_ie, p: Path) -> Table | None:

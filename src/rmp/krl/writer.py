@@ -39,6 +39,8 @@ from rmp.krl.program import KRL_NAME_MAX, RobotProgram, is_krl_name
 from rmp.resource import abc_from_matrix
 from rmp.settings import DEFAULT_MAX_LINES
 
+#: Header line of a program whose targets are pre-deflected (read by ``rmp verify``).
+COMPENSATED_HEADER = "deflection compensation: offline, targets pre-deflected"
 #: Smallest accepted line limit (a part needs room for its header and a few motions).
 MIN_MAX_LINES = 100
 #: Line end of KRL files (the KR C4's Windows convention).
@@ -236,6 +238,7 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
             f"retract feed {fmt_num(_retract_feed(program), 6)} m/s",
             f"; corner turns {fmt_num(program.ori_speed_deg_s, 3)} deg/s, "
             f"C_DIS {fmt_mm(program.cdis_mm)} mm",
+            *([f"; {COMPENSATED_HEADER}"] if program.compensated else []),
         ],
     )
 

@@ -37,7 +37,11 @@ from rmp.verify.targets import Targets
 
 @dataclass(frozen=True)
 class VerifyContext:
-    """What every check reads: the job, the program, its solved targets and its path fit."""
+    """What every check reads: the job, the program, its solved targets and its path fit.
+
+    ``T_path (N, 4, 4)`` are the TCP poses the path checks measure: the targets, or for a
+    compensated program the predicted loaded TCP (:mod:`rmp.verify.compensation`).
+    """
 
     job: Job
     program: KrlProgram
@@ -46,6 +50,7 @@ class VerifyContext:
     path: PathFit
     tol_mm: float
     tol_deg: float
+    T_path: np.ndarray
 
     @property
     def motions(self) -> list[KrlMotion]:
@@ -205,7 +210,7 @@ def check_path_coverage(ctx: VerifyContext) -> Check:
     if ctx.path.idx.size == 0:
         return Check("path coverage", False, _NO_PATH, None, "mm")
     cut = np.array([i for i, m in enumerate(ctx.motions) if m.kind in CUTTING], int)
-    gaps = edge_gaps(ctx.geometry, ctx.targets.T_tcp[cut, :3, 3], ctx.tol_mm)
+    gaps = edge_gaps(ctx.geometry, ctx.T_path[cut, :3, 3], ctx.tol_mm)
     worst = int(np.argmax(gaps))
     ids = ctx.job.product.edge_ids
     label = f"edge {worst + 1}" + (f" ({ids[worst]})" if worst < len(ids) else "")
