@@ -304,6 +304,7 @@ ALL_SETTINGS = (
     "</Attribute>"
     '<Attribute Name="BlendDistance" Unit="mm" AttributeDataType="xs:double"><Value>0.5</Value>'
     "</Attribute>"
+    '<Attribute Name="Compensate" AttributeDataType="xs:boolean"><Value>true</Value></Attribute>'
 )
 
 
@@ -325,6 +326,7 @@ def test_fuzz_planning_settings(workspace):
             assert 0.1 <= s.corner_speed_deg_s <= 500 and 0 <= s.blend_mm <= 10
             assert s.status is None or 0 <= s.status <= 7
             assert 0 <= s.wrist_margin_deg <= 45 and s.dk > 0 and s.dalpha_step_deg > 0
+            assert isinstance(s.compensate, bool)
 
     seen = Outcomes()
     try:
@@ -349,6 +351,7 @@ def test_fuzz_cell_aml(workspace):
                 assert _finite(cell.T_world_base, cell.T_base_krlbase, cell.home_rad)
                 assert 9000 <= np.linalg.norm(cell.gravity_base_mm_s2) <= 10500
                 assert cell.approach_mm > 0 and cell.spindle_dwell_s >= 0
+                assert cell.deflection_compensation in ("none", "gravity")
 
         seen = Outcomes()
         run()
