@@ -101,6 +101,10 @@ def _apply_op(root: Path, op: dict) -> None:
         rec = _stl_records(f)
         rec["v"][:, 2] = rec["v"][:, 1]
         _write_stl(f, f.read_bytes()[:80], rec)
+    elif kind == "stl_scale":  # the part drawn in another unit: every coordinate times factor
+        rec = _stl_records(f)
+        rec["v"] *= np.float32(op["factor"])
+        _write_stl(f, f.read_bytes()[:80], rec)
     elif kind == "stl_count":
         head = bytearray(f.read_bytes()[:84])
         head[80:84] = struct.pack("<I", op["count"])
@@ -255,6 +259,8 @@ def test_corpus_covers_the_required_kinds_of_bad_input():
         "stl_zero_area",
         "edge_not_on_mesh",
         "edge_zero_length",
+        "edge_sliver_cannot_be_merged",
+        "stl_in_metres_read_as_mm",
         "edge_duplicate",
         "process_missing_parameter",
         "process_negative_parameter",

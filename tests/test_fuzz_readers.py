@@ -562,6 +562,27 @@ def edge_requests(draw, edges):
     return requests
 
 
+#: the paper square's floor corners A, B, C, D (STL frame, mm)
+SQUARE = np.array([[-43, -43, 59], [43, -43, 59], [43, 43, 59], [-43, 43, 59]], float)
+
+
+@st.composite
+def square_paths(draw):
+    """1-4 consecutive sides of the paper square in machining order by noisy coordinates: paths
+    that join, so the accepted branch and its checks are reached whatever else is drawn."""
+    first, n = draw(st.integers(0, 3)), draw(st.integers(1, 4))
+    noise = st.lists(st.floats(-0.04, 0.04), min_size=3, max_size=3)
+    return [
+        EdgeRequest(
+            f"s{i}",
+            start=SQUARE[i % 4] + draw(noise),
+            end=SQUARE[(i + 1) % 4] + draw(noise),
+            face="+z",
+        )
+        for i in range(first, first + n)
+    ]
+
+
 tolerances = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([0.1, 1e-6, 10.0, 0.0, -1.0, 1e300]),
@@ -573,12 +594,12 @@ def test_fuzz_edge_selection(square_edges):
     edges = square_edges
 
     @fuzz_settings(600)
-    @given(edge_requests(edges), tolerances)
+    @given(st.one_of(edge_requests(edges), square_paths()), tolerances)
     def run(requests, tol):
         selected = read_or_refuse(lambda: select_edges(edges, requests, tol, "job.aml"), seen)
         if selected is None:
             return
-        assert len(selected) == len(requests)
+        assert 1 <= len(selected) <= len(requests)  # slivers are merged away
         for prev, cur in zip(selected[:-1], selected[1:], strict=True):
             assert np.array_equal(prev.end, cur.start)  # junctions made exact
         by_id = {e.id: e for e in edges}

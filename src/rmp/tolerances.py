@@ -14,6 +14,9 @@ from __future__ import annotations
 
 
 # --- product, process, job ------------------------------------------------------------------
+#: A selected edge no longer than this (mm) has zero length: its start and end are one point (a
+#: typing error in Start/End rather than a CAD sliver, and reported as such).
+ZERO_LENGTH_MM = 1e-9
 
 
 # --- RMP space and planning -----------------------------------------------------------------

@@ -34,6 +34,7 @@ from rmp.io.units import unit_factor
 from rmp.job.cells import find_cells_dir, load_cell
 from rmp.job.frames import frame_pose
 from rmp.job.model import Job
+from rmp.job.sanity import check_part_size, check_path_size
 from rmp.process import build_process_model, find_material, load_materials, read_process_xml
 from rmp.product import (
     DEFAULT_FEATURE_ANGLE_DEG,
@@ -198,8 +199,9 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     tol = caex.attr_quantity(path_ie, "SnapTolerance", "length", p, default=DEFAULT_SNAP_TOL_MM)
     if not 1e-6 <= tol <= 10.0:
         raise InputError(f"SnapTolerance {tol:g} mm outside [1e-6, 10] mm", p)
+    warnings += check_part_size(mesh, model_unit, cell, stl_path, p)
     edges = feature_edges(mesh, angle)
-    selected = select_edges(edges, _edge_requests(path_ie, p), tol, p)
+    selected = select_edges(edges, _edge_requests(path_ie, p), tol, p, warnings)
 
     settings = _settings(job_ie, p, warnings)
     try:
@@ -220,6 +222,9 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     material = find_material(load_materials(materials_path), material_name, p)
     cutter_d = None if cell.cutter is None else cell.cutter.diameter_mm
     process = build_process_model(desc, material, cutter_d)
+    warnings += check_path_size(
+        mesh, model_unit, selected, process.tool_diameter_mm, cell, stl_path, p
+    )
     if cell.cutter is not None and cell.cutter.teeth not in (None, process.teeth):
         warnings.append(
             f"NrToolTeeth {process.teeth} differs from the cell's cutter ({cell.cutter.teeth})"

@@ -1,5 +1,6 @@
 """Product model (paper section 4.1): STL loading, feature edges, edge selection, Algorithm 1."""
 
+from rmp.product.contour import Sliver, merge_slivers
 from rmp.product.features import DEFAULT_FEATURE_ANGLE_DEG, FeatureEdge, feature_edges
 from rmp.product.model import ProductModel, build_product_model, edge_rotation
 from rmp.product.selection import (
@@ -22,10 +23,12 @@ __all__ = [
     "MAX_TRIANGLES",
     "ProductModel",
     "SelectedEdge",
+    "Sliver",
     "build_product_model",
     "edge_rotation",
     "feature_edges",
     "load_stl",
+    "merge_slivers",
     "parse_face",
     "select_edges",
 ]

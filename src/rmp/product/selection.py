@@ -12,13 +12,15 @@ closest to the direction the request names (``+z``/``top``, ``-x`` ... or three 
 ``nx ny nz``); it must be within 60° of that direction. An edge on the mesh boundary has one
 face and needs no name. The tool axis z points *into* the machined face: z = −(outward normal).
 
-Consecutive selected edges must join (end of edge m = start of edge m+1 within the tolerance)
-and share the tool axis (within :data:`TOOL_AXIS_TOL_DEG`): the planner turns about that common
-axis at each corner.
+A selected edge no longer than the snap tolerance is a sliver and is merged into its neighbours
+(:mod:`rmp.product.contour`). Consecutive selected edges must join (end of edge m = start of
+edge m+1 within the tolerance; they meet at the midpoint of the two) and share the tool axis
+(within :data:`TOOL_AXIS_TOL_DEG`): the planner turns about that common axis at each corner.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from os import PathLike
@@ -26,6 +28,7 @@ from os import PathLike
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.product.contour import Sliver, merge_slivers
 from rmp.product.features import FeatureEdge
 from rmp.product.stl import MAX_COORD_MM
 
@@ -226,6 +229,7 @@ def select_edges(
     requests: list[EdgeRequest],
     tol_mm: float = DEFAULT_SNAP_TOL_MM,
     path: str | PathLike | None = None,
+    warnings: list[str] | None = None,
 ) -> tuple[SelectedEdge, ...]:
     """Resolve ``requests`` against the mesh's feature ``edges`` (rules in the module docstring).
 
@@ -234,8 +238,12 @@ def select_edges(
     InputError
         No or unknown edge, more than :data:`MAX_PATH_EDGES` edges, a tolerance that is not a
         positive number, a point that is not three finite coordinates or lies off the mesh
-        edges, zero length, a duplicate, edges that do not join, or a change of tool axis
-        between consecutive edges (``path`` = the job file).
+        edges, a sliver that cannot be merged (:func:`~rmp.product.contour.merge_slivers`), a
+        duplicate, edges that do not join, or a change of tool axis between consecutive edges
+        (``path`` = the job file).
+
+    Selected edges no longer than ``tol_mm`` (slivers) are merged into their neighbours; each
+    merge appends a line to ``warnings``.
     """
     if not requests:
         raise InputError("the machining path selects no edges", path)
@@ -252,17 +260,17 @@ def select_edges(
     for req in requests:
         _check_request(req, path)
     index = _EdgeIndex(edges)
-    out: list[SelectedEdge] = []
+    located: list[SelectedEdge | Sliver] = []
     for req in requests:
         edge, start, end = _locate(req, index, tol_mm, path)
-        if np.linalg.norm(end - start) <= max(tol_mm, 1e-9):
-            raise InputError(
-                f"edge '{req.label}' has zero length (start {_fmt(start)}, end {_fmt(end)})", path
-            )
         if req.reverse:
             start, end = end, start
+        if np.linalg.norm(end - start) <= tol_mm:
+            located.append(Sliver(req.label, edge.id, start, end))
+            continue
         normal = _face_normal(req, edge, path)
-        out.append(SelectedEdge(req.label, edge.id, start, end, normal))
+        located.append(SelectedEdge(req.label, edge.id, start, end, normal))
+    out: list[SelectedEdge] = merge_slivers(located, tol_mm, path, warnings)
 
     starts = np.array([a.start for a in out])  # (n, 3)
     ends = np.array([a.end for a in out])
@@ -304,8 +312,9 @@ def select_edges(
                 "consecutive edges must be machined about one common tool axis",
                 path,
             )
-        # make the junction exact: Algorithm 1 is continuous in position there
-        joined.append(
-            SelectedEdge(cur.label, cur.edge_id, prev.end.copy(), cur.end, cur.face_normal)
-        )
+        # make the junction exact (Algorithm 1 is continuous in position there): the midpoint
+        # of the gap, so an unselected sliver between the edges collapses like a selected one
+        mid = 0.5 * (joined[-1].end + cur.start)
+        joined[-1] = dataclasses.replace(joined[-1], end=mid)
+        joined.append(dataclasses.replace(cur, start=mid.copy()))
     return tuple(joined)
