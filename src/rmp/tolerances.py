@@ -46,6 +46,9 @@ GIMBAL_LOCK_COS = 1e-10
 # --- product, process, job ------------------------------------------------------------------
 #: A cell's Home joint position within this of a joint limit (rad) is inside the range.
 HOME_LIMIT_TOL_RAD = 1e-9
+#: A selected edge no longer than this (mm) has zero length: its start and end are one point (a
+#: typing error in Start/End rather than a CAD sliver, and reported as such).
+ZERO_LENGTH_MM = 1e-9
 
 
 # --- RMP space and planning -----------------------------------------------------------------

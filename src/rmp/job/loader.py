@@ -36,6 +36,7 @@ from rmp.io.units import unit_factor
 from rmp.job.cells import find_cells_dir, load_cell
 from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Job
+from rmp.job.sanity import check_part_size, check_path_size
 from rmp.process import build_process_model, find_material, load_materials, read_process_xml
 from rmp.product import (
     DEFAULT_FEATURE_ANGLE_DEG,
@@ -162,18 +163,21 @@ def _part_placement(prod_ie, p: Path, cell: Cell) -> np.ndarray:
 
 
 def _workpiece_mesh(prod_ie, p: Path, job_dir: Path):
-    """The workpiece STL (in mm) and its path; ``ModelUnit`` is checked as the job's error."""
+    """The workpiece STL (in mm), its path and its ``ModelUnit`` (checked as the job's error)."""
     model_unit = caex.attr_str(prod_ie, "ModelUnit", p, default="mm")
     unit_factor(model_unit, "length", f"ModelUnit of {caex.describe(prod_ie)}", p)
     stl_ref = caex.one_external_ref(prod_ie, p, STL_MIMES)
     stl_path = resolve_ref(
         stl_ref.uri, base_dir=job_dir, root=job_dir, source=p, what="workpiece STL"
     )
-    return load_stl(stl_path, model_unit), stl_path
+    return load_stl(stl_path, model_unit), stl_path, model_unit
 
 
-def _machining_path(prod_ie, p: Path, mesh) -> tuple[float, float, tuple, tuple]:
-    """The MachiningPath element: feature angle, snap tolerance, feature edges, selection."""
+def _machining_path(
+    prod_ie, p: Path, mesh, warnings: list[str]
+) -> tuple[float, float, tuple, tuple]:
+    """The MachiningPath element: feature angle, snap tolerance, feature edges, selection
+    (merged slivers are reported in ``warnings``)."""
     paths = [
         c for c in caex.children(prod_ie, "InternalElement") if c.get("Name") == "MachiningPath"
     ]
@@ -193,7 +197,7 @@ def _machining_path(prod_ie, p: Path, mesh) -> tuple[float, float, tuple, tuple]
     if not 1e-6 <= tol <= 10.0:
         raise InputError(f"SnapTolerance {tol:g} mm outside [1e-6, 10] mm", p)
     edges = feature_edges(mesh, angle)
-    selected = select_edges(edges, _edge_requests(path_ie, p), tol, p)
+    selected = select_edges(edges, _edge_requests(path_ie, p), tol, p, warnings)
     return float(angle), float(tol), edges, selected
 
 
@@ -274,13 +278,17 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
     T_base_part = _part_placement(prod_ie, p, cell)
     material_name = caex.attr_str(prod_ie, "Material", p, required=True)
-    mesh, stl_path = _workpiece_mesh(prod_ie, p, job_dir)
-    angle, tol, edges, selected = _machining_path(prod_ie, p, mesh)
+    mesh, stl_path, model_unit = _workpiece_mesh(prod_ie, p, job_dir)
+    warnings += check_part_size(mesh, model_unit, cell, stl_path, p)
+    angle, tol, edges, selected = _machining_path(prod_ie, p, mesh, warnings)
     settings = _settings(job_ie, p, warnings)
     product = _place_product(selected, T_base_part, settings["l"], p)
 
     process, proc_path, material = _load_process(
         job_ie, p, name, job_dir, lib, material_name, cell, warnings
+    )
+    warnings += check_path_size(
+        mesh, model_unit, selected, process.tool_diameter_mm, cell, stl_path, p
     )
     _check_table(cell, mesh, T_base_part, warnings)
 
