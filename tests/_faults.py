@@ -15,7 +15,13 @@ from conftest import JOBS, REPO
 JOB = JOBS / "paper_square" / "job.aml"
 
 
-def start(*args, env=None) -> subprocess.Popen:
+def start(*args, env=None, hold_s: float | None = None) -> subprocess.Popen:
+    """``rmp plan ARGS`` in a fresh process; with ``hold_s`` it waits that long once its
+    temporary folder exists (the test hook ``HOLD_HOOK``), so it is caught while writing."""
+    from rmp.output.outdir import HOLD_HOOK
+
+    if hold_s is not None:
+        env = {**(env if env is not None else os.environ), HOLD_HOOK: str(hold_s)}
     return subprocess.Popen(
         [sys.executable, "-c", "from rmp.cli import main; main()", "plan", *map(str, args)],
         stdout=subprocess.PIPE,

@@ -117,7 +117,7 @@ def test_read_only_file_system_while_moving_in_restores_the_folder(tmp_path, mon
 
 def test_output_folder_vanishing_mid_run(tmp_path):
     parent = tmp_path / "gone"
-    proc = start(JOB, "--out", parent / "paper_square", *FAST)
+    proc = start(JOB, "--out", parent / "paper_square", *FAST, hold_s=2)
     freeze_when_writing(proc, parent)
     shutil.rmtree(parent)
     os.kill(proc.pid, signal.SIGCONT)

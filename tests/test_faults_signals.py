@@ -28,7 +28,7 @@ ENDING = [signal.SIGTERM, signal.SIGINT] + ([signal.SIGHUP] if hasattr(signal, "
 def test_signal_while_writing_removes_the_temporary_folder_and_keeps_the_output(tmp_path, signum):
     out = tmp_path / "paper_square"
     before = earlier_outputs(out)
-    proc = start(JOB, "--out", out, *FAST)
+    proc = start(JOB, "--out", out, *FAST, hold_s=30)
     temp = freeze_when_writing(proc, tmp_path)
     os.kill(proc.pid, signum)
     os.kill(proc.pid, signal.SIGCONT)
@@ -44,7 +44,7 @@ def test_signal_while_writing_removes_the_temporary_folder_and_keeps_the_output(
 def test_a_killed_runs_temporary_folder_is_removed_by_the_next_run_a_live_one_is_not(tmp_path):
     from rmp.output.outdir import owner_tag
 
-    proc = start(JOB, "--out", tmp_path / "paper_square", *FAST)
+    proc = start(JOB, "--out", tmp_path / "paper_square", *FAST, hold_s=30)
     orphan = freeze_when_writing(proc, tmp_path)
     proc.kill()  # SIGKILL: no clean-up possible
     proc.communicate(timeout=30)

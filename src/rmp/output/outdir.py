@@ -28,12 +28,17 @@ import shutil
 import socket
 import sys
 import tempfile
+import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from rmp.errors import EnvironmentFault, InputError, environment_fault
 from rmp.signals import deferred
+
+#: Test hook: seconds a run waits once its temporary folder exists, before it writes, so that
+#: the fault tests can catch it while it writes (signals, SIGKILL) without a timing race.
+HOLD_HOOK = "RMP_TEST_HOLD_WRITING_S"
 
 #: Temporary folders rmp makes: ``.<name>.tmp-<host>-<pid>-<start>-<random>`` beside the output
 #: folder (``old`` holds replaced files while moving in), ``.rmp-tmp-…`` inside it as the fallback.
@@ -250,6 +255,7 @@ def atomic_output_dir(out_dir, replace_patterns: Iterable[str] = ()) -> Iterator
         remove_orphans(out)
     tmp = _make_temp(out, "tmp", out_dir)
     try:
+        _hold_if_asked()
         yield tmp
     except OSError as exc:
         fault = _write_fault(exc, tmp, out_dir)
@@ -265,6 +271,13 @@ def atomic_output_dir(out_dir, replace_patterns: Iterable[str] = ()) -> Iterator
         raise environment_fault(exc, out_dir, "moving the files into the output folder") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _hold_if_asked() -> None:
+    """The test hook :data:`HOLD_HOOK` (a no-op unless the environment sets it)."""
+    hold = os.environ.get(HOLD_HOOK)
+    if hold:
+        time.sleep(float(hold))
 
 
 def _commit(tmp: Path, out: Path, patterns: tuple[str, ...], shown) -> None:
