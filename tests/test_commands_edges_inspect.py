@@ -209,3 +209,50 @@ def test_bad_input_gives_one_error_line_and_exit_2(tmp_path, breaker):
     assert words in lines[0]
     assert "Traceback" not in r.stderr and "TOPSECRET" not in r.stderr + r.stdout
     assert r.stdout == ""
+
+
+PIPE_HEAD = """
+import json, subprocess, sys
+cmd = [sys.executable, "-c", "from rmp.cli import main; main()", *sys.argv[1:]]
+p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+first = p.stdout.readline()
+p.stdout.close()  # the reader goes away, as `| head -1` does
+err = p.stderr.read()
+print(json.dumps([p.wait(), first.decode(), err.decode()]))
+"""
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("inspect", JOBS / "paper_square" / "job.aml"),
+        ("inspect", "--json", JOBS / "paper_square" / "job.aml"),
+        ("edges", JOBS / "hex_boss" / "plate.stl"),
+        ("edges", "--json", JOBS / "hex_boss" / "plate.stl"),
+    ],
+)
+def test_a_closed_pipe_ends_quietly_with_exit_0(args):
+    r = subprocess.run(
+        [sys.executable, "-c", PIPE_HEAD, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    code, first, err = json.loads(r.stdout)
+    assert (code, err) == (0, "") and first.strip(), r.stdout + r.stderr
+
+
+def test_inspect_tables_print_full_values():
+    """Every coordinate of ``--json`` appears whole in the tables (nothing cut to fit)."""
+    job = JOBS / "inclined_pocket" / "job.aml"
+    doc = json.loads(rmp("inspect", "--json", job).stdout)
+    r = rmp("inspect", job)
+    assert r.returncode == 0 and "…" not in r.stdout
+    tokens = set(r.stdout.replace("(", " ").replace(")", " ").replace(",", " ").split())
+    for e in doc["product"]["edges"]:
+        for x in (*e["start"], *e["end"], *e["tool_axis"]):
+            text = f"{x:.3f}"
+            assert (text[1:] if text == "-0.000" else text) in tokens
+    td = doc["resource"]["T_world_part"]
+    assert f"{td[0][3]:.3f}" in tokens and f"{td[1][3]:.3f}" in tokens
+    assert "BASE_DATA[1]" in r.stdout and "LOAD_DATA[1]" in r.stdout and "$ANOUT[1]" in r.stdout

@@ -246,3 +246,17 @@ def test_transition_test_sees_the_cost_rise_of_a_motion():
         assert obj.motionCost(s2(), s1()).value() == pytest.approx(c1 - c2, rel=1e-12)
     work = _make_objective("work", si, model, eps, {"cost": 0}, 1.0, "objective")
     assert work.motionCost(s1(), s2()).value() == pytest.approx(eps * np.hypot(10.0, 5.0))
+
+
+def test_a_trrt_timeout_says_what_to_do(monkeypatch):
+    """When the T-RRT finds no path on a feasible map, the error names the two ways out."""
+    from types import SimpleNamespace
+
+    from rmp.errors import InfeasibleTaskError
+    from rmp.planning import trrt
+
+    monkeypatch.setattr(trrt, "solve_trrt", lambda *a, **k: SimpleNamespace(exact=False))
+    with pytest.raises(InfeasibleTaskError) as err:
+        plan(small_map(0), "trrt", "work", seed=1, time_limit_s=0.5)
+    text = str(err.value)
+    assert "--planner grid" in text and "--time-limit" in text and "\n" not in text

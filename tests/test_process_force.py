@@ -132,7 +132,7 @@ def test_cutter_defaults_and_bad_engagement():
     d = _desc()
     del d.parameters["ToolDiameter"]
     p = build_process_model(d, ST44, cutter_diameter_mm=8.0)
-    assert p.tool_diameter_mm == 8.0 and any("cell's cutter" in w for w in p.warnings)
+    assert p.tool_diameter_mm == 8.0 and any("tool's cutter" in w for w in p.warnings)
     from rmp.errors import InputError
 
     with pytest.raises(InputError, match="ToolDiameter is missing"):
@@ -140,7 +140,7 @@ def test_cutter_defaults_and_bad_engagement():
     with pytest.raises(InputError, match="exceeds the tool diameter"):
         build_process_model(_desc(ae=9.0), ST44)
     p = build_process_model(_desc(d=10), ST44, cutter_diameter_mm=8.0)
-    assert any("differs from the cell's cutter" in w for w in p.warnings)
+    assert any("differs from the tool's cutter" in w for w in p.warnings)
 
 
 def test_tooth_force_from_the_spindle_rotation():

@@ -3,16 +3,16 @@ progress bars of a planning run, and the result tables (rich, only on a terminal
 
 from __future__ import annotations
 
+import os
 import sys
 
+from rich.console import Console
 from rich.table import Table
 
 
 def _line(prefix: str, text: str, style: str) -> None:
     line = f"{prefix}: " + " ".join(str(text).split())
     if sys.stderr.isatty():
-        from rich.console import Console
-
         Console(stderr=True, highlight=False, soft_wrap=True).print(line, style=style, markup=False)
     else:
         sys.stderr.write(line + "\n")
@@ -28,6 +28,40 @@ def print_warning(text: str) -> None:
     _line("warning", text, "yellow")
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no real file descriptor (e.g. a test runner's buffer)
+        pass
+
+
+class StdoutConsole(Console):
+    """A rich console on stdout that ends quietly (exit 0) when the reader closes the pipe
+    (``rmp inspect job.aml | head``); rich's own default exits 1."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        _quiet_stdout()
+        raise SystemExit(0)
+
+
+def stdout_console(**kwargs) -> StdoutConsole:
+    """The console a command prints its tables with (no highlighting)."""
+    return StdoutConsole(highlight=False, **kwargs)
+
+
+def write_stdout(text: str) -> None:
+    """Write ``text`` to stdout and flush; a closed pipe ends the command quietly (exit 0)."""
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        raise SystemExit(0) from None
+
+
 class Progress:
     """rich progress bars on stderr for one job's planning run (a no-op when disabled)."""
 
@@ -39,7 +73,6 @@ class Progress:
 
     def __enter__(self) -> Progress:
         if self.enabled:
-            from rich.console import Console
             from rich.progress import (
                 BarColumn,
                 SpinnerColumn,

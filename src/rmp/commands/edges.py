@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -56,11 +55,12 @@ def edges(
     """List the feature (sharp) edges of a workpiece mesh with stable ids E1..En."""
     if not 1.0 <= angle <= 179.0:
         raise InputError(f"{angle:g} outside [1, 179] degrees", "--angle")
+    from rmp.console import stdout_console, write_stdout
+
     doc = edges_document(stl, angle, unit)
     if json_out:
-        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+        write_stdout(json.dumps(doc, indent=2) + "\n")
         return
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(
@@ -78,4 +78,4 @@ def edges(
             e["kind"],
             "  ".join(_fmt(n) for n in e["normals"]),
         )
-    Console(highlight=False).print(table)
+    stdout_console().print(table)

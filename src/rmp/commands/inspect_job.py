@@ -104,20 +104,37 @@ def inspect_document(job) -> dict:
             "tool_data": _r(
                 np.concatenate([ee.T_flange_tcp[:3, 3], abc_from_matrix(ee.T_flange_tcp[:3, :3])])
             ),
+            "job_tool": job.tool_path is not None,
             "cutter": None
             if cell.cutter is None
             else {
                 "name": cell.cutter.name,
                 "diameter_mm": cell.cutter.diameter_mm,
                 "teeth": cell.cutter.teeth,
+                "length_mm": cell.cutter.length_mm,
+            },
+            "load": {
+                "mass_kg": ee.mass_kg,
+                "com_mm": _r(ee.com_mm),
+                "inertia_abc_deg": _r(ee.inertia_abc_deg),
+                "inertia_kg_m2": None if ee.inertia_kg_m2 is None else _r(ee.inertia_kg_m2),
             },
             "T_world_base": _r(cell.T_world_base),
+            "T_world_part": _r(job.T_world_part),
             "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
             "controller": cell.controller,
             "tool_number": cell.tool_number,
+            "load_number": cell.load_number,
             "base_number": cell.base_number,
-            "T_base_krlbase": _r(cell.T_base_krlbase),
             "spindle_output": cell.spindle_output,
+            "spindle_speed": None
+            if cell.spindle_speed is None
+            else {
+                "interface": cell.spindle_speed.kind,
+                "output": cell.spindle_speed.output,
+                "max_rpm": cell.spindle_speed.max_rpm,
+                "subprogram": cell.spindle_speed.subprogram,
+            },
             "spindle_dwell_s": cell.spindle_dwell_s,
             "home_deg": _r(np.degrees(cell.home_rad)),
             "approach_mm": cell.approach_mm,
@@ -125,27 +142,80 @@ def inspect_document(job) -> dict:
     }
 
 
-def _tables(doc: dict) -> None:
-    from rich.console import Console
+def _num(x: float) -> str:
+    """``x`` with 3 decimals, never ``-0.000``."""
+    text = f"{x:.3f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def _fmt(v) -> str:
+    return "(" + ", ".join(_num(x) for x in v) + ")"
+
+
+def _frame(T) -> str:
+    """A pose (4, 4) as KUKA X, Y, Z (mm), A, B, C (deg)."""
+    from rmp.resource import abc_from_matrix
+
+    T = np.asarray(T, float)
+    x, y, z = T[:3, 3]
+    a, b, c = abc_from_matrix(T[:3, :3])
+    return " ".join(f"{k} {_num(v)}" for k, v in zip("XYZABC", (x, y, z, a, b, c), strict=True))
+
+
+def _spindle(res: dict) -> str:
+    text = f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"
+    sp = res["spindle_speed"]
+    if sp is None:
+        return text + ", speed not set by the program"
+    if sp["interface"] == "anout":
+        return text + f", speed $ANOUT[{sp['output']}] = n / {sp['max_rpm']:g} 1/min"
+    return text + f", speed {sp['subprogram']}(n)"
+
+
+def _load(res: dict) -> str:
+    ld = res["load"]
+    j = "not in the tool file" if ld["inertia_kg_m2"] is None else _fmt(ld["inertia_kg_m2"])
+    return (
+        f"LOAD_DATA[{res['load_number']}]: M {ld['mass_kg']:g} kg, CM {_fmt(ld['com_mm'])} mm, "
+        f"J {j} kg m^2"
+    )
+
+
+def _table(title: str):
+    """A table whose cells wrap instead of cutting values."""
     from rich.table import Table
 
-    con = Console(highlight=False)
+    return Table(title=title, title_justify="left")
 
-    def fmt(v):
-        return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+
+def _column(table, name: str, **kwargs) -> None:
+    table.add_column(name, overflow="fold", **kwargs)
+
+
+def _print(tables) -> None:
+    """Print ``tables``: on a terminal at its width (wrapping), else as wide as they need."""
+    from rmp.console import stdout_console
+
+    con = stdout_console()
+    if not con.is_terminal:
+        wide = stdout_console(width=10_000)
+        widest = max(wide.measure(t).maximum for t in tables if not isinstance(t, str))
+        con = stdout_console(width=max(80, widest))
+    for t in tables:
+        con.print(t, markup=False) if isinstance(t, str) else con.print(t)
+
+
+def _tables(doc: dict) -> None:
+    fmt = _fmt
 
     job, prod, proc, res = doc["job"], doc["product"], doc["process"], doc["resource"]
-    con.print(
-        f"[bold]job[/bold] {job['name']}  material {job['material']}  cell {res['cell']}",
-        markup=True,
-    )
-    t = Table(
-        title=f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
-        "(robot base frame, mm)",
-        title_justify="left",
+    out: list = [f"job {job['name']}  material {job['material']}  cell {res['cell']}"]
+    t = _table(
+        f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
+        "(robot base frame, mm)"
     )
     for col in ("#", "edge", "id", "k", "start", "end", "length", "tool axis"):
-        t.add_column(col)
+        _column(t, col)
     for i, e in enumerate(prod["edges"]):
         t.add_row(
             str(i + 1),
@@ -157,11 +227,11 @@ def _tables(doc: dict) -> None:
             f"{e['length_mm']:.3f}",
             fmt(e["tool_axis"]),
         )
-    con.print(t)
+    out.append(t)
 
-    t = Table(title=f"process: {proc['name']} ({proc['mode']})", title_justify="left")
-    t.add_column("quantity")
-    t.add_column("value", justify="right")
+    t = _table(f"process: {proc['name']} ({proc['mode']})")
+    _column(t, "quantity")
+    _column(t, "value", justify="right")
     rows = [
         ("spindle speed n", f"{proc['spindle_speed_rpm']:g} 1/min"),
         (
@@ -188,11 +258,11 @@ def _tables(doc: dict) -> None:
         rows.append(("material", f"{m['name']}: k_c1.1 {m['kc11_N_mm2']:g}, m_c {m['mc']:g}"))
     for r in rows:
         t.add_row(*r)
-    con.print(t)
+    out.append(t)
 
-    t = Table(title=f"resource: {res['cell']}", title_justify="left")
-    t.add_column("item")
-    t.add_column("value")
+    t = _table(f"resource: {res['cell']}")
+    _column(t, "item")
+    _column(t, "value")
     td = res["tool_data"]
     for r in (
         ("robot", res["robot"]),
@@ -201,21 +271,24 @@ def _tables(doc: dict) -> None:
             f"{res['tool']}  TOOL_DATA[{res['tool_number']}] = "
             f"X {td[0]:g} Y {td[1]:g} Z {td[2]:g} A {td[3]:g} B {td[4]:g} C {td[5]:g}",
         ),
+        ("tool file", res["tool_path"] + ("  (the job's tool)" if res["job_tool"] else "")),
         (
             "cutter",
             "-"
             if res["cutter"] is None
             else f"{res['cutter']['name']} (D {res['cutter']['diameter_mm']:g} mm)",
         ),
-        ("base", f"BASE_DATA[{res['base_number']}]"),
-        ("robot base in world", fmt(np.asarray(res["T_world_base"])[:3, 3]) + " mm"),
+        ("load", _load(res)),
+        ("workpiece base", f"BASE_DATA[{res['base_number']}] = " + _frame(res["T_world_part"])),
+        ("robot base $ROBROOT", _frame(res["T_world_base"])),
         ("gravity (base)", fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
-        ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
+        ("spindle", _spindle(res)),
         ("home", fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
     ):
         t.add_row(*r)
-    con.print(t)
+    out.append(t)
+    _print(out)
 
 
 def inspect(
@@ -226,6 +299,7 @@ def inspect(
     ),
 ) -> None:
     """Show the interpreted product, process and resource model of a job."""
+    from rmp.console import write_stdout
     from rmp.job import load_job
 
     loaded = load_job(job, cells_dir=cells)
@@ -233,6 +307,6 @@ def inspect(
         sys.stderr.write(f"warning: {w}\n")
     doc = inspect_document(loaded)
     if json_out:
-        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+        write_stdout(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     else:
         _tables(doc)

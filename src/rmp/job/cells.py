@@ -1,4 +1,5 @@
-"""The cells library and the cell AML file (robot, tool, controller settings, table, gravity).
+"""The cells library, the cell AML file (robot, tool, controller settings, table, gravity) and
+the tool files a job may select.
 
 Library lookup for a job: ``--cells DIR`` if given; else the nearest folder named ``cells``
 holding a ``materials.toml``, in the job's folder or above it; else the copy bundled with rmp
@@ -8,20 +9,28 @@ inside the library.
 Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource) with
 
 * ``Gravity`` (x, y, z, acceleration unit; cell-world frame; default (0, 0, −9.81 m/s²));
-* an element with role ``Robot``: ``Frame`` = robot base in the cell world, an
-  ``ExternalDataReference`` to the robot TOML, and below it an element with role ``Tool``
-  (the spindle end-effector) with an ``ExternalDataReference`` to the tool TOML and an
-  optional ``Cutter`` attribute (Name, Diameter, NrTeeth);
-* an element with role ``RobotController``: ``ToolDataIndex``, ``BaseDataIndex``,
-  ``BaseFrame`` (Frame of BASE_DATA in the robot base; default the robot base),
-  ``SpindleOutput``, ``SpindleDwell`` (time), ``Home`` (A1..A6, angles), ``SafeApproachHeight``
-  (length), ``ControllerType``;
+* an element with role ``Robot``: ``Frame`` = robot base in the cell world (the controller's
+  ``$ROBROOT``: the cell world is ``$WORLD``), an ``ExternalDataReference`` to the robot TOML,
+  and below it an element with role ``Tool`` (the spindle end-effector) with an
+  ``ExternalDataReference`` to the tool TOML and an optional ``Cutter`` attribute (Name,
+  Diameter, NrTeeth, Length; default the tool file's ``[cutter]``);
+* an element with role ``RobotController``: ``ToolDataIndex``, ``LoadDataIndex``,
+  ``BaseDataIndex`` (the base that holds the job's workpiece frame), ``SpindleOutput``,
+  ``SpindleDwell`` (time), the spindle speed interface (``SpindleSpeedOutput`` with
+  ``SpindleMaxSpeed``: ``$ANOUT[n] = rpm / max``; or ``SpindleSpeedCall``: a subprogram
+  ``NAME(rpm)``), ``Home`` (A1..A6, angles), ``SafeApproachHeight`` (length),
+  ``ControllerType``;
 * optionally an element with role ``StaticObject`` (the table): ``Frame`` of the top-face centre
   in the world and ``Size`` (x, y, z).
+
+Tool file: the end-effector TOML (:func:`rmp.resource.load_end_effector`) with optional
+``[cutter]`` (``name``, ``diameter_mm``, ``teeth``, ``length_mm``), ``tool_data_index`` and
+``load_data_index``.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from os import PathLike
 from pathlib import Path
 
@@ -29,13 +38,20 @@ import numpy as np
 
 from rmp.errors import InputError
 from rmp.io import caex
+from rmp.io.krlnames import KRL_NAME_MAX, is_krl_name
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.job.frames import frame_pose
-from rmp.job.model import Cell, Cutter, Table
+from rmp.job.model import Cell, Cutter, SpindleSpeed, Table, Tool
 from rmp.resource import load_end_effector, load_robot
+from rmp.resource.files import read_toml
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
 DEFAULT_GRAVITY_MM_S2 = np.array([0.0, 0.0, -9810.0])
+#: Index ranges of the controller's data arrays ($config.dat of a KR C4) and outputs.
+TOOL_DATA_RANGE = (1, 16)
+LOAD_DATA_RANGE = (1, 16)
+BASE_DATA_RANGE = (1, 32)
+ANOUT_RANGE = (1, 32)
 
 
 def bundled_cells_dir() -> Path | None:
@@ -81,6 +97,114 @@ def _int_in(el, name, path, lo, hi, default):
     return v
 
 
+def _cutter_attr(tool_ie, path: Path) -> Cutter | None:
+    """The ``Cutter`` attribute of the cell's Tool element (None if absent)."""
+    cut = caex.attribute(tool_ie, "Cutter", path)
+    if cut is None:
+        return None
+    dia = caex.attr_quantity(cut, "Diameter", "length", path, required=True)
+    if not dia > 0:
+        raise InputError(f"cutter diameter must be > 0 (got {dia:g})", path)
+    teeth = caex.attr_int(cut, "NrTeeth", path)
+    if teeth is not None and teeth < 1:
+        raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", path)
+    length = caex.attr_quantity(cut, "Length", "length", path)
+    if length is not None and not length > 0:
+        raise InputError(f"cutter Length must be > 0 (got {length:g})", path)
+    return Cutter(caex.attr_str(cut, "Name", path, default="cutter"), dia, teeth, length)
+
+
+def _spindle_speed(ctrl, path: Path) -> SpindleSpeed | None:
+    """The spindle speed interface of the RobotController element (None: none given)."""
+    has_out = caex.attribute(ctrl, "SpindleSpeedOutput", path) is not None
+    call = caex.attr_str(ctrl, "SpindleSpeedCall", path)
+    max_rpm = caex.attr_quantity(ctrl, "SpindleMaxSpeed", "speed", path)
+    if has_out and call is not None:
+        raise InputError("give SpindleSpeedOutput or SpindleSpeedCall, not both", path)
+    if call is not None:
+        if not is_krl_name(call):
+            raise InputError(
+                f"SpindleSpeedCall '{call[:40]}' is not a KRL name (letters, digits, '_', not "
+                f"starting with a digit, at most {KRL_NAME_MAX} characters, no keyword)",
+                path,
+            )
+        return SpindleSpeed("call", subprogram=call, max_rpm=max_rpm)
+    if not has_out:
+        if max_rpm is not None:
+            raise InputError("SpindleMaxSpeed needs SpindleSpeedOutput ($ANOUT)", path)
+        return None
+    output = _int_in(ctrl, "SpindleSpeedOutput", path, *ANOUT_RANGE, None)
+    if max_rpm is None:
+        raise InputError("SpindleSpeedOutput needs SpindleMaxSpeed (the speed at 1.0)", path)
+    if not 0.0 < max_rpm <= 1e6:
+        raise InputError(f"SpindleMaxSpeed {max_rpm:g} 1/min outside (0, 1e6]", path)
+    return SpindleSpeed("anout", output=output, max_rpm=float(max_rpm))
+
+
+def _tool_int(doc: dict, key: str, path: Path, lo: int, hi: int) -> int | None:
+    v = doc.get(key)
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise InputError(f"{key}: expected a whole number in [{lo}, {hi}], got {v!r}", path)
+    return v
+
+
+def load_tool(path: str | PathLike) -> Tool:
+    """Read a tool file: the end-effector plus optional ``[cutter]`` and controller numbers.
+
+    Raises
+    ------
+    InputError
+        ``<field>: <what is wrong>`` naming the tool file.
+    """
+    p = Path(path)
+    end_effector = load_end_effector(p)
+    doc = read_toml(p)
+    cutter = None
+    if "cutter" in doc:
+        c = doc["cutter"]
+        if not isinstance(c, dict):
+            raise InputError("cutter: expected a table", p)
+        unknown = sorted(set(c) - {"name", "diameter_mm", "teeth", "length_mm"})
+        if unknown:
+            raise InputError(f"cutter.{unknown[0]}: unknown field", p)
+        vals = {}
+        for key in ("diameter_mm", "length_mm"):
+            v = c.get(key)
+            number = not isinstance(v, bool) and isinstance(v, int | float)
+            if (v is not None or key == "diameter_mm") and not (number and 0 < v < 1e6):
+                raise InputError(f"cutter.{key}: expected a positive number, got {v!r}", p)
+            vals[key] = None if v is None else float(v)
+        teeth = _tool_int(c, "teeth", p, 1, 1000)
+        name = c.get("name", "cutter")
+        if not isinstance(name, str) or not name.strip():
+            raise InputError(f"cutter.name: expected a non-empty string, got {name!r}", p)
+        cutter = Cutter(name.strip(), vals["diameter_mm"], teeth, vals["length_mm"])
+    return Tool(
+        end_effector=end_effector,
+        path=p,
+        cutter=cutter,
+        tool_number=_tool_int(doc, "tool_data_index", p, *TOOL_DATA_RANGE),
+        load_number=_tool_int(doc, "load_data_index", p, *LOAD_DATA_RANGE),
+    )
+
+
+def with_tool(cell: Cell, tool: Tool) -> Cell:
+    """The cell with a job's own tool mounted: end-effector, cutter and its controller numbers.
+
+    A tool file without ``tool_data_index``/``load_data_index`` keeps the cell's numbers.
+    """
+    return replace(
+        cell,
+        end_effector=tool.end_effector,
+        end_effector_path=tool.path,
+        cutter=tool.cutter,
+        tool_number=tool.tool_number or cell.tool_number,
+        load_number=tool.load_number or cell.load_number,
+    )
+
+
 def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     """Read a cell AML file and the robot and tool files it references.
 
@@ -109,18 +233,8 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     robot = load_robot(robot_path)
 
     tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
-    tool_path = _ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES)
-    end_effector = load_end_effector(tool_path)
-    cutter = None
-    cut = caex.attribute(tool_ie, "Cutter", p)
-    if cut is not None:
-        dia = caex.attr_quantity(cut, "Diameter", "length", p, required=True)
-        if not dia > 0:
-            raise InputError(f"cutter diameter must be > 0 (got {dia:g})", p)
-        teeth = caex.attr_int(cut, "NrTeeth", p)
-        if teeth is not None and teeth < 1:
-            raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", p)
-        cutter = Cutter(caex.attr_str(cut, "Name", p, default="cutter"), dia, teeth)
+    tool = load_tool(_ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES))
+    cutter = _cutter_attr(tool_ie, p) or tool.cutter
 
     g_world = caex.vector_attr(cell_ie, "Gravity", "acceleration", p)
     g_world = DEFAULT_GRAVITY_MM_S2 if g_world is None else g_world
@@ -130,17 +244,23 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     gravity_base = T_world_base[:3, :3].T @ g_world
 
     ctrl = caex.one_with_role(cell_ie, "RobotController", p, f"cell '{name}'")
-    tool_number = _int_in(ctrl, "ToolDataIndex", p, 1, 16, 1)
-    base_number = _int_in(ctrl, "BaseDataIndex", p, 0, 32, 0)
+    tool_number = _int_in(ctrl, "ToolDataIndex", p, *TOOL_DATA_RANGE, 1)
+    load_number = _int_in(ctrl, "LoadDataIndex", p, *LOAD_DATA_RANGE, tool_number)
+    base_number = _int_in(ctrl, "BaseDataIndex", p, *BASE_DATA_RANGE, 1)
+    if caex.attribute(ctrl, "BaseFrame", p) is not None:
+        raise InputError(
+            "RobotController attribute BaseFrame is no longer read: BASE_DATA holds the job's "
+            "workpiece frame (docs/job-format.md); remove it",
+            p,
+        )
     spindle_output = _int_in(ctrl, "SpindleOutput", p, 1, 4096, 1)
+    spindle_speed = _spindle_speed(ctrl, p)
     dwell = caex.attr_quantity(ctrl, "SpindleDwell", "time", p, default=0.0)
     if not 0.0 <= dwell <= 600.0:
         raise InputError(f"SpindleDwell {dwell:g} s outside [0, 600] s", p)
     approach = caex.attr_quantity(ctrl, "SafeApproachHeight", "length", p, default=50.0)
     if not 0.0 < approach <= 2000.0:
         raise InputError(f"SafeApproachHeight {approach:g} mm outside (0, 2000] mm", p)
-    T_base_krl = frame_pose(ctrl, p, name="BaseFrame")
-    T_base_krl = np.eye(4) if T_base_krl is None else T_base_krl
     home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
     home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
     q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
@@ -169,25 +289,26 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
             np.zeros(3) if size is None else size,
         )
 
-    for a in (T_world_base, gravity_base, T_base_krl, home):
+    for a in (T_world_base, gravity_base, home):
         a.setflags(write=False)
     return Cell(
         name=name,
         path=p,
         robot=robot,
-        end_effector=end_effector,
+        end_effector=tool.end_effector,
         T_world_base=T_world_base,
         gravity_base_mm_s2=gravity_base,
-        tool_number=tool_number,
+        tool_number=tool.tool_number or tool_number,
         base_number=base_number,
         spindle_output=spindle_output,
         spindle_dwell_s=float(dwell),
         cutter=cutter,
-        T_base_krlbase=T_base_krl,
+        load_number=tool.load_number or load_number,
+        spindle_speed=spindle_speed,
         home_rad=home,
         approach_mm=float(approach),
         controller=controller,
         robot_path=robot_path,
-        end_effector_path=tool_path,
+        end_effector_path=tool.path,
         table=table,
     )

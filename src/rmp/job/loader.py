@@ -3,7 +3,9 @@
 The job file (CAEX 3.0) has one top-level ``InternalElement`` — the job, whose ``Name`` names
 it — holding three PPR elements found by role:
 
-* role ``Resource``: ``ExternalDataReference`` to the cell AML, relative to the cells library;
+* role ``Resource``: ``ExternalDataReference`` to the cell AML, relative to the cells library,
+  and optionally a child with role ``Tool`` whose ``ExternalDataReference`` names a tool file
+  of the library (relative to it) that replaces the cell's tool for this job;
 * role ``Product`` (the workpiece): ``Frame`` (where the part lies, in the cell world, or in
   the robot base with ``FrameReference`` = ``robot_base``), ``Material``, optional
   ``ModelUnit`` (STL unit, mm), ``ExternalDataReference`` to the STL (``model/stl``), and a child
@@ -31,7 +33,7 @@ from rmp.errors import InputError
 from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.io.units import unit_factor
-from rmp.job.cells import find_cells_dir, load_cell
+from rmp.job.cells import TOML_MIMES, find_cells_dir, load_cell, load_tool, with_tool
 from rmp.job.frames import frame_pose
 from rmp.job.model import Job
 from rmp.process import build_process_model, find_material, load_materials, read_process_xml
@@ -111,6 +113,31 @@ def _edge_requests(path_ie, path: Path):
     return reqs
 
 
+def _job_tool(res_ie, path: Path, lib: Path) -> Path | None:
+    """The job's own tool file (child of the Resource element with role Tool), or None."""
+    tools = caex.descendants_with_role(res_ie, "Tool")
+    if not tools:
+        return None
+    if len(tools) > 1:
+        raise InputError(f"the job's Resource element has {len(tools)} tools (at most 1)", path)
+    ref = caex.one_external_ref(tools[0], path, TOML_MIMES)
+    return resolve_ref(ref.uri, base_dir=lib, root=lib, source=path, what="tool file")
+
+
+def _check_spindle_speed(cell, process, path: Path) -> None:
+    """The process's spindle speed must fit the cell's spindle interface (``$ANOUT`` ≤ 1)."""
+    spindle = cell.spindle_speed
+    if spindle is None or spindle.max_rpm is None:
+        return
+    rpm = float(process.spindle_speed_rpm)
+    if rpm > spindle.max_rpm:
+        raise InputError(
+            f"SpindleSpeed {rpm:g} 1/min exceeds the spindle's maximum {spindle.max_rpm:g} 1/min "
+            f"(cell '{cell.name}', SpindleMaxSpeed)",
+            path,
+        )
+
+
 def read_job_element(path: Path):
     """The job's top-level InternalElement and its checked name (it names the output folder)."""
     root = read_xml(path, what="job file")
@@ -160,6 +187,9 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     ref = caex.one_external_ref(res_ie, p)
     cell_path = resolve_ref(ref.uri, base_dir=lib, root=lib, source=p, what="cell")
     cell = load_cell(cell_path, lib)
+    tool_path = _job_tool(res_ie, p, lib)
+    if tool_path is not None:
+        cell = with_tool(cell, load_tool(tool_path))
 
     # product: workpiece placement, STL, material, edges
     prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
@@ -220,9 +250,10 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     material = find_material(load_materials(materials_path), material_name, p)
     cutter_d = None if cell.cutter is None else cell.cutter.diameter_mm
     process = build_process_model(desc, material, cutter_d)
+    _check_spindle_speed(cell, process, proc_path)
     if cell.cutter is not None and cell.cutter.teeth not in (None, process.teeth):
         warnings.append(
-            f"NrToolTeeth {process.teeth} differs from the cell's cutter ({cell.cutter.teeth})"
+            f"NrToolTeeth {process.teeth} differs from the tool's cutter ({cell.cutter.teeth})"
         )
 
     if cell.table is not None:
@@ -256,4 +287,5 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         selected=selected,
         mesh=mesh,
         warnings=tuple(warnings),
+        tool_path=tool_path,
     )

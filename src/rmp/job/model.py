@@ -1,7 +1,9 @@
 """The interpreted job: :class:`Cell` (resource and controller settings) and :class:`Job` (PPR).
 
 Every pose is in the robot base frame unless its name says otherwise (``T_world_base`` maps
-robot-base coordinates to cell-world coordinates).
+robot-base coordinates to cell-world coordinates). The cell world is the controller's
+``$WORLD``: ``T_world_base`` is ``$ROBROOT``, and the workpiece frame ``Job.T_world_part`` is
+the ``BASE_DATA`` the program's points are expressed in.
 """
 
 from __future__ import annotations
@@ -12,12 +14,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rmp.resource import EndEffector
+
 if TYPE_CHECKING:  # pragma: no cover - types only
     import trimesh
 
     from rmp.process import Material, ProcessModel
     from rmp.product import FeatureEdge, ProductModel, SelectedEdge
-    from rmp.resource import EndEffector, Robot
+    from rmp.resource import Robot
 
 
 @dataclass(frozen=True)
@@ -27,6 +31,39 @@ class Cutter:
     name: str
     diameter_mm: float
     teeth: int | None = None
+    length_mm: float | None = None
+
+
+@dataclass(frozen=True)
+class SpindleSpeed:
+    """How the controller takes the spindle speed (a cell setting).
+
+    ``kind`` ``"anout"``: ``$ANOUT[output] = rpm / max_rpm`` (a value in 0 … 1);
+    ``kind`` ``"call"``: the integrator's subprogram ``subprogram(rpm)``.
+    """
+
+    kind: str
+    output: int | None = None
+    max_rpm: float | None = None
+    subprogram: str | None = None
+
+    def anout_value(self, rpm: float) -> float:
+        """The ``$ANOUT`` value of ``rpm`` (analog interface only)."""
+        return float(rpm) / float(self.max_rpm)
+
+
+@dataclass(frozen=True, eq=False)
+class Tool:
+    """A tool file of the cells library: the end-effector with its cutter and controller numbers.
+
+    ``tool_number``/``load_number`` None: the cell's ``ToolDataIndex``/``LoadDataIndex``.
+    """
+
+    end_effector: EndEffector
+    path: Path
+    cutter: Cutter | None = None
+    tool_number: int | None = None
+    load_number: int | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,12 +89,13 @@ class Cell:
         Robot base in the cell world.
     gravity_base_mm_s2 : (3,)
         Gravity in the robot base frame (floor mount: (0, 0, −9810)).
-    tool_number, base_number : int
-        KRL ``TOOL_DATA[tool_number]`` and ``BASE_DATA[base_number]``.
-    T_base_krlbase : (4, 4)
-        The frame ``BASE_DATA[base_number]`` holds, in the robot base (identity = robot base).
+    tool_number, load_number, base_number : int
+        KRL ``TOOL_DATA[tool_number]``, ``LOAD_DATA[load_number]`` and ``BASE_DATA[base_number]``
+        (the base holds the job's workpiece frame, :attr:`Job.T_world_part`).
     spindle_output : int
         ``$OUT[spindle_output]`` switches the spindle.
+    spindle_speed : SpindleSpeed or None
+        How the spindle takes its speed (None: the program sets no speed).
     spindle_dwell_s : float
         Wait after switching the spindle on (run-up).
     home_rad : (6,)
@@ -66,6 +104,8 @@ class Cell:
         Safe approach/retract distance along the tool axis above the path ends.
     cutter : Cutter or None
         The cutter the tool file's TCP is calibrated for.
+    end_effector_path : Path or None
+        The tool file (a job's own tool replaces the cell's, :func:`rmp.job.cells.with_tool`).
     """
 
     name: str
@@ -79,6 +119,8 @@ class Cell:
     spindle_output: int
     spindle_dwell_s: float
     cutter: Cutter | None
+    load_number: int = 1
+    spindle_speed: SpindleSpeed | None = None
     T_base_krlbase: np.ndarray = field(default_factory=lambda: np.eye(4))
     home_rad: np.ndarray = field(default_factory=lambda: np.zeros(6))
     approach_mm: float = 50.0
@@ -97,7 +139,8 @@ class Job:
     and ``blend_mm``; a value is None when the job leaves it to the default
     (:func:`rmp.settings.resolve_settings`; ``l`` is always set, default 100).
     ``warnings`` are the job's own (cell, material, table, settings); the process XML's are in
-    ``process.warnings``; :meth:`all_warnings` gives both.
+    ``process.warnings``; :meth:`all_warnings` gives both. ``tool_path`` is the job's own tool
+    file (None: the cell's tool); ``cell`` already carries it.
     """
 
     name: str
@@ -118,6 +161,12 @@ class Job:
     selected: tuple[SelectedEdge, ...] = field(default=(), repr=False)
     mesh: trimesh.Trimesh | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
+    tool_path: Path | None = None
+
+    @property
+    def T_world_part(self) -> np.ndarray:
+        """The workpiece frame (the STL's frame as placed) in ``$WORLD``: ``BASE_DATA``, (4, 4)."""
+        return self.cell.T_world_base @ self.T_base_part
 
     def all_warnings(self) -> tuple[str, ...]:
         """Process warnings followed by the job's own."""

@@ -53,23 +53,101 @@ def _break_at(k, y, breaks) -> tuple[np.ndarray, np.ndarray]:
     return np.insert(k, jump, np.nan), np.insert(y, jump, np.nan)
 
 
-def _edge_decorations(ax, costmap, edge_labels, top_labels: bool = True) -> None:
+def _overlap(texts, renderer, pad_px: float = 2.0) -> bool:
+    """True when any two of ``texts`` (in drawing order, left to right) touch on screen."""
+    boxes = [t.get_window_extent(renderer) for t in texts if t.get_visible()]
+    return any(a.x1 + pad_px > b.x0 for a, b in zip(boxes, boxes[1:], strict=False))
+
+
+def thin_labels(texts, renderer) -> None:
+    """Hide labels until none overlap: keep every n-th (smallest such n), the first and last."""
+    n = len(texts)
+    for step in range(1, max(n, 1) + 1):
+        keep = set(range(0, n, step))
+        if n > 1:
+            keep.add(n - 1)
+            if step > 1 and (n - 1) % step:
+                keep.discard((n - 1) // step * step)  # the last label needs its room
+        for m, t in enumerate(texts):
+            t.set_visible(m in keep)
+        if not _overlap(texts, renderer):
+            return
+
+
+def _edge_labels(ax, spans, edge_labels) -> list:
+    """The edge names above the axes, horizontal when they fit, else rotated, else thinned.
+
+    Two lines (``edge m`` over its id) when every label fits; otherwise one line per edge
+    rotated 90°; if those still overlap, :func:`thin_labels`.
+    """
+
+    def name(e: int, sep: str) -> str:
+        label = f"edge {e + 1}"
+        if edge_labels is not None and 0 <= e < len(edge_labels):
+            label += f"{sep}{edge_labels[e]}"
+        return label
+
+    def place(sep: str, rotation: float) -> list:
+        return [
+            ax.text(
+                0.5 * (k0 + k1),
+                1.01,
+                name(e, sep),
+                transform=ax.get_xaxis_transform(),
+                ha="center",
+                va="bottom",
+                fontsize=8,
+                rotation=rotation,
+            )  # fmt: skip
+            for k0, k1, e in spans
+        ]
+
+    renderer = ax.figure.canvas.get_renderer()
+    texts = place("\n", 0.0)
+    if not _overlap(texts, renderer):
+        return texts
+    for t in texts:
+        t.remove()
+    texts = place(" ", 90.0)
+    thin_labels(texts, renderer)
+    return texts
+
+
+def _refit(fig, labels) -> None:
+    """After the final layout: thin the edge labels again if the axes got narrower."""
+    renderer = fig.canvas.get_renderer()
+    if _overlap(labels, renderer):
+        thin_labels(labels, renderer)
+
+
+def _edge_decorations(ax, costmap, edge_labels, top_labels: bool = True) -> list:
+    """Dashed lines at the edge junctions and (``top_labels``) the edge names above the axes;
+    returns the label texts."""
     for kj in _junction_k(costmap):
         ax.axvline(kj, color="black", lw=1.0, ls="--", alpha=0.8, zorder=4)
     if not top_labels:
-        return
-    for k0, k1, e in _edge_spans(costmap):
-        label = f"edge {e + 1}"
-        if edge_labels is not None and 0 <= e < len(edge_labels):
-            label += f"\n{edge_labels[e]}"
-        ax.text(
-            0.5 * (k0 + k1), 1.01, label, transform=ax.get_xaxis_transform(), ha="center",
-            va="bottom", fontsize=8,
-        )  # fmt: skip
+        return []
+    return _edge_labels(ax, _edge_spans(costmap), edge_labels)
 
 
-def plot_costmap(
-    path,
+def plot_costmap(path, costmap, plan_k, plan_dalpha_deg, *args, **kwargs) -> Path:
+    """Write ``costmap.png`` (:func:`costmap_figure` has the parameters)."""
+    return _save(costmap_figure(costmap, plan_k, plan_dalpha_deg, *args, **kwargs), path)
+
+
+def plot_deviation(path, k, dx_mm, *args, **kwargs) -> Path:
+    """Write ``deviation.png`` (:func:`deviation_figure` has the parameters)."""
+    return _save(deviation_figure(k, dx_mm, *args, **kwargs), path)
+
+
+def _save(fig, path) -> Path:
+    out = Path(path)
+    fig.savefig(out, format="png", metadata=PNG_METADATA)
+    plt.close(fig)
+    return out
+
+
+def costmap_figure(
     costmap,
     plan_k,
     plan_dalpha_deg,
@@ -78,7 +156,7 @@ def plot_costmap(
     edge_labels=None,
     title: str | None = None,
 ) -> Path:
-    """Write ``costmap.png``: the state cost over k × δα with the planned and baseline paths.
+    """The figure of ``costmap.png``: the state cost over k × δα, planned and baseline paths.
 
     Invalid states (unreachable, joint limits, wrist ...) are grey and hatched; the edge junctions
     are dashed vertical lines with the edge names above; the colour bar is the TCP deviation in
@@ -86,7 +164,6 @@ def plot_costmap(
 
     Parameters
     ----------
-    path : path-like
     costmap : CostMap
     plan_k, plan_dalpha_deg : array-like, shape (M,)
         The planned path (path points only, no corner turns).
@@ -135,7 +212,7 @@ def plot_costmap(
     handles.append(hp)
     if np.any(~valid):
         handles.append(Patch(facecolor="#c8c8c8", hatch="///", edgecolor="0.3", label="invalid"))
-    _edge_decorations(ax, costmap, edge_labels)
+    labels = _edge_decorations(ax, costmap, edge_labels)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("path parameter k (path units, l per edge)")
@@ -146,14 +223,11 @@ def plot_costmap(
     if title:
         fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, format="png", metadata=PNG_METADATA)
-    plt.close(fig)
-    return out
+    _refit(fig, labels)
+    return fig
 
 
-def plot_deviation(
-    path,
+def deviation_figure(
     k,
     dx_mm,
     baseline_k=None,
@@ -163,12 +237,11 @@ def plot_deviation(
     title: str | None = None,
     baseline_valid=None,
 ) -> Path:
-    """Write ``deviation.png``: |δx| along k for the plan and the baseline (top), and the plan's
-    δx, δy, δz (bottom), as in the paper's Fig. 14.
+    """The figure of ``deviation.png``: |δx| along k for the plan and the baseline (top), and
+    the plan's δx, δy, δz (bottom), as in the paper's Fig. 14.
 
     Parameters
     ----------
-    path : path-like
     k : array-like, shape (M,)
         Path parameter of the planned path points.
     dx_mm : array-like, shape (M, 3)
@@ -208,15 +281,14 @@ def plot_deviation(
     bottom.set_xlabel("path parameter k (path units, l per edge)")
     bottom.legend(loc="upper right", fontsize=9, ncol=3)
     bottom.grid(alpha=0.3)
-    if costmap is not None:
-        _edge_decorations(top, costmap, edge_labels, top_labels=True)
-        _edge_decorations(bottom, costmap, edge_labels, top_labels=False)
+    labels = []
     if k.size:
         bottom.set_xlim(float(np.nanmin(k)), float(np.nanmax(k)))
+    if costmap is not None:
+        labels = _edge_decorations(top, costmap, edge_labels, top_labels=True)
+        _edge_decorations(bottom, costmap, edge_labels, top_labels=False)
     if title:
         fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, format="png", metadata=PNG_METADATA)
-    plt.close(fig)
-    return out
+    _refit(fig, labels)
+    return fig

@@ -216,7 +216,9 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
             start,
             goal,
             limit,
-            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)",
+            f"T-RRT found no path within {time_limit_s:g} s although a feasible path exists; "
+            f"give it more time (--time-limit {max(2 * time_limit_s, 10):g}) or use the exact "
+            "grid planner (--planner grid)",
         )
     cm = problem.costmap
     alpha = np.asarray(cm.dalpha_deg, dtype=float)
@@ -234,7 +236,14 @@ def _plan_trrt(problem, objective, eps, start, goal, limit, seed, time_limit_s, 
         if best is None or value < best[0]:
             best = (value, n, rows, columns, corners)
     if best is None:
-        raise _infeasible(problem, start, goal, limit, "T-RRT path cannot be made feasible")
+        raise _infeasible(
+            problem,
+            start,
+            goal,
+            limit,
+            "T-RRT's paths cannot be made feasible on the grid; use the exact grid planner "
+            "(--planner grid) or another --seed",
+        )
     _, chosen, rows, columns, corners = best
     sol = run.solutions[chosen]
     snapped = alpha[columns]

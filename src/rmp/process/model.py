@@ -84,7 +84,7 @@ def build_process_model(
 ) -> ProcessModel:
     """Process model from a checked description and the workpiece material.
 
-    ``cutter_diameter_mm`` (the cell's cutter) is used when the XML has no ToolDiameter; a
+    ``cutter_diameter_mm`` (the mounted tool's cutter) is used when the XML has no ToolDiameter; a
     differing ToolDiameter gives a warning (the tool file's TCP belongs to the mounted cutter).
     """
     path = desc.path
@@ -96,11 +96,11 @@ def build_process_model(
                 "Parameter ToolDiameter is missing (and the cell names no cutter)", path
             )
         d = float(cutter_diameter_mm)
-        warnings.append(f"ToolDiameter not given: using the cell's cutter, {d:g} mm")
+        warnings.append(f"ToolDiameter not given: using the tool's cutter, {d:g} mm")
     elif cutter_diameter_mm is not None and abs(d - cutter_diameter_mm) > 1e-9:
         warnings.append(
-            f"ToolDiameter {d:g} mm differs from the cell's cutter ({cutter_diameter_mm:g} mm); "
-            "check the TCP of the tool"
+            f"ToolDiameter {d:g} mm differs from the tool's cutter ({cutter_diameter_mm:g} mm); "
+            "check the TCP of the tool, or select the job's tool (docs/job-format.md)"
         )
     a_e = desc.value("RadialEngagement", d)
     if a_e > d + 1e-12:

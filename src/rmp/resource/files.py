@@ -295,4 +295,17 @@ def load_end_effector(path: str | PathLike) -> EndEffector:
     com = f.array(doc, "com_mm", (3,))
     tcp, tw = f.table(doc, "tcp")
     xyzabc = np.array([f.number(tcp, k, tw) for k in ("x", "y", "z", "a", "b", "c")])
-    return EndEffector(name=name, mass_kg=mass, com_mm=com, T_flange_tcp=pose_from_xyzabc(xyzabc))
+    inertia = None
+    if "inertia_kg_m2" in doc:
+        inertia = f.array(doc, "inertia_kg_m2", (3,))
+        if np.any(inertia < 0):
+            f.fail("inertia_kg_m2", "principal moments must not be negative")
+    abc = f.array(doc, "inertia_abc_deg", (3,)) if "inertia_abc_deg" in doc else np.zeros(3)
+    return EndEffector(
+        name=name,
+        mass_kg=mass,
+        com_mm=com,
+        T_flange_tcp=pose_from_xyzabc(xyzabc),
+        inertia_kg_m2=inertia,
+        inertia_abc_deg=abc,
+    )

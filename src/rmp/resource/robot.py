@@ -121,17 +121,26 @@ class EndEffector:
         Centre of mass in the $FLANGE frame, mm.
     T_flange_tcp : ndarray, shape (4, 4)
         TCP frame in the $FLANGE frame (z = tool axis, out of the cutter towards the work).
+    inertia_kg_m2 : ndarray, shape (3,), or None
+        Principal moments of inertia about the centre of mass, kg·m² (None: not given).
+    inertia_abc_deg : ndarray, shape (3,)
+        Orientation A, B, C (deg) of the principal axes in $FLANGE (KUKA ``LOAD_DATA`` CM).
     """
 
     name: str
     mass_kg: float
     com_mm: np.ndarray
     T_flange_tcp: np.ndarray
+    inertia_kg_m2: np.ndarray | None = None
+    inertia_abc_deg: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self):
         object.__setattr__(self, "mass_kg", float(self.mass_kg))
         object.__setattr__(self, "com_mm", _frozen(self.com_mm, (3,)))
         object.__setattr__(self, "T_flange_tcp", _frozen(self.T_flange_tcp, (4, 4)))
+        if self.inertia_kg_m2 is not None:
+            object.__setattr__(self, "inertia_kg_m2", _frozen(self.inertia_kg_m2, (3,)))
+        object.__setattr__(self, "inertia_abc_deg", _frozen(self.inertia_abc_deg, (3,)))
 
     @property
     def tool_data(self) -> np.ndarray:
