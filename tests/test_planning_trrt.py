@@ -3,29 +3,20 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+from synthetic_maps import synthetic_costmap
 
-from rmp._ompl import base
 from rmp.planning import gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
-from rmp.planning.synthetic import synthetic_costmap
-from rmp.planning.trrt import MapModel, TRRTSettings, _make_objective
+from rmp.planning.trrt import TRRTSearch, TRRTSettings
+from rmp.planning.trrt_map import MapModel
 
-
-def small_map(seed):
-    return synthetic_costmap(
-        n_edges=2,
-        rows_per_edge=50,
-        n_alpha=61,
-        dalpha_min_deg=-30.0,
-        dalpha_max_deg=30.0,
-        n_blobs=3,
-        seed=seed,
-    )
+TESTS = Path(__file__).resolve().parent
 
 
 def assert_feasible(cm, p):
@@ -43,10 +34,10 @@ def assert_feasible(cm, p):
 
 
 @pytest.mark.parametrize("objective", ["work", "mean", "max"])
-def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective):
+def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective, two_edge_map):
     gaps = []
     for map_seed, seed in ((0, 1), (1, 2), (2, 3)):
-        cm = small_map(map_seed)
+        cm = two_edge_map(map_seed)
         grid = plan(cm, "grid", objective)
         p = plan(cm, "trrt", objective, seed=seed, time_limit_s=10.0)
         assert_feasible(cm, p)
@@ -57,8 +48,8 @@ def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective):
     print(f"{objective}: T-RRT gap to the grid optimum {np.round(gaps, 3).tolist()}")
 
 
-def test_motion_validator_rules():
-    cm = small_map(0)
+def test_motion_validator_rules(two_edge_map):
+    cm = two_edge_map(0)
     cm.valid[:] = True
     cm.corner_valid[:] = True
     model = MapModel(prepare(cm, 2.0))
@@ -83,8 +74,8 @@ def test_motion_validator_rules():
     assert model.motion_ok(85.0, 0.0, 95.0, 0.0)
 
 
-def test_corner_validator_finds_the_valid_sense():
-    cm = small_map(0)
+def test_corner_validator_finds_the_valid_sense(two_edge_map):
+    cm = two_edge_map(0)
     cm.valid[:] = True
     cm.corner_valid[:] = True
     theta = np.asarray(cm.corner_alpha_deg)
@@ -97,8 +88,8 @@ def test_corner_validator_finds_the_valid_sense():
     assert model.corner_ok(0, 0.0, 3.0)
 
 
-def test_bilinear_cost_between_rows_and_columns():
-    cm = small_map(1)
+def test_bilinear_cost_between_rows_and_columns(two_edge_map):
+    cm = two_edge_map(1)
     model = MapModel(prepare(cm, 2.0))
     c = np.where(cm.valid, cm.cost_mm, 0.0)
     i, j = 20, 30
@@ -122,10 +113,9 @@ def test_bilinear_cost_between_rows_and_columns():
 RUN = """
 import json, sys
 from rmp.planning import plan
-from rmp.planning.synthetic import synthetic_costmap
 from rmp.planning.trrt import TRRTSettings
-cm = synthetic_costmap(n_edges=2, rows_per_edge=50, n_alpha=61, dalpha_min_deg=-30.0,
-                       dalpha_max_deg=30.0, n_blobs=3, seed=2)
+from synthetic_maps import two_edge_map
+cm = two_edge_map(2)
 settings = TRRTSettings(restart_after=int(sys.argv[2])) if len(sys.argv) > 2 else None
 p = plan(cm, "trrt", "work", seed=int(sys.argv[1]), settings=settings)
 print(json.dumps({"k": p.extra["vertices_k"].tolist(),
@@ -137,7 +127,11 @@ print(json.dumps({"k": p.extra["vertices_k"].tolist(),
 
 def run_fresh(*args):
     out = subprocess.run(
-        [sys.executable, "-c", RUN, *map(str, args)], capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", RUN, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=TESTS,  # ``-c`` puts the working directory on sys.path: synthetic_maps
     )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -174,8 +168,8 @@ def test_corner_check_matches_sample_by_sample_sweeps():
     assert model.corner_ok(0, -1e-15, -1e-15) == bool(cv[np.argmin(np.abs(theta))])
 
 
-def test_trrt_keeps_the_best_of_its_trees():
-    cm = small_map(1)
+def test_trrt_keeps_the_best_of_its_trees(two_edge_map):
+    cm = two_edge_map(1)
     p = plan(cm, "trrt", "mean", seed=4)
     values = p.extra["tree_values"]
     assert p.extra["trees"] == 8 and len(values) == p.extra["solved_trees"] == 8
@@ -185,12 +179,10 @@ def test_trrt_keeps_the_best_of_its_trees():
     assert one.extra["trees"] == 1 and len(one.extra["tree_values"]) == 1
 
 
-def test_snapping_returns_the_closest_feasible_grid_path():
+def test_snapping_returns_the_closest_feasible_grid_path(short_edge_map):
     """The nearest grid path (one column per run of rate window 0) when it is feasible, else
     the tracking DP: either way no feasible grid path is closer in Σ |j - t|."""
-    cm = synthetic_costmap(
-        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
-    )
+    cm = short_edge_map(6)
     problem = prepare(cm, 2.0)
     start, goal = start_goal(cm)
     eps = default_epsilon(cm)
@@ -209,11 +201,9 @@ def test_snapping_returns_the_closest_feasible_grid_path():
         assert np.abs(cols - t).sum() == pytest.approx(optimum, rel=1e-12)
 
 
-def test_trrt_plans_short_edges_below_one_column_per_row():
+def test_trrt_plans_short_edges_below_one_column_per_row(short_edge_map):
     """The 100-edge pocket's geometry (0.376° per row, -3.6° corner shifts) on 6 edges."""
-    cm = synthetic_costmap(
-        n_edges=6, rows_per_edge=100, edge_length_mm=18.8, shift_deg=-3.6, n_blobs=4, seed=5
-    )
+    cm = short_edge_map(6)
     for objective in ("work", "max"):
         grid = plan(cm, "grid", objective)
         p = plan(cm, "trrt", objective, seed=2)
@@ -222,33 +212,32 @@ def test_trrt_plans_short_edges_below_one_column_per_row():
         print(f"{objective}: short edges, T-RRT gap {gap(p.value, grid.value):.3f}")
 
 
-def test_transition_test_sees_the_cost_rise_of_a_motion():
+def test_transition_test_sees_the_cost_rise_of_a_motion(two_edge_map):
     """By default T-RRT's transition test gets the positive cost variation alone (no ε·length,
     no absolute cost level); ``transition="objective"`` hands it OMPL's motion cost."""
-    cm = small_map(0)
-    model = MapModel(prepare(cm, 2.0))
-    space = base.RealVectorStateSpace(2)
-    bounds = base.RealVectorBounds(2)
-    bounds.setLow(0, 0.0)
-    bounds.setHigh(0, 200.0)
-    bounds.setLow(1, -30.0)
-    bounds.setHigh(1, 30.0)
-    space.setBounds(bounds)
-    si = base.SpaceInformation(space)
-    s1, s2 = base.State(space), base.State(space)
-    s1[0], s1[1], s2[0], s2[1] = 10.0, 0.0, 20.0, 5.0
+    cm = two_edge_map(0)
+    problem = prepare(cm, 2.0)
+    model = MapModel(problem)
     c1, c2 = model.cost(10.0, 0.0), model.cost(20.0, 5.0)
-    assert c1 > c2  # downhill from s1 to s2
+    assert c1 > c2  # downhill from (10, 0) to (20, 5)
     eps = default_epsilon(cm)
+    start, goal = start_goal(cm)
+
+    def motion_costs(objective, transition):
+        settings = TRRTSettings(frame="edge", dalpha_scale=1.0, transition=transition)
+        search = TRRTSearch(problem, objective, eps, start, goal, settings)
+        s1, s2 = search.state(10.0, 0.0), search.state(20.0, 5.0)
+        obj = search.objective
+        return obj.motionCost(s1(), s2()).value(), obj.motionCost(s2(), s1()).value()
+
     for objective in ("work", "mean", "max"):
-        obj = _make_objective(objective, si, model, eps, {"cost": 0}, 1.0, "rise")
-        assert obj.motionCost(s1(), s2()).value() == 0.0
-        assert obj.motionCost(s2(), s1()).value() == pytest.approx(c1 - c2, rel=1e-12)
-    work = _make_objective("work", si, model, eps, {"cost": 0}, 1.0, "objective")
-    assert work.motionCost(s1(), s2()).value() == pytest.approx(eps * np.hypot(10.0, 5.0))
+        down, up = motion_costs(objective, "rise")
+        assert down == 0.0 and up == pytest.approx(c1 - c2, rel=1e-12)
+    down, _ = motion_costs("work", "objective")
+    assert down == pytest.approx(eps * np.hypot(10.0, 5.0))
 
 
-def test_a_trrt_timeout_says_what_to_do(monkeypatch):
+def test_a_trrt_timeout_says_what_to_do(monkeypatch, two_edge_map):
     """When the T-RRT finds no path on a feasible map, the error names the two ways out."""
     from types import SimpleNamespace
 
@@ -257,6 +246,6 @@ def test_a_trrt_timeout_says_what_to_do(monkeypatch):
 
     monkeypatch.setattr(trrt, "solve_trrt", lambda *a, **k: SimpleNamespace(exact=False))
     with pytest.raises(InfeasibleTaskError) as err:
-        plan(small_map(0), "trrt", "work", seed=1, time_limit_s=0.5)
+        plan(two_edge_map(0), "trrt", "work", seed=1, time_limit_s=0.5)
     text = str(err.value)
     assert "--planner grid" in text and "--time-limit" in text and "\n" not in text
