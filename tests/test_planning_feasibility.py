@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from synthetic_maps import synthetic_costmap
 
+from rmp import _ompl
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import find_blocking, plan
 
@@ -20,7 +21,7 @@ def test_fully_invalid_band_is_named_by_every_planner(open_map):
     b = find_blocking(cm)
     assert (b.first_row, b.last_row, b.edge) == (60, 65, 1)
     assert b.message() == "no feasible path: no valid tool rotation at k 120-130 (edge 2)"
-    for planner in ("grid", "trrt"):
+    for planner in ("grid", "trrt") if _ompl.AVAILABLE else ("grid",):
         with pytest.raises(InfeasibleTaskError, match=r"k 120-130 \(edge 2\)"):
             plan(cm, planner, time_limit_s=0.2)
 

@@ -9,6 +9,11 @@ import numpy as np
 import pytest
 from synthetic_maps import synthetic_costmap
 
+from rmp import _ompl
+
+if not _ompl.AVAILABLE:
+    pytest.skip(f"T-RRT not available: {_ompl.UNAVAILABLE_REASON}", allow_module_level=True)
+
 from rmp.planning import gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid

@@ -200,12 +200,16 @@ def plan(
     Raises
     ------
     InputError
-        Unknown planner or objective, non-positive time limit or rate, negative ε, bad map.
+        Unknown planner or objective, non-positive time limit or rate, negative ε, bad map;
+        ``trrt`` where OMPL is not available.
     InfeasibleTaskError
         No valid start or goal, or no feasible path (names the first blocked k band and edge).
     """
     _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg)
     if planner == "trrt":
+        from rmp.planner_choice import choose_planner
+
+        choose_planner("trrt")  # InputError without OMPL
         from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
     problem = prepare(costmap, rate_deg_per_mm)
