@@ -309,7 +309,7 @@ def test_fuzz_cell_aml(workspace):
             cell_file.write_bytes(data)
             cell = read_or_refuse(lambda: load_cell(cell_file, lib), seen)
             if cell is not None:
-                assert _finite(cell.T_world_base, cell.T_base_krlbase, cell.home_rad)
+                assert _finite(cell.T_world_base, cell.home_rad)
                 assert 9000 <= np.linalg.norm(cell.gravity_base_mm_s2) <= 10500
                 assert cell.approach_mm > 0 and cell.spindle_dwell_s >= 0
 

@@ -84,7 +84,10 @@ def test_paper_square_job():
     assert (cell.tool_number, cell.base_number, cell.spindle_output) == (1, 1, 1)
     assert cell.spindle_dwell_s == 3 and cell.approach_mm == 50
     np.testing.assert_allclose(np.degrees(cell.home_rad), [0, -90, 90, 0, 0, 0])
-    np.testing.assert_allclose(cell.T_base_krlbase, np.eye(4))
+    assert cell.load_number == 1 and cell.spindle_speed.output == 1
+    # the workpiece frame (BASE_DATA) is the Product Frame in the cell world: (2300, 1500, 700)
+    np.testing.assert_allclose(job.T_world_part[:3, 3], [2300, 1500, 700])
+    np.testing.assert_allclose(cell.T_world_base @ job.T_base_part, job.T_world_part)
     assert cell.cutter.diameter_mm == 8 and cell.cutter.teeth == 4
 
 

@@ -16,20 +16,20 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 #: job -> file -> SHA-256 of the bytes ``rmp plan jobs/<job>/job.aml --no-plots`` writes.
 PINS = {
     "hex_boss": {
-        "hex_boss.src": "d6e9549cad8013624e255ccf8cf37bc90eadde0bb6c56017b45b274921c5b401",
-        "hex_boss.dat": "ef5f3a167beb99d1c68c29447859e7376e74edba81257b783d2ace783ff4c636",
+        "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
+        "hex_boss.dat": "cb24b7a92d842538ab7d549f3e3be2264e180f76d2fb13c4400f79689a23e82f",
         "path.csv": "dd66e578cfa9c27f44dc24206184900ade63bf0e18d650ebe4c249c83eb57bc2",
         "costmap.csv": "4f631e50bb03495a1935e4eb869da8d847516a57410873968918046b4755916b",
     },
     "inclined_pocket": {
-        "inclined_pocket.src": "fb756f8d2cbd19572e27274171b63586ce1e14db8112af49af3c62736bd9ed77",
-        "inclined_pocket.dat": "f79be96c5e93c89d5e5994a6efc977df53877758d421be4c828db303c0cf5038",
+        "inclined_pocket.src": "e9d18c85d00a55c3fd78cd03ed5b331b7a6cbce6b354e42615be21780f928ef9",
+        "inclined_pocket.dat": "e9d20d02b050e2c9ec37b015f180f0810dc9418d5ffbd165d9930ad7c37e12d3",
         "path.csv": "2762540541bb2d6b5c9178c44cfce4041540383d1445c04821c22224a582c1c4",
         "costmap.csv": "f6e020c5bb199a82efe4064e6f6bafc1488f29b910f077cd30567e091fa631ca",
     },
     "paper_square": {
-        "paper_square.src": "8153d36f36aca176261ab357b6e44d805e25309b731c781bb61fad115aeee46e",
-        "paper_square.dat": "a6b707fa8e96fabfaaa17db91c802f027a33d6696435a2bf3aba15106a5e123a",
+        "paper_square.src": "9427cb2d8dcf127e3a93c15bc47dc55d317f44d4d6d5a0b95736680a3e94f069",
+        "paper_square.dat": "1ebaf0daa8ce3011857b0d1fba968c0419eb74826900ae1cf2f47fb02c3b5b8d",
         "path.csv": "aa49dd28fe43790d711b245fb9dad7a0f621a81d6b33d71f7e03b94730ea098c",
         "costmap.csv": "59add06542b811bd9591e3b3815fee642e1f2da4dc8d7076a8a04beabd2c70bf",
     },

@@ -18,8 +18,8 @@ from conftest import REPO
 
 from rmp import resource
 from rmp.errors import InputError
-from rmp.job.model import Cell, Job
-from rmp.krl import RobotProgram, write_krl
+from rmp.job.model import Cell, Job, SpindleSpeed
+from rmp.krl import LoadData, RobotProgram, SpindleCommand, write_krl
 from rmp.process import ProcessModel
 from rmp.product import ProductModel
 from rmp.product.model import edge_rotation
@@ -55,10 +55,13 @@ def square_job(robot, ee):
     cell = Cell(
         name="test cell", path=REPO / "cells", robot=robot, end_effector=ee,
         T_world_base=np.eye(4), gravity_base_mm_s2=np.array([0, 0, -9810.0]), tool_number=4,
-        base_number=2, spindle_output=7, spindle_dwell_s=2.0, cutter=None,
-        T_base_krlbase=T_base_B, home_rad=np.asarray(robot.home, float),
+        base_number=2, spindle_output=7, spindle_dwell_s=2.0, cutter=None, load_number=5,
+        spindle_speed=SpindleSpeed("call", subprogram="SPINDLE_RPM"),
+        home_rad=np.asarray(robot.home, float),
     )  # fmt: skip
-    return Job("square", REPO / "square.aml", cell, product, process, "ST-37", {})
+    # the workpiece frame T_base_B is BASE_DATA[2]: the program's points are in it
+    return Job("square", REPO / "square.aml", cell, product, process, "ST-37", {},
+               T_base_part=T_base_B)  # fmt: skip
 
 
 def _motion(job):
@@ -134,7 +137,10 @@ def program(square_job):
         spindle_dwell_s=2.0, home_deg=np.degrees(robot.home), feed_m_s=0.005,
         entering_feed_m_s=0.001, ori_speed_deg_s=ORI_SPEED, cdis_mm=0.5, T_base_tcp=T, q=q,
         status=S, turn=Tn, kind=kinds, edge=edges, k=ks, dalpha_deg=als,
-        T_base_krlbase=job.cell.T_base_krlbase,
+        T_base_krlbase=job.T_base_part,
+        load=LoadData(5, ee.mass_kg, (*ee.com_mm, *ee.inertia_abc_deg),
+                      None if ee.inertia_kg_m2 is None else tuple(ee.inertia_kg_m2)),
+        spindle_speed=SpindleCommand(1000.0, call="SPINDLE_RPM"),
     )  # fmt: skip
 
 
@@ -165,8 +171,9 @@ def test_pristine_program_passes(program, square_job, tmp_path):
     print("\n".join(report.lines()))
     assert report.ok, report.lines()
     names = [c.name for c in report.checks]
-    assert names == ["setup", "reachable", "turn", "joint limits", "path position", "tool axis",
-                     "path coverage", "status", "joint speed", "spindle"]  # fmt: skip
+    assert names == ["setup", "base frame", "load data", "reachable", "turn", "joint limits",
+                     "path position", "tool axis", "path coverage", "status", "joint speed",
+                     "spindle", "spindle speed"]  # fmt: skip
     assert report.check("path position").worst < 1e-3  # formatting precision only
     assert report.check("tool axis").worst < 1e-4
     # the read-back joints equal the planned ones (Turn resolved to the executed values)
@@ -282,6 +289,53 @@ def test_missing_dwell_and_missing_edge_piece_fail(program, square_job, tmp_path
     assert not pos.ok and "between them" in pos.text and "leaves the path" in pos.text
 
 
+def test_wrong_base_load_or_spindle_speed_fail(program, square_job, tmp_path):
+    """The header's BASE_DATA, the $LOAD selection, the header's load and the speed call."""
+    src = _write(program, tmp_path)
+    text = src.read_bytes().decode("ascii")
+    assert verify_program(src, square_job).ok
+    # the base the header names is not the job's workpiece frame: 0.5 mm off in x
+    moved = re.sub(r"(BASE_DATA\[2\]=\{X )([-0-9.]+)",
+                   lambda m: m.group(1) + f"{float(m.group(2)) + 0.5:.4f}", text)  # fmt: skip
+    src.write_text(moved)
+    base = verify_program(src, square_job).check("base frame")
+    assert not base.ok and base.worst == pytest.approx(0.5, abs=1e-6)
+    # no $LOAD selection; a header mass other than the tool file's
+    src.write_text(text.replace("$LOAD=LOAD_DATA[5]\r\n", ""))
+    load = verify_program(src, square_job).check("load data")
+    assert not load.ok and "not with LOAD_DATA[5]" in load.text
+    src.write_text(re.sub(r"LOAD_DATA\[5\]=\{M [0-9.]+", "LOAD_DATA[5]={M 30.000", text))
+    load = verify_program(src, square_job).check("load data")
+    assert not load.ok and "differs from the tool's" in load.text
+    # the speed call with another speed, and without the call at all
+    assert "SPINDLE_RPM(1000.0)" in text
+    src.write_text(text.replace("SPINDLE_RPM(1000.0)", "SPINDLE_RPM(1200.0)"))
+    speed = verify_program(src, square_job).check("spindle speed")
+    assert not speed.ok and speed.worst == pytest.approx(200.0) and "1200.0 1/min" in speed.text
+    src.write_text(text.replace("SPINDLE_RPM(1000.0)\r\n", ""))
+    speed = verify_program(src, square_job).check("spindle speed")
+    assert not speed.ok and "no speed set" in speed.text
+
+
+def test_analog_spindle_speed_is_checked_against_the_spindle_maximum(program, square_job, tmp_path):
+    program = replace(program, spindle_speed=SpindleCommand(1000.0, output=3, max_rpm=24000.0))
+    cell = replace(square_job.cell, spindle_speed=SpindleSpeed("anout", 3, 24000.0))
+    job = replace(square_job, cell=cell)
+    src = _write(program, tmp_path)
+    text = src.read_bytes().decode("ascii")
+    assert "$ANOUT[3]=0.041667" in text and "$ANOUT[3]=0.0\r\n" in text
+    report = verify_program(src, job)
+    assert report.check("spindle speed").ok, report.lines()
+    # the same value read against a 30000 1/min spindle is 1250 1/min
+    other = replace(job, cell=replace(cell, spindle_speed=SpindleSpeed("anout", 3, 30000.0)))
+    speed = verify_program(src, other).check("spindle speed")
+    assert not speed.ok and speed.worst == pytest.approx(0.041667 * 30000 - 1000, abs=1e-6)
+    with pytest.raises(ValueError, match="outside"):
+        SpindleCommand(30000.0, output=3, max_rpm=24000.0)
+    with pytest.raises(ValueError, match="KRL name"):
+        SpindleCommand(1000.0, call="S(1);$OUT[9]=TRUE")
+
+
 def test_wrong_tool_or_limits_fail(program, square_job, tmp_path):
     src = _write(program, tmp_path)
     job = replace(square_job, cell=replace(square_job.cell, tool_number=9))
@@ -304,7 +358,7 @@ def test_cli_exit_codes(program, square_job, tmp_path, monkeypatch, capsys):
     src = _write(program, tmp_path)
     assert main(["verify", str(src), "--job", "square.aml"]) == 0
     out = capsys.readouterr().out
-    assert "verify: all 10 checks passed" in out
+    assert "verify: all 13 checks passed" in out
     _edit_point(src.with_suffix(".dat"), _mid_edge_point(program),
                 lambda c: c.update(Z=f"{float(c['Z']) + 0.05:.4f}"))  # fmt: skip
     assert main(["verify", str(src), "--job", "square.aml"]) == 3

@@ -110,3 +110,10 @@ SAME_AXIS_RAD = 1e-9
 SPEED_RATIO_TOL = 1e-9
 #: Slack of the spindle check on the dwell (s) waited before cutting.
 DWELL_TOL_S = 1e-9
+#: Resolution of the ``$ANOUT`` spindle-speed value the program writes (6 decimals): the speed
+#: read back matches the process within half a step times the spindle's maximum.
+ANOUT_STEP = 1e-6
+#: Resolution (1/min) of the speed argument of a spindle subprogram call (1 decimal).
+SPINDLE_CALL_STEP_RPM = 0.1
+#: Header load data equal the tool file's within this (kg, mm, deg, kg·m²): 4-5 decimals.
+HEADER_LOAD_TOL = 1e-3

@@ -121,7 +121,6 @@ class Cell:
     cutter: Cutter | None
     load_number: int = 1
     spindle_speed: SpindleSpeed | None = None
-    T_base_krlbase: np.ndarray = field(default_factory=lambda: np.eye(4))
     home_rad: np.ndarray = field(default_factory=lambda: np.zeros(6))
     approach_mm: float = 50.0
     controller: str = "KR C4"

@@ -9,7 +9,9 @@ Both use :mod:`rmp.krl.grammar`, the one definition of the fold titles and heade
 from rmp.krl.grammar import parse_section
 from rmp.krl.program import (
     KRL_NAME_MAX,
+    LoadData,
     RobotProgram,
+    SpindleCommand,
     is_krl_name,
     make_program_name,
     program_from_motion,
@@ -22,7 +24,9 @@ __all__ = [
     "KRL_NAME_MAX",
     "KrlMotion",
     "KrlProgram",
+    "LoadData",
     "RobotProgram",
+    "SpindleCommand",
     "is_krl_name",
     "krl_file_patterns",
     "make_program_name",

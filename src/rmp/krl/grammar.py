@@ -3,9 +3,11 @@
 Every block of a program rmp writes is a fold, ``;FOLD <title>`` … ``;ENDFOLD``. The titles of
 the motion sections name what the motions in them do (``APPROACH``, ``PLUNGE``, ``EDGE 2 (e5)``,
 ``CORNER 1-2``, ``RETRACT``, ``HOME``); ``rmp verify`` reads them back with
-:func:`parse_section`. The header names the frames the controller must hold as
-``TOOL_DATA[n]={X ..,...}`` / ``BASE_DATA[n]={...}`` (:func:`data_field`,
-:func:`parse_data_fields`).
+:func:`parse_section`. The header names the frames and data the controller must hold as
+``$ROBROOT={X ..,...}``, ``TOOL_DATA[n]={X ..,...}`` / ``BASE_DATA[n]={...}`` (:func:`data_field`,
+:func:`parse_data_fields`, :func:`parse_robroot`) and
+``LOAD_DATA[n]={M ..,CM {X ..,...},J {X ..,Y ..,Z ..}}`` (:func:`load_field`,
+:func:`parse_load_fields`).
 """
 
 from __future__ import annotations
@@ -36,16 +38,24 @@ KIND_EDGE = "path"
 KIND_CORNER = "corner"
 _PLAIN = (APPROACH, PLUNGE, RETRACT, HOME)
 
-#: Header frame fields: the controller's tool and base tables.
+#: Header frame fields: the controller's tool, base and load tables, and the robot base.
 TOOL_DATA = "TOOL_DATA"
 BASE_DATA = "BASE_DATA"
+LOAD_DATA = "LOAD_DATA"
+ROBROOT = "$ROBROOT"
 
 _SECTION_RE = re.compile(
     rf"^({'|'.join(_PLAIN)})\b|^{EDGE}\s+(\d+)\b|^{CORNER}\s+(\d+)\s*-\s*(\d+)\b", re.I
 )
 _DATA_REF = rf"({TOOL_DATA}|{BASE_DATA})\[(\d+)\]"
-_DATA_REF_RE = re.compile(rf"^{_DATA_REF}$", re.I)
+_DATA_REF_RE = re.compile(rf"^({TOOL_DATA}|{BASE_DATA}|{LOAD_DATA})\[(\d+)\]$", re.I)
 _DATA_FIELD_RE = re.compile(rf"\b{_DATA_REF}\s*=\s*(\{{[^}}]*\}})", re.I)
+_AGG = r"(\{[^}]*\})"
+_ROBROOT_FIELD_RE = re.compile(rf"\$ROBROOT\s*=\s*{_AGG}", re.I)
+_LOAD_FIELD_RE = re.compile(
+    rf"\b{LOAD_DATA}\[(\d+)\]\s*=\s*\{{\s*M\s+([^,\s}}]+)\s*,\s*CM\s*{_AGG}\s*,\s*J\s*{_AGG}\s*\}}",
+    re.I,
+)
 _EDGE_ID_UNSAFE_RE = re.compile(r"[^A-Za-z0-9_.:-]+")
 
 
@@ -108,12 +118,13 @@ def parse_section(title: str | None) -> tuple[str | None, tuple[int, ...]]:
 
 
 def data_ref(table: str, number: int) -> str:
-    """``TOOL_DATA[n]`` / ``BASE_DATA[n]``."""
+    """``TOOL_DATA[n]`` / ``BASE_DATA[n]`` / ``LOAD_DATA[n]``."""
     return f"{table}[{int(number)}]"
 
 
 def parse_data_ref(text: str) -> tuple[str, int] | None:
-    """``"tool_data[3]"`` → ``("TOOL_DATA", 3)``; None when ``text`` is no such reference."""
+    """``"tool_data[3]"`` → ``("TOOL_DATA", 3)`` (also ``BASE_DATA``, ``LOAD_DATA``); None when
+    ``text`` is no such reference."""
     m = _DATA_REF_RE.match(text.strip())
     return None if m is None else (m.group(1).upper(), int(m.group(2)))
 
@@ -127,3 +138,25 @@ def parse_data_fields(text: str) -> list[tuple[str, int, str]]:
     """Every ``TOOL_DATA[n]={...}`` / ``BASE_DATA[n]={...}`` in a comment: (table, n, aggregate)."""
     found = _DATA_FIELD_RE.finditer(text)
     return [(m.group(1).upper(), int(m.group(2)), m.group(3)) for m in found]
+
+
+def robroot_field(aggregate: str) -> str:
+    """Header field ``$ROBROOT={X ..,...}``."""
+    return f"{ROBROOT}={aggregate}"
+
+
+def parse_robroot(text: str) -> str | None:
+    """The aggregate of a ``$ROBROOT={...}`` in a comment (None: none)."""
+    m = _ROBROOT_FIELD_RE.search(text)
+    return None if m is None else m.group(1)
+
+
+def load_field(number: int, mass: str, cm: str, j: str) -> str:
+    """Header field ``LOAD_DATA[n]={M ..,CM {...},J {...}}`` from formatted parts."""
+    return f"{data_ref(LOAD_DATA, number)}={{M {mass},CM {cm},J {j}}}"
+
+
+def parse_load_fields(text: str) -> list[tuple[int, str, str, str]]:
+    """Every ``LOAD_DATA[n]={M m,CM {...},J {...}}`` in a comment: (n, m, CM, J) texts."""
+    return [(int(m.group(1)), m.group(2), m.group(3), m.group(4))
+            for m in _LOAD_FIELD_RE.finditer(text)]  # fmt: skip

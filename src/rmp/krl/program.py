@@ -2,8 +2,10 @@
 
 :class:`RobotProgram` is the plain data the KRL writer turns into ``<NAME>.src``/``<NAME>.dat``.
 Poses are TCP frames in the robot base frame; the writer expresses them in ``$BASE`` with
-``T_base_krlbase``. :func:`make_program_name` turns a job name into a KRL module name;
-:func:`program_from_motion` fills a program from a job, its settings and the planned motion.
+``T_base_krlbase``, the workpiece frame in the robot base (``BASE_DATA`` is the workpiece frame
+in ``$WORLD``, ``T_world_base · T_base_krlbase``, docs/job-format.md "Frames").
+:func:`make_program_name` turns a job name into a KRL module name; :func:`program_from_motion`
+fills a program from a job, its settings and the planned motion.
 """
 
 from __future__ import annotations
@@ -15,36 +17,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp.filenames import is_windows_device_name
-from rmp.job.model import Job
+from rmp.io.krlnames import KRL_NAME_MAX, KRL_RESERVED, is_krl_name
+from rmp.job.model import Job, SpindleSpeed
 from rmp.motion import KINDS, Motion
 from rmp.resource import status_turn, xyzabc_from_pose
 from rmp.settings import Settings
 
-#: Longest module name a KR C4 accepts.
-KRL_NAME_MAX = 24
 #: Longest name :func:`make_program_name` returns: leaves room for the ``_P01`` part suffix.
 PROGRAM_NAME_MAX = KRL_NAME_MAX - 4
-
-_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-#: KRL keywords a module name must not equal (compared case-insensitively).
-_KRL_RESERVED = frozenset(
-    """AND ANIN ANOUT B_AND B_EXOR B_NOT B_OR BOOL BRAKE C_DIS C_ORI C_PTP C_VEL CASE CAST_FROM
-    CAST_TO CHAR CIRC CIRC_REL CONST CONTINUE DEF DEFAULT DEFDAT DEFFCT DELAY DECL DIGIN DO ELSE
-    END ENDDAT ENDFCT ENDFOR ENDIF ENDLOOP ENDSWITCH ENDWHILE ENUM EXIT EXOR EXT EXTFCT FALSE FOR
-    GLOBAL GOTO HALT IF IMPORT INT INTERRUPT IS LIN LIN_REL LOOP MAXIMUM MINIMUM NOT OR PRIO PTP
-    PTP_REL PUBLIC REAL REPEAT RESUME RETURN SEC SIGNAL STRUC SWITCH THEN TO TRIGGER TRUE UNTIL
-    WAIT WHEN WHILE""".split()
-)
-
-
-def is_krl_name(name: str, max_len: int = KRL_NAME_MAX) -> bool:
-    """True when ``name`` is a valid KRL module/variable name of at most ``max_len`` characters."""
-    return (
-        isinstance(name, str)
-        and 0 < len(name) <= max_len
-        and bool(_IDENT.match(name))
-        and name.upper() not in _KRL_RESERVED
-    )
 
 
 def make_program_name(job_name: str) -> str:
@@ -67,7 +47,7 @@ def make_program_name(job_name: str) -> str:
         name = "rmp_program"
     if name[0].isdigit():
         name = "P_" + name
-    if name.upper() in _KRL_RESERVED or is_windows_device_name(name):
+    if name.upper() in KRL_RESERVED or is_windows_device_name(name):
         name += "_PRG"
     if len(name) > PROGRAM_NAME_MAX:
         digest = hashlib.sha1(text.encode("utf-8")).hexdigest()[:8]
@@ -80,6 +60,51 @@ def _array(value, shape_tail: tuple, name: str, dtype=float) -> np.ndarray:
     if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
         raise ValueError(f"{name} must have shape (N, {', '.join(map(str, shape_tail))})")
     return arr
+
+
+@dataclass(frozen=True)
+class LoadData:
+    """KUKA ``LOAD_DATA[number]``: the tool's mass (kg), centre of mass ``cm_xyzabc`` (X, Y, Z mm
+    and the principal axes' A, B, C deg, in ``$FLANGE``) and principal moments ``j_kg_m2``
+    (kg·m²; None: the tool file gives none, written as 0)."""
+
+    number: int
+    mass_kg: float
+    cm_xyzabc: tuple[float, ...]
+    j_kg_m2: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not (1 <= int(self.number) and self.mass_kg >= 0 and len(self.cm_xyzabc) == 6):
+            raise ValueError("load data need a number >= 1, a mass >= 0 and CM X..C")
+        if self.j_kg_m2 is not None and (len(self.j_kg_m2) != 3 or min(self.j_kg_m2) < 0):
+            raise ValueError("load inertia J needs 3 moments >= 0")
+
+
+@dataclass(frozen=True)
+class SpindleCommand:
+    """The spindle speed the program sets before cutting: ``$ANOUT[output] = rpm / max_rpm`` or
+    the subprogram call ``call(rpm)`` (exactly one of ``output`` and ``call``)."""
+
+    rpm: float
+    output: int | None = None
+    max_rpm: float | None = None
+    call: str | None = None
+
+    def __post_init__(self) -> None:
+        if (self.output is None) == (self.call is None):
+            raise ValueError("a spindle command is an $ANOUT output or a subprogram call")
+        if self.call is not None and not is_krl_name(self.call):
+            raise ValueError(f"spindle subprogram {self.call!r} is not a valid KRL name")
+        if self.output is not None:
+            if self.max_rpm is None or not self.max_rpm > 0:
+                raise ValueError("an $ANOUT spindle speed needs the spindle's maximum speed")
+            if not -1.0 <= self.anout_value <= 1.0:
+                raise ValueError(f"$ANOUT value {self.anout_value:g} outside [-1, 1]")
+
+    @property
+    def anout_value(self) -> float:
+        """``rpm / max_rpm``, the analog output value."""
+        return float(self.rpm) / float(self.max_rpm)
 
 
 @dataclass
@@ -99,9 +124,13 @@ class RobotProgram:
     tool_number, base_number : int
         ``TOOL_DATA[n]`` and ``BASE_DATA[n]`` the program selects.
     T_base_krlbase : ndarray, shape (4, 4)
-        The ``$BASE`` frame in the robot base frame; E6POS are expressed in it.
+        The ``$BASE`` frame (the workpiece frame) in the robot base frame; E6POS are in it.
     T_world_base : ndarray, shape (4, 4)
-        The robot base (``$ROBROOT``) in ``$WORLD``, for the ``BASE_DATA`` value in the header.
+        The robot base (``$ROBROOT``) in ``$WORLD``; ``BASE_DATA = T_world_base · T_base_krlbase``.
+    load : LoadData or None
+        ``$LOAD`` selected beside ``$TOOL`` and stated in the header (None: not written).
+    spindle_speed : SpindleCommand or None
+        How the program sets the spindle speed (None: only ``$OUT`` switches the spindle).
     tool_xyzabc : ndarray, shape (6,)
         Flange → TCP as X, Y, Z (mm), A, B, C (deg): the ``TOOL_DATA`` value the controller holds.
     spindle_output : int
@@ -165,6 +194,8 @@ class RobotProgram:
     retract_feed_m_s: float | None = None
     ptp_vel_pct: float = 20.0
     planner_note: str | None = None
+    load: LoadData | None = None
+    spindle_speed: SpindleCommand | None = None
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):
@@ -213,6 +244,11 @@ def program_from_motion(
     cell, process = job.cell, job.process
     robot, ee = cell.robot, cell.end_effector
     status, turn = status_turn(robot, motion.q)
+    j = None if ee.inertia_kg_m2 is None else tuple(float(v) for v in ee.inertia_kg_m2)
+    load = LoadData(
+        int(cell.load_number), float(ee.mass_kg), (*map(float, ee.com_mm),
+        *map(float, ee.inertia_abc_deg)), j,
+    )  # fmt: skip
     return RobotProgram(
         name=make_program_name(job.name),
         job=job.name,
@@ -238,7 +274,18 @@ def program_from_motion(
         edge=motion.edge,
         k=motion.k,
         dalpha_deg=motion.dalpha_deg,
-        T_base_krlbase=np.asarray(cell.T_base_krlbase, float),
+        T_base_krlbase=np.asarray(job.T_base_part, float),
         T_world_base=np.asarray(cell.T_world_base, float),
         planner_note=settings.planner_choice.header_note(),
+        load=load,
+        spindle_speed=spindle_command(cell.spindle_speed, float(process.spindle_speed_rpm)),
     )
+
+
+def spindle_command(spindle: SpindleSpeed | None, rpm: float) -> SpindleCommand | None:
+    """The program's spindle command for the cell's speed interface (None: the cell has none)."""
+    if spindle is None:
+        return None
+    if spindle.kind == "call":
+        return SpindleCommand(rpm, call=spindle.subprogram)
+    return SpindleCommand(rpm, output=spindle.output, max_rpm=spindle.max_rpm)

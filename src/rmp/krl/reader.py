@@ -3,7 +3,9 @@
 Reads what :mod:`rmp.krl.writer` writes and reasonable hand-edited KRL: keywords in any case,
 any spacing, comments after ``;``, ``&`` header lines, folds, local sub-programs (further ``DEF``
 blocks of a file), calls of other modules in the same folder, inline targets (``LIN {X 10, Y 20}``,
-missing components taken from the previous target), binary/hex Status and Turn (``S 'B010'``).
+missing components taken from the previous target), binary/hex Status and Turn (``S 'B010'``),
+``$LOAD``, ``$ANOUT[n]`` values and calls of subprograms that are not in the folder but take
+arguments (the integrator's, e.g. a spindle-speed routine ``NAME(rpm)``: recorded, not run).
 It does not evaluate control flow (``IF``, ``FOR``, ``LOOP`` ...) or expressions: such a program
 has no static motion sequence and is reported as an :class:`~rmp.errors.InputError` with the
 file and line, like any malformed statement.
@@ -16,7 +18,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rmp.errors import InputError
-from rmp.krl.grammar import TOOL_DATA, parse_data_fields, parse_data_ref, parse_fold, parse_section
+from rmp.krl.grammar import (
+    BASE_DATA,
+    LOAD_DATA,
+    ROBROOT,
+    TOOL_DATA,
+    parse_data_fields,
+    parse_data_ref,
+    parse_fold,
+    parse_load_fields,
+    parse_robroot,
+    parse_section,
+)
 
 #: Largest KRL file read (bytes).
 MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -85,6 +98,12 @@ class KrlMotion:
         Outputs that are TRUE, each with the seconds of ``WAIT SEC`` since it was switched on.
     module, file, line : str, str, int
         Where the statement is.
+    load : int or None
+        ``LOAD_DATA`` index selected when the motion runs.
+    anouts : tuple of (int, float)
+        The ``$ANOUT[n]`` values set before the motion.
+    calls : tuple of (str, str)
+        External subprograms called before the motion (upper-case name, the last argument text).
     """
 
     command: str
@@ -105,6 +124,9 @@ class KrlMotion:
     module: str
     file: str
     line: int
+    load: int | None = None
+    anouts: tuple[tuple[int, float], ...] = ()
+    calls: tuple[tuple[str, str], ...] = ()
 
     @property
     def blended(self) -> bool:
@@ -130,7 +152,12 @@ class KrlMotion:
 
 @dataclass
 class KrlProgram:
-    """A program read back: its motions in execution order and the files they came from."""
+    """A program read back: its motions in execution order and the files they came from.
+
+    ``header_frames`` maps ``TOOL_DATA``, ``BASE_DATA`` and ``$ROBROOT`` (number 0) of the
+    header to ``(number, (X, Y, Z, A, B, C))``; ``header_load`` is the header's
+    ``LOAD_DATA[n]`` as ``(n, M, CM X..C, J X..Z)`` (None: not stated).
+    """
 
     name: str
     path: Path
@@ -139,6 +166,7 @@ class KrlProgram:
     modules: list[str] = field(default_factory=list)
     header_frames: dict[str, tuple[int, tuple[float, ...]]] = field(default_factory=dict)
     ori_type: str | None = None
+    header_load: tuple[int, float, tuple[float, ...], tuple[float, ...]] | None = None
 
 
 def _is_section(title: str) -> bool:
@@ -386,8 +414,11 @@ class _State:
     cdis: float | None = None
     tool: int | None = None
     base: int | None = None
+    load: int | None = None
     ori_type: str | None = None
     outputs: dict[int, float] = field(default_factory=dict)
+    anouts: dict[int, float] = field(default_factory=dict)
+    calls: dict[str, str] = field(default_factory=dict)
     last_pos: _Point | None = None
     last_axis: _Point | None = None
 
@@ -420,13 +451,17 @@ def _declare(code: str, where, local: dict[str, _Point | None]) -> None:
         )
 
 
+_SELECTS = {"$TOOL": TOOL_DATA, "$BASE": BASE_DATA, "$LOAD": LOAD_DATA}
+
+
 def _frame_number(name: str, rhs: str, where) -> int:
-    """Index selected by ``$TOOL=TOOL_DATA[n]`` / ``$BASE=BASE_DATA[n]`` (``$NULLFRAME``: 0)."""
+    """Index selected by ``$TOOL=TOOL_DATA[n]`` / ``$BASE=BASE_DATA[n]`` / ``$LOAD=LOAD_DATA[n]``
+    (``$NULLFRAME``: 0)."""
     rhs_u = rhs.upper().replace(" ", "")
     ref = parse_data_ref(rhs_u)
-    if ref and (name == "$TOOL") == (ref[0] == TOOL_DATA):
+    if ref and ref[0] == _SELECTS[name]:
         return ref[1]
-    if rhs_u == "$NULLFRAME":
+    if rhs_u == "$NULLFRAME" and name != "$LOAD":
         return 0
     raise InputError(f"line {where[1]}: unsupported {name} value {rhs!r}", where[0])
 
@@ -467,6 +502,15 @@ def _named_point(target_text: str, where, points, local) -> _Point:
     return point
 
 
+def _header_values(aggregate: str, keys) -> tuple[float, ...] | None:
+    """The ``keys`` of a header aggregate as numbers (None: malformed, the field is skipped)."""
+    try:
+        agg = _parse_aggregate(aggregate, ("", 0))
+        return tuple(float(agg[k]) for k in keys)
+    except (InputError, KeyError, ValueError):
+        return None
+
+
 class _Reader:
     def __init__(self, src: Path):
         self.src = src
@@ -476,6 +520,7 @@ class _Reader:
         self.files: list[Path] = []
         self.modules: list[str] = []
         self.header_frames: dict[str, tuple[int, tuple[float, ...]]] = {}
+        self.header_load: tuple[int, float, tuple[float, ...], tuple[float, ...]] | None = None
         self._cache: dict[str, tuple[Path, dict[str, _Routine], dict[str, _Point | None]]] = {}
 
     def _find_module(self, name: str) -> Path | None:
@@ -517,6 +562,7 @@ class _Reader:
             modules=self.modules,
             header_frames=self.header_frames,
             ori_type=self.state.ori_type,
+            header_load=self.header_load,
         )
 
     def _run_routine(self, path, routine, routines, points, depth, stack) -> None:
@@ -540,13 +586,23 @@ class _Reader:
             elif folds:
                 folds.pop()
             return
-        for table, number, aggregate in parse_data_fields(comment.strip()):
+        text = comment.strip()
+        fields = parse_data_fields(text)
+        robroot = parse_robroot(text)
+        if robroot is not None:
+            fields.append((ROBROOT, 0, robroot))
+        for table, number, aggregate in fields:
+            values = _header_values(aggregate, _POS_KEYS)
+            if values is not None:
+                self.header_frames[table] = (number, values)
+        for number, mass, cm, j in parse_load_fields(text):
+            cm_values, j_values = _header_values(cm, _POS_KEYS), _header_values(j, ("X", "Y", "Z"))
             try:
-                agg = _parse_aggregate(aggregate, ("", 0))
-                values = tuple(float(agg[k]) for k in _POS_KEYS)
-            except (InputError, KeyError, ValueError):
+                m = float(mass)
+            except ValueError:
                 continue
-            self.header_frames[table] = (number, values)
+            if cm_values is not None and j_values is not None:
+                self.header_load = (number, m, cm_values, j_values)
 
     def _statement(self, code, where, folds, routines, points, local, depth, stack) -> None:
         """Execute one statement: a motion, a wait, a declaration, an assignment or a call."""
@@ -607,14 +663,21 @@ class _Reader:
             st.cdis = _number(rhs, where)
         elif name == "$ORI_TYPE":
             st.ori_type = rhs_u
-        elif name in ("$TOOL", "$BASE"):
+        elif name in _SELECTS:
             value = _frame_number(name, rhs, where)
             if name == "$TOOL":
                 st.tool = value
-            else:
+            elif name == "$BASE":
                 st.base = value
+            else:
+                st.load = value
         elif mo := re.match(r"^\$OUT\[(\d+)\]$", name):
             self._switch_output(int(mo.group(1)), rhs_u, where)
+        elif mo := re.match(r"^\$ANOUT\[(\d+)\]$", name):
+            value = _number(rhs, where)
+            if not -1.0 <= value <= 1.0:
+                raise InputError(f"line {number}: $ANOUT value {value:g} outside [-1, 1]", path)
+            st.anouts[int(mo.group(1))] = value
         # any other assignment does not change the motion
 
     def _switch_output(self, out: int, value: str, where) -> None:
@@ -639,13 +702,16 @@ class _Reader:
             mb = re.match(r"^\s*#(\w+)\s*,\s*(\S+)\s*$", args)
             if mb and mb.group(1).upper() in ("VEL_CP", "CP_PARAMS"):
                 self.state.vel_cp = self._positive(mb.group(2), where, "BAS velocity")
-            elif mb and mb.group(1).upper() == "TOOL":
-                self.state.tool = _int_literal(mb.group(2), where)
+            elif mb and mb.group(1).upper() == "TOOL":  # sets $TOOL and $LOAD together
+                self.state.tool = self.state.load = _int_literal(mb.group(2), where)
             elif mb and mb.group(1).upper() == "BASE":
                 self.state.base = _int_literal(mb.group(2), where)
             return
         if args.strip():
-            raise InputError(f"line {number}: calls with arguments are not supported", path)
+            if upper in routines or self._find_module(name) is not None:
+                raise InputError(f"line {number}: calls with arguments are not supported", path)
+            self.state.calls[upper] = args.strip()  # the integrator's routine: recorded
+            return
         if depth + 1 > MAX_CALL_DEPTH or upper in stack:
             raise InputError(f"line {number}: recursive or too deep call of {name}", path)
         if upper in routines:
@@ -698,6 +764,9 @@ class _Reader:
                 module=path.stem,
                 file=str(path),
                 line=number,
+                load=st.load,
+                anouts=tuple(sorted(st.anouts.items())),
+                calls=tuple(sorted(st.calls.items())),
             )
         )
 

@@ -4,23 +4,26 @@ Program structure (every block is a ``;FOLD`` so the KUKA editor shows it folded
 :mod:`rmp.krl.reader` can tell the sections apart)::
 
     DEF NAME( )
-    ;FOLD RMP HEADER     job, planner, objective, seed, rmp version, TOOL/BASE data to hold
-    ;FOLD INI            BAS(#INITMOV,0), $TOOL, $BASE, $ORI_TYPE=#VAR, $APO.CDIS, $VEL.ORI1/2
+    ;FOLD RMP HEADER     job, planner, objective, seed, rmp version; $ROBROOT, BASE_DATA,
+                         TOOL_DATA and LOAD_DATA the controller must hold; spindle, feeds
+    ;FOLD INI            BAS(#INITMOV,0), $TOOL, $LOAD, $BASE, $ORI_TYPE=#VAR, $APO.CDIS, ...
     ;FOLD HOME           PTP to the home E6AXIS
     ;FOLD APPROACH       PTP above the start (E6POS with Status and Turn)
-    ;FOLD SPINDLE ON     $OUT[n]=TRUE, WAIT SEC dwell
+    ;FOLD SPINDLE ON     the speed ($ANOUT[n]=rpm/max or NAME(rpm)), $OUT[n]=TRUE, WAIT SEC
     ;FOLD PLUNGE         $VEL.CP = entering feed, LIN down to the start
     ;FOLD EDGE m (id)    $VEL.CP = feed, LIN ... C_DIS, last point of the edge without C_DIS
     ;FOLD CORNER m-m+1   $VEL.ORI1/2 set, LIN turning in place at the corner point (exact stop)
     ;FOLD RETRACT        LIN up at the entering (or retract) feed
-    ;FOLD SPINDLE OFF    $OUT[n]=FALSE
+    ;FOLD SPINDLE OFF    $OUT[n]=FALSE ($ANOUT[n]=0.0)
     ;FOLD HOME           PTP home
     END
 
 Every target is a ``DECL E6POS XP<i>`` (X, Y, Z in mm with 4 decimals, A, B, C in degrees with
 5 decimals, the Status and Turn of the joint solution, E1..E6 0.0) in the ``.dat``, expressed in
-``$BASE``. A program longer than ``max_lines`` lines is split: the edge and corner motions go
-into separate modules ``NAME_P01.src/.dat``, ``NAME_P02`` ..., each at most ``max_lines`` lines,
+``$BASE``, the workpiece frame. A program longer than ``max_lines`` lines is split: the edge and
+corner motions go into separate modules ``NAME_P01.src/.dat``, ``NAME_P02`` ... (three or more
+digits from 100 parts on, the name cut so every module name keeps within KRL's 24 characters),
+each at most ``max_lines`` lines,
 called in order from the main program (a KR C4 resolves a module name called from a program in
 the same folder; every module keeps its own data list). Files use CRLF line ends and ASCII,
 and the output is byte-identical for identical input (no timestamps).
@@ -35,7 +38,7 @@ import numpy as np
 
 from rmp.krl import grammar as g
 from rmp.krl.grammar import ascii_line, corner_title, edge_title, fold_open
-from rmp.krl.program import KRL_NAME_MAX, RobotProgram, is_krl_name
+from rmp.krl.program import KRL_NAME_MAX, LoadData, RobotProgram, SpindleCommand, is_krl_name
 from rmp.resource import abc_from_matrix
 from rmp.settings import DEFAULT_MAX_LINES
 
@@ -95,9 +98,18 @@ def point_name(index: int) -> str:
     return f"XP{index + 1}"
 
 
-def part_name(name: str, part: int) -> str:
-    """Module name of split part ``part`` (1-based): ``NAME_P01``."""
-    return f"{name[: KRL_NAME_MAX - 4]}_P{part:02d}"
+def part_digits(n_parts: int) -> int:
+    """Digits of the part numbers of a program split into ``n_parts``: 2, or more from 100."""
+    return max(2, len(str(int(n_parts))))
+
+
+def part_name(name: str, part: int, n_parts: int = 1) -> str:
+    """Module name of split part ``part`` (1-based) of ``n_parts``: ``NAME_P01``, ``NAME_P001``.
+
+    The program name is cut so that the name keeps within :data:`KRL_NAME_MAX` characters.
+    """
+    digits = part_digits(n_parts)
+    return f"{name[: KRL_NAME_MAX - 2 - digits]}_P{part:0{digits}d}"
 
 
 def _folded(title: str, lines: list[str]) -> list[str]:
@@ -200,23 +212,45 @@ def _ori_lines(program: RobotProgram) -> list[str]:
     return [f"$VEL.ORI1={ori}", f"$VEL.ORI2={ori}"]
 
 
-def _header_frames(program: RobotProgram) -> tuple[str, str, str]:
-    """KRL FRAMEs of the tool (flange → TCP), of ``$BASE`` and of the robot base in $WORLD."""
-    T_world_krlbase = program.T_world_base @ program.T_base_krlbase
-    base = frame_aggregate(T_world_krlbase[:3, 3], abc_from_matrix(T_world_krlbase[:3, :3]))
-    root = frame_aggregate(
-        program.T_world_base[:3, 3], abc_from_matrix(program.T_world_base[:3, :3])
+def _frame_text(T: np.ndarray) -> str:
+    """A pose (4, 4) as a KRL FRAME aggregate."""
+    return frame_aggregate(T[:3, 3], abc_from_matrix(T[:3, :3]))
+
+
+def _load_field(load: LoadData) -> str:
+    """``LOAD_DATA[n]={M ..,CM {..},J {..}}`` (J 0 when the tool file gives none)."""
+    cm = frame_aggregate(load.cm_xyzabc[:3], load.cm_xyzabc[3:])
+    j = (0.0, 0.0, 0.0) if load.j_kg_m2 is None else load.j_kg_m2
+    j_text = f"{{X {fmt_num(j[0], 4)},Y {fmt_num(j[1], 4)},Z {fmt_num(j[2], 4)}}}"
+    return g.load_field(load.number, fmt_num(load.mass_kg, 3), cm, j_text)
+
+
+def _spindle_header(program: RobotProgram) -> str:
+    """Header line of the spindle: output, dwell and how the speed is set."""
+    text = (
+        f"; spindle: $OUT[{program.spindle_output}], dwell {fmt_num(program.spindle_dwell_s, 3)} s"
     )
-    tool = frame_aggregate(program.tool_xyzabc[:3], program.tool_xyzabc[3:])
-    return tool, base, root
+    sp = program.spindle_speed
+    if sp is None:
+        return text + ", speed not set by the program"
+    speed = f", {fmt_num(sp.rpm, 1)} 1/min"
+    if sp.call is not None:
+        return text + f"{speed} by {_speed_statement(sp)}"
+    return text + f"{speed} by {_speed_statement(sp)} ({fmt_num(sp.max_rpm, 1)} 1/min at 1.0)"
 
 
 def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
     """The ``RMP HEADER`` fold: what wrote the program and what the controller must hold."""
-    tool, base, root = _header_frames(program)
     seed = "none" if program.seed is None else str(int(program.seed))
+    T_world_krlbase = program.T_world_base @ program.T_base_krlbase
+    tool = frame_aggregate(program.tool_xyzabc[:3], program.tool_xyzabc[3:])
     tool_field = g.data_field(g.TOOL_DATA, program.tool_number, tool)
-    base_field = g.data_field(g.BASE_DATA, program.base_number, base)
+    base_field = g.data_field(g.BASE_DATA, program.base_number, _frame_text(T_world_krlbase))
+    load = program.load
+    load_lines = [] if load is None else [
+        f"; {_load_field(load)} (tool load in $FLANGE: kg, mm, deg, kg m^2"
+        + ("; J not in the tool file)" if load.j_kg_m2 is None else ")")
+    ]  # fmt: skip
     return _folded(
         g.HEADER,
         [
@@ -226,11 +260,12 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
             f"objective: {ascii_line(program.objective)}, seed: {seed}",
             *([f"; {ascii_line(program.planner_note)}"] if program.planner_note else []),
             f"; points: {program.n_points}, modules: {1 + n_parts}",
-            "; the controller must hold these frames:",
+            "; the controller must hold these frames and data:",
+            f"; {g.robroot_field(_frame_text(program.T_world_base))} (robot base in $WORLD)",
+            f"; {base_field} (workpiece frame in $WORLD: the points are in it)",
             f"; {tool_field} (flange to TCP)",
-            f"; {base_field} (in $WORLD; robot base {root})",
-            f"; spindle: $OUT[{program.spindle_output}], "
-            f"dwell {fmt_num(program.spindle_dwell_s, 3)} s",
+            *load_lines,
+            _spindle_header(program),
             f"; feed {fmt_num(program.feed_m_s, 6)} m/s, entering feed "
             f"{fmt_num(program.entering_feed_m_s, 6)} m/s, "
             f"retract feed {fmt_num(_retract_feed(program), 6)} m/s",
@@ -241,13 +276,18 @@ def _header_lines(program: RobotProgram, n_parts: int) -> list[str]:
 
 
 def _ini_lines(program: RobotProgram) -> list[str]:
-    """The ``INI`` fold: BAS initialisation, tool, base, orientation control, speeds."""
+    """The ``INI`` fold: BAS initialisation, tool, load, base, orientation control, speeds."""
     return _folded(
         g.INI,
         [
             "BAS(#INITMOV,0)",
             f"BAS(#VEL_PTP,{fmt_num(program.ptp_vel_pct, 1)})",
             f"$TOOL={g.data_ref(g.TOOL_DATA, program.tool_number)}",
+            *(
+                []
+                if program.load is None
+                else [f"$LOAD={g.data_ref(g.LOAD_DATA, program.load.number)}"]
+            ),
             f"$BASE={g.data_ref(g.BASE_DATA, program.base_number)}",
             "$ORI_TYPE=#VAR",
             "$ADVANCE=3",
@@ -261,15 +301,29 @@ def _home_lines() -> list[str]:
     return _folded(g.HOME, [f"PTP {HOME_POINT}"])
 
 
+def _speed_statement(sp: SpindleCommand) -> str:
+    """``$ANOUT[n]=value`` or ``NAME(rpm)``: the statement that sets the spindle speed."""
+    if sp.call is not None:
+        return f"{sp.call}({fmt_num(sp.rpm, 1)})"
+    return f"$ANOUT[{sp.output}]={fmt_num(sp.anout_value, 6)}"
+
+
 def _spindle_on_lines(program: RobotProgram) -> list[str]:
+    sp = program.spindle_speed
     return _folded(
         g.SPINDLE_ON,
-        [f"$OUT[{program.spindle_output}]=TRUE", f"WAIT SEC {fmt_num(program.spindle_dwell_s, 3)}"],
+        [
+            *([] if sp is None else [_speed_statement(sp)]),
+            f"$OUT[{program.spindle_output}]=TRUE",
+            f"WAIT SEC {fmt_num(program.spindle_dwell_s, 3)}",
+        ],
     )
 
 
 def _spindle_off_lines(program: RobotProgram) -> list[str]:
-    return _folded(g.SPINDLE_OFF, [f"$OUT[{program.spindle_output}]=FALSE"])
+    sp = program.spindle_speed
+    stop = [] if sp is None or sp.output is None else [f"$ANOUT[{sp.output}]=0.0"]
+    return _folded(g.SPINDLE_OFF, [f"$OUT[{program.spindle_output}]=FALSE", *stop])
 
 
 def _src_lines(module: _Module, comment: str | None = None) -> list[str]:
@@ -459,6 +513,8 @@ def _build_parts(program, motions, max_lines: int) -> list[_Module]:
         cur.motion(m, program)
     if cur is not None:
         cur.fold(None)
+    for j, part in enumerate(parts):  # the number of parts fixes the digits of their names
+        part.name = part_name(program.name, j + 1, len(parts))
     return parts
 
 
@@ -480,5 +536,8 @@ def write_krl(
 
 def krl_file_patterns(name: str) -> list[str]:
     """Globs of every file :func:`write_krl` may write for program ``name`` (for clean-ups)."""
-    stem = name[: KRL_NAME_MAX - 4]
-    return [f"{name}.src", f"{name}.dat", f"{stem}_P[0-9][0-9].src", f"{stem}_P[0-9][0-9].dat"]
+    out = [f"{name}.src", f"{name}.dat"]
+    for digits in range(2, 8):  # up to 9 999 999 parts
+        stem = f"{name[: KRL_NAME_MAX - 2 - digits]}_P{'[0-9]' * digits}"
+        out += [f"{stem}.src", f"{stem}.dat"]
+    return out

@@ -2,6 +2,10 @@
 
 * setup — every motion runs with the cell's ``TOOL_DATA``/``BASE_DATA``; a tool frame given in
   the header equals the end-effector's flange → TCP frame;
+* base frame — the header's ``BASE_DATA[n]`` is the job's workpiece frame in ``$WORLD`` and its
+  ``$ROBROOT`` the cell's robot base (the E6POS are solved in the job's workpiece frame);
+* load data — every motion runs with ``$LOAD=LOAD_DATA[n]`` of the tool, and the header's
+  ``LOAD_DATA[n]`` holds the tool file's mass, centre of mass and inertia;
 * reachable — every E6POS has a joint solution with its Status (and the solution's Status is it);
 * turn — the Turn matches the signs of the solved joints;
 * joint limits — every target (E6POS and E6AXIS) within the axis ranges;
@@ -12,7 +16,9 @@
 * status — no Status change along a LIN motion (so none inside an edge);
 * joint speed — mean joint speed of every LIN motion at the programmed speeds within the
   robot's maxima: time = max(distance / $VEL.CP, swivel / $VEL.ORI1, rotation / $VEL.ORI2);
-* spindle — the spindle output on for every cutting motion, with the dwell waited before.
+* spindle — the spindle output on for every cutting motion, with the dwell waited before;
+* spindle speed — the speed the program sets before cutting (``$ANOUT[n]`` × the spindle's
+  maximum, or the argument of the cell's subprogram) is the process XML's.
 
 Approach, retract and home motions are exempt from the path checks, not from the others.
 """
@@ -29,7 +35,15 @@ from rmp.krl.reader import KrlMotion, KrlProgram
 from rmp.motion.kinds import CUTTING
 from rmp.motion.timing import lin_joint_speeds
 from rmp.resource import abc_from_matrix, pose_from_xyzabc
-from rmp.tolerances import DWELL_TOL_S, HEADER_FRAME_TOL, LIMIT_MARGIN_TOL_DEG, SPEED_RATIO_TOL
+from rmp.tolerances import (
+    ANOUT_STEP,
+    DWELL_TOL_S,
+    HEADER_FRAME_TOL,
+    HEADER_LOAD_TOL,
+    LIMIT_MARGIN_TOL_DEG,
+    SPEED_RATIO_TOL,
+    SPINDLE_CALL_STEP_RPM,
+)
 from rmp.verify.path import PathFit, PathGeometry, edge_gaps
 from rmp.verify.report import Check
 from rmp.verify.targets import Targets
@@ -106,6 +120,87 @@ def check_setup(ctx: VerifyContext) -> Check:
     else:
         text = "no motions in the program"
     return Check("setup", not problems and len(motions) > 0, text)
+
+
+def _frame_error(values, T) -> tuple[float, float]:
+    """Position (mm) and rotation (deg) distance of a header frame X..C from the pose ``T``."""
+    hdr = pose_from_xyzabc(np.array(values, float))
+    d_pos = float(np.linalg.norm(hdr[:3, 3] - T[:3, 3]))
+    cos = (np.trace(hdr[:3, :3].T @ T[:3, :3]) - 1) / 2
+    return d_pos, float(np.degrees(np.arccos(np.clip(cos, -1, 1))))
+
+
+def _frame_values(T) -> str:
+    x, y, z = T[:3, 3]
+    a, b, c = abc_from_matrix(T[:3, :3])
+    return f"X {x:.4f}, Y {y:.4f}, Z {z:.4f}, A {a:.5f}, B {b:.5f}, C {c:.5f}"
+
+
+def check_base_frame(ctx: VerifyContext) -> Check:
+    """The header's ``BASE_DATA[n]`` is the job's workpiece frame, its ``$ROBROOT`` the cell's."""
+    job, frames = ctx.job, ctx.program.header_frames
+    wanted = {
+        grammar.BASE_DATA: (int(job.cell.base_number), job.T_world_part, "the workpiece frame"),
+        grammar.ROBROOT: (0, job.cell.T_world_base, "the cell's robot base"),
+    }
+    problems, worst = [], 0.0
+    for table, (number, T, what) in wanted.items():
+        name = table if table == grammar.ROBROOT else grammar.data_ref(table, number)
+        hdr = frames.get(table)
+        if hdr is None:
+            problems.append(f"the header states no {name}")
+            continue
+        d_pos, d_rot = _frame_error(hdr[1], np.asarray(T, float))
+        worst = max(worst, d_pos, d_rot)
+        if hdr[0] != number or max(d_pos, d_rot) > HEADER_FRAME_TOL:
+            problems.append(
+                f"header {table}{'' if table == grammar.ROBROOT else f'[{hdr[0]}]'} is not "
+                f"{what} ({_frame_values(np.asarray(T, float))}; off by {d_pos:.4f} mm, "
+                f"{d_rot:.5f} deg)"
+            )
+    n = int(job.cell.base_number)
+    text = "; ".join(problems) or (
+        f"BASE_DATA[{n}] = the job's workpiece frame in $WORLD, $ROBROOT = the cell's robot base"
+    )
+    return Check("base frame", not problems, text, worst, "mm/deg")
+
+
+def _load_problem(ctx: VerifyContext) -> str | None:
+    """How the header's load data differ from the tool file's (None: they agree)."""
+    cell, hdr = ctx.job.cell, ctx.program.header_load
+    ee, number = cell.end_effector, int(cell.load_number)
+    if hdr is None:
+        return f"the header states no LOAD_DATA[{number}]"
+    j = np.zeros(3) if ee.inertia_kg_m2 is None else np.asarray(ee.inertia_kg_m2, float)
+    want = np.concatenate([[ee.mass_kg], ee.com_mm, ee.inertia_abc_deg, j])
+    got = np.concatenate([[hdr[1]], hdr[2], hdr[3]])
+    if hdr[0] != number or np.max(np.abs(got - want)) > HEADER_LOAD_TOL:
+        return (
+            f"header LOAD_DATA[{hdr[0]}] differs from the tool's (M {ee.mass_kg:g} kg, CM "
+            f"{', '.join(f'{v:g}' for v in (*ee.com_mm, *ee.inertia_abc_deg))}, J "
+            f"{', '.join(f'{v:g}' for v in j)})"
+        )
+    return None
+
+
+def check_load(ctx: VerifyContext) -> Check:
+    """Every motion with ``$LOAD=LOAD_DATA[n]`` of the tool; the header's load is the tool's."""
+    number = int(ctx.job.cell.load_number)
+    wrong = [m for m in ctx.motions if m.load != number]
+    problems = []
+    if wrong:
+        problems.append(
+            f"{len(wrong)} motions not with LOAD_DATA[{number}] (first {_where(wrong[0])}: "
+            f"load {wrong[0].load})"
+        )
+    header = _load_problem(ctx)
+    if header is not None:
+        problems.append(header)
+    ee = ctx.job.cell.end_effector
+    text = "; ".join(problems) or (
+        f"LOAD_DATA[{number}] selected for every motion, M {ee.mass_kg:g} kg as in the tool file"
+    )
+    return Check("load data", not problems and len(ctx.motions) > 0, text)
 
 
 def check_reachable(ctx: VerifyContext) -> Check:
@@ -299,9 +394,48 @@ def check_spindle(ctx: VerifyContext) -> Check:
     return Check("spindle", not off and waited >= dwell_s - DWELL_TOL_S, text, waited, "s")
 
 
+def _speed_set(m: KrlMotion, spindle) -> float | None:
+    """The spindle speed (1/min) in force at motion ``m`` by the cell's interface (None: unset)."""
+    if spindle.kind == "call":
+        args = dict(m.calls).get(spindle.subprogram.upper())
+        try:
+            return None if args is None else float(args)
+        except ValueError:
+            return None
+    value = dict(m.anouts).get(int(spindle.output))
+    return None if value is None else value * float(spindle.max_rpm)
+
+
+def check_spindle_speed(ctx: VerifyContext) -> Check:
+    """Every cutting motion runs at the process XML's spindle speed, set by the cell's interface."""
+    spindle, rpm = ctx.job.cell.spindle_speed, float(ctx.job.process.spindle_speed_rpm)
+    if spindle is None:
+        return Check("spindle speed", True, "the cell sets no spindle speed in the program")
+    cutting = [m for m in ctx.motions if m.kind in CUTTING]
+    if not cutting:
+        return Check("spindle speed", False, "no cutting motions found", None, "1/min")
+    if spindle.kind == "call":
+        how, tol = f"{spindle.subprogram}(n)", 0.5 * SPINDLE_CALL_STEP_RPM
+    else:
+        how = f"$ANOUT[{spindle.output}] x {spindle.max_rpm:g} 1/min"
+        tol = 0.5 * ANOUT_STEP * float(spindle.max_rpm)
+    speeds = [_speed_set(m, spindle) for m in cutting]
+    bad = [(m, v) for m, v in zip(cutting, speeds, strict=True) if v is None or abs(v - rpm) > tol]
+    worst = max((abs(v - rpm) for v in speeds if v is not None), default=float("nan"))
+    if bad:
+        m, v = bad[0]
+        got = "no speed set" if v is None else f"{v:.1f} 1/min"
+        text = f"{len(bad)} cutting motions not at {rpm:g} 1/min ({how}); first {_where(m)}: {got}"
+    else:
+        text = f"{rpm:g} 1/min by {how} for every cutting motion, as in the process XML"
+    return Check("spindle speed", not bad, text, worst, "1/min")
+
+
 #: The checks in report order.
 CHECKS = (
     check_setup,
+    check_base_frame,
+    check_load,
     check_reachable,
     check_turn,
     check_joint_limits,
@@ -311,4 +445,5 @@ CHECKS = (
     check_status,
     check_joint_speed,
     check_spindle,
+    check_spindle_speed,
 )

@@ -33,10 +33,11 @@ def verify_context(
 ) -> VerifyContext:
     """Solve the targets of ``program`` and measure them against the milling path of ``job``.
 
-    ``T_base_krlbase`` (4, 4) is ``$BASE`` in the robot base frame (default: the cell's).
+    ``T_base_krlbase`` (4, 4) is ``$BASE`` in the robot base frame (default: the job's workpiece
+    frame ``job.T_base_part``, which ``BASE_DATA`` holds).
     """
     cell = job.cell
-    T = cell.T_base_krlbase if T_base_krlbase is None else T_base_krlbase
+    T = job.T_base_part if T_base_krlbase is None else T_base_krlbase
     targets = solve_targets(program.motions, cell.robot, cell.end_effector, np.asarray(T, float))
     geometry = path_geometry(job)
     fit = fit_path(geometry, program.motions, targets.T_tcp)
@@ -61,7 +62,7 @@ def verify_program(
     job : Job
         The job it was planned for.
     T_base_krlbase : array-like, shape (4, 4), optional
-        ``$BASE`` in the robot base frame; default: the cell's ``T_base_krlbase``.
+        ``$BASE`` in the robot base frame; default: the job's workpiece frame.
     tol_mm, tol_deg : float
         Tolerances of the path position and tool-axis checks.
     krl : KrlProgram, optional
