@@ -1,4 +1,6 @@
-"""Shared fixtures: the repository layout and a runner for the ``rmp`` command line.
+"""Shared fixtures: the repository layout, the KR 270 and its spindle, and two ways to run the
+``rmp`` command line (in this process through :func:`rmp.cli.main`, or in a fresh interpreter
+where a fresh process is the point: OMPL seeds, exit codes of a whole process, signals).
 
 Tests marked ``ompl`` need T-RRT and are skipped where OMPL is not available (rmp installs
 without it off Linux and on CPython 3.13); ``test_packaging`` checks that OMPL is available
@@ -9,15 +11,63 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rmp import _ompl
+from rmp.resource import load_end_effector, load_robot
 
 REPO = Path(__file__).resolve().parents[1]
+ROOT = REPO
 JOBS = REPO / "jobs"
+CELLS = REPO / "cells"
+DOCS = REPO / "docs"
 SHIPPED_JOBS = sorted(p.parent.name for p in JOBS.glob("*/job.aml"))
+ROBOT_FILE = CELLS / "robots" / "kuka_kr270_r2700_ultra.toml"
+TOOL_FILE = CELLS / "tools" / "milling_spindle_offaxis.toml"
+PAPER_JOB = JOBS / "paper_square" / "job.aml"
+
+
+@pytest.fixture(scope="session")
+def robot():
+    """The KUKA KR 270 R2700 ultra of the shipped cells."""
+    return load_robot(ROBOT_FILE)
+
+
+@pytest.fixture(scope="session")
+def ee():
+    """The shipped milling spindle (off-axis TCP)."""
+    return load_end_effector(TOOL_FILE)
+
+
+@dataclass(frozen=True)
+class CliResult:
+    """What one ``rmp`` command printed and returned (the fields of a CompletedProcess)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+@pytest.fixture
+def cli(capsys):
+    """Run ``rmp ARGS`` in this process through :func:`rmp.cli.main` (its real error path).
+
+    Returns a function ``cli(*args) -> CliResult``; stdout and stderr are captured per call.
+    """
+
+    def run(*args) -> CliResult:
+        from rmp.cli import main
+
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return CliResult(code, out, err)
+
+    return run
 
 
 def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
@@ -67,36 +117,12 @@ def short_edge_map():
     return make
 
 
-# --- the robot and tool of the shipped cell -------------------------------------------------
-
-ROBOT_FILE = REPO / "cells" / "robots" / "kuka_kr270_r2700_ultra.toml"
-TOOL_FILE = REPO / "cells" / "tools" / "milling_spindle_offaxis.toml"
-
-
-@pytest.fixture(scope="session")
-def robot():
-    """The KUKA KR 270 R2700 ultra of ``cells/robots``."""
-    from rmp.resource import load_robot
-
-    return load_robot(ROBOT_FILE)
-
-
-@pytest.fixture(scope="session")
-def ee():
-    """The off-axis milling spindle of ``cells/tools``."""
-    from rmp.resource import load_end_effector
-
-    return load_end_effector(TOOL_FILE)
-
-
 def random_joint_values(robot, n, seed, margin_rad=None):
     """``n`` random joint configurations within the limits, shape (n, 6), rad.
 
     With ``margin_rad``, only configurations at least that far from the wrist singularity
     (|sin A5| > sin margin) and from the stretched elbow are kept.
     """
-    import numpy as np
-
     rng = np.random.default_rng(seed)
     if margin_rad is None:
         return rng.uniform(robot.q_min, robot.q_max, size=(n, 6))

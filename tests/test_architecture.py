@@ -17,7 +17,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: Lowest first. A module belongs to the first entry its dotted name starts with.
 LAYERS = [
-    ("rmp", "rmp.errors", "rmp.tolerances", "rmp._ompl"),
+    ("rmp", "rmp.errors", "rmp.tolerances", "rmp._ompl", "rmp.signals", "rmp.filenames"),
+    ("rmp.planner_choice",),
     ("rmp.io",),
     ("rmp.resource",),
     ("rmp.product",),

@@ -38,6 +38,8 @@ GIMBAL_LOCK_COS = 1e-10
 
 
 # --- product, process, job ------------------------------------------------------------------
+#: A cell's Home joint position within this of a joint limit (rad) is inside the range.
+HOME_LIMIT_TOL_RAD = 1e-9
 
 
 # --- RMP space and planning -----------------------------------------------------------------

@@ -5,9 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
+
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rich.table import Table
+
+    from rmp.job import Cell, Job
+    from rmp.process import Material
 
 
 def _r(x, nd: int = 6):
@@ -18,11 +25,9 @@ def _r(x, nd: int = 6):
     return [_r(v, nd) for v in a]
 
 
-def inspect_document(job) -> dict:
-    """The JSON document ``rmp inspect --json`` prints for a loaded :class:`~rmp.job.Job`."""
-    from rmp.resource import abc_from_matrix
-
-    prod, proc, cell = job.product, job.process, job.cell
+def _product_doc(job: Job) -> dict:
+    """The ``product`` part: placement, feature settings and every selected edge."""
+    prod = job.product
     l = prod.l
     edges = [
         {
@@ -38,8 +43,127 @@ def inspect_document(job) -> dict:
         }
         for m in range(prod.n_edges)
     ]
-    mat = proc.material
+    return {
+        "stl": str(job.workpiece_path),
+        "T_base_part": _r(job.T_base_part),
+        "feature_angle_deg": job.feature_angle_deg,
+        "snap_tolerance_mm": job.snap_tol_mm,
+        "n_edges": prod.n_edges,
+        "l": l,
+        "k_max": prod.k_max,
+        "edges": edges,
+    }
+
+
+def _material_doc(mat: Material | None) -> dict | None:
+    if mat is None:
+        return None
+    return {
+        "name": mat.name,
+        "kc11_N_mm2": mat.kc11_N_mm2,
+        "mc": mat.mc,
+        "kr_kt": mat.kr_kt,
+        "ka_kt": mat.ka_kt,
+        "source": mat.source,
+        "assumption": mat.assumption,
+    }
+
+
+def _process_doc(job: Job) -> dict:
+    """The ``process`` part: cutting data, the force of section 4.2.1 and Eq. 2's frame."""
+    proc = job.process
+    return {
+        "xml": str(job.process_path),
+        "name": proc.name,
+        "mode": proc.mode,
+        "spindle_speed_rpm": _r(proc.spindle_speed_rpm),
+        "feed_mm_min": _r(proc.feed_mm_min),
+        "entering_feed_mm_min": _r(proc.entering_feed_mm_min),
+        "depth_mm": _r(proc.depth_mm),
+        "radial_engagement_mm": _r(proc.radial_engagement_mm),
+        "tool_diameter_mm": _r(proc.tool_diameter_mm),
+        "teeth": proc.teeth,
+        "feed_per_tooth_mm": _r(proc.feed_per_tooth_mm),
+        "engagement_deg": _r(proc.engagement_deg),
+        "mean_chip_mm": _r(proc.mean_chip_mm),
+        "kc_N_mm2": _r(proc.kc_N_mm2, 3),
+        "force_N": _r(proc.force_N, 3),
+        "force_vector_N": _r(proc.force_vector_N, 3),
+        "engaged_teeth": _r(proc.engaged_teeth),
+        "cutting_speed_m_min": _r(proc.cutting_speed_m_min),
+        "cutting_power_W": _r(proc.cutting_power_W, 3),
+        "offset_mm": _r(proc.offset_mm),
+        "offset_abc_deg": _r(proc.offset_abc_deg),
+        "dalpha_min_deg": _r(proc.dalpha_min_deg),
+        "dalpha_max_deg": _r(proc.dalpha_max_deg),
+        "material": _material_doc(proc.material),
+    }
+
+
+def _load_doc(ee) -> dict:
+    """The tool's load data (``LOAD_DATA``): mass, centre of mass, inertia (None: not given)."""
+    return {
+        "mass_kg": ee.mass_kg,
+        "com_mm": _r(ee.com_mm),
+        "inertia_abc_deg": _r(ee.inertia_abc_deg),
+        "inertia_kg_m2": None if ee.inertia_kg_m2 is None else _r(ee.inertia_kg_m2),
+    }
+
+
+def _spindle_speed_doc(cell: Cell) -> dict | None:
+    sp = cell.spindle_speed
+    if sp is None:
+        return None
+    return {
+        "interface": sp.kind,
+        "output": sp.output,
+        "max_rpm": sp.max_rpm,
+        "subprogram": sp.subprogram,
+    }
+
+
+def _resource_doc(job: Job) -> dict:
+    """The ``resource`` part: robot, tool, cutter, load, frames and the controller settings."""
+    from rmp.resource import abc_from_matrix
+
+    cell = job.cell
     ee = cell.end_effector
+    tool_abc = abc_from_matrix(ee.T_flange_tcp[:3, :3])
+    return {
+        "cell": cell.name,
+        "cell_path": str(cell.path),
+        "robot": cell.robot.name,
+        "robot_path": str(cell.robot_path),
+        "tool": ee.name,
+        "tool_path": str(cell.end_effector_path),
+        "tool_data": _r(np.concatenate([ee.T_flange_tcp[:3, 3], tool_abc])),
+        "job_tool": job.tool_path is not None,
+        "cutter": None
+        if cell.cutter is None
+        else {
+            "name": cell.cutter.name,
+            "diameter_mm": cell.cutter.diameter_mm,
+            "teeth": cell.cutter.teeth,
+            "length_mm": cell.cutter.length_mm,
+        },
+        "load": _load_doc(ee),
+        "T_world_base": _r(cell.T_world_base),
+        "T_world_part": _r(job.T_world_part),
+        "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
+        "controller": cell.controller,
+        "tool_number": cell.tool_number,
+        "load_number": cell.load_number,
+        "base_number": cell.base_number,
+        "spindle_output": cell.spindle_output,
+        "spindle_speed": _spindle_speed_doc(cell),
+        "spindle_dwell_s": cell.spindle_dwell_s,
+        "home_deg": _r(np.degrees(cell.home_rad)),
+        "approach_mm": cell.approach_mm,
+    }
+
+
+def inspect_document(job: Job) -> dict:
+    """The JSON document ``rmp inspect --json`` prints for a loaded :class:`~rmp.job.Job`."""
     return {
         "job": {
             "name": job.name,
@@ -48,97 +172,9 @@ def inspect_document(job) -> dict:
             "settings": job.settings,
             "warnings": list(job.all_warnings()),
         },
-        "product": {
-            "stl": str(job.workpiece_path),
-            "T_base_part": _r(job.T_base_part),
-            "feature_angle_deg": job.feature_angle_deg,
-            "snap_tolerance_mm": job.snap_tol_mm,
-            "n_edges": prod.n_edges,
-            "l": l,
-            "k_max": prod.k_max,
-            "edges": edges,
-        },
-        "process": {
-            "xml": str(job.process_path),
-            "name": proc.name,
-            "mode": proc.mode,
-            "spindle_speed_rpm": _r(proc.spindle_speed_rpm),
-            "feed_mm_min": _r(proc.feed_mm_min),
-            "entering_feed_mm_min": _r(proc.entering_feed_mm_min),
-            "depth_mm": _r(proc.depth_mm),
-            "radial_engagement_mm": _r(proc.radial_engagement_mm),
-            "tool_diameter_mm": _r(proc.tool_diameter_mm),
-            "teeth": proc.teeth,
-            "feed_per_tooth_mm": _r(proc.feed_per_tooth_mm),
-            "engagement_deg": _r(proc.engagement_deg),
-            "mean_chip_mm": _r(proc.mean_chip_mm),
-            "kc_N_mm2": _r(proc.kc_N_mm2, 3),
-            "force_N": _r(proc.force_N, 3),
-            "force_vector_N": _r(proc.force_vector_N, 3),
-            "engaged_teeth": _r(proc.engaged_teeth),
-            "cutting_speed_m_min": _r(proc.cutting_speed_m_min),
-            "cutting_power_W": _r(proc.cutting_power_W, 3),
-            "offset_mm": _r(proc.offset_mm),
-            "offset_abc_deg": _r(proc.offset_abc_deg),
-            "dalpha_min_deg": _r(proc.dalpha_min_deg),
-            "dalpha_max_deg": _r(proc.dalpha_max_deg),
-            "material": None
-            if mat is None
-            else {
-                "name": mat.name,
-                "kc11_N_mm2": mat.kc11_N_mm2,
-                "mc": mat.mc,
-                "kr_kt": mat.kr_kt,
-                "ka_kt": mat.ka_kt,
-                "source": mat.source,
-                "assumption": mat.assumption,
-            },
-        },
-        "resource": {
-            "cell": cell.name,
-            "cell_path": str(cell.path),
-            "robot": cell.robot.name,
-            "robot_path": str(cell.robot_path),
-            "tool": ee.name,
-            "tool_path": str(cell.end_effector_path),
-            "tool_data": _r(
-                np.concatenate([ee.T_flange_tcp[:3, 3], abc_from_matrix(ee.T_flange_tcp[:3, :3])])
-            ),
-            "job_tool": job.tool_path is not None,
-            "cutter": None
-            if cell.cutter is None
-            else {
-                "name": cell.cutter.name,
-                "diameter_mm": cell.cutter.diameter_mm,
-                "teeth": cell.cutter.teeth,
-                "length_mm": cell.cutter.length_mm,
-            },
-            "load": {
-                "mass_kg": ee.mass_kg,
-                "com_mm": _r(ee.com_mm),
-                "inertia_abc_deg": _r(ee.inertia_abc_deg),
-                "inertia_kg_m2": None if ee.inertia_kg_m2 is None else _r(ee.inertia_kg_m2),
-            },
-            "T_world_base": _r(cell.T_world_base),
-            "T_world_part": _r(job.T_world_part),
-            "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
-            "controller": cell.controller,
-            "tool_number": cell.tool_number,
-            "load_number": cell.load_number,
-            "base_number": cell.base_number,
-            "spindle_output": cell.spindle_output,
-            "spindle_speed": None
-            if cell.spindle_speed is None
-            else {
-                "interface": cell.spindle_speed.kind,
-                "output": cell.spindle_speed.output,
-                "max_rpm": cell.spindle_speed.max_rpm,
-                "subprogram": cell.spindle_speed.subprogram,
-            },
-            "spindle_dwell_s": cell.spindle_dwell_s,
-            "home_deg": _r(np.degrees(cell.home_rad)),
-            "approach_mm": cell.approach_mm,
-        },
+        "product": _product_doc(job),
+        "process": _process_doc(job),
+        "resource": _resource_doc(job),
     }
 
 
@@ -181,35 +217,19 @@ def _load(res: dict) -> str:
     )
 
 
-def _table(title: str):
-    """A table whose cells wrap instead of cutting values."""
+def _table(title: str) -> Table:
+    """A table whose cells wrap instead of cutting values (``overflow="fold"`` columns)."""
     from rich.table import Table
 
     return Table(title=title, title_justify="left")
 
 
-def _column(table, name: str, **kwargs) -> None:
+def _column(table: Table, name: str, **kwargs) -> None:
     table.add_column(name, overflow="fold", **kwargs)
 
 
-def _print(tables) -> None:
-    """Print ``tables``: on a terminal at its width (wrapping), else as wide as they need."""
-    from rmp.console import stdout_console
-
-    con = stdout_console()
-    if not con.is_terminal:
-        wide = stdout_console(width=10_000)
-        widest = max(wide.measure(t).maximum for t in tables if not isinstance(t, str))
-        con = stdout_console(width=max(80, widest))
-    for t in tables:
-        con.print(t, markup=False) if isinstance(t, str) else con.print(t)
-
-
-def _tables(doc: dict) -> None:
-    fmt = _fmt
-
-    job, prod, proc, res = doc["job"], doc["product"], doc["process"], doc["resource"]
-    out: list = [f"job {job['name']}  material {job['material']}  cell {res['cell']}"]
+def _product_table(prod: dict) -> Table:
+    """The selected edges in the robot base frame."""
     t = _table(
         f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
         "(robot base frame, mm)"
@@ -222,13 +242,16 @@ def _tables(doc: dict) -> None:
             e["label"],
             e["id"],
             f"{e['k_start']}..{e['k_end']}",
-            fmt(e["start"]),
-            fmt(e["end"]),
+            _fmt(e["start"]),
+            _fmt(e["end"]),
             f"{e['length_mm']:.3f}",
-            fmt(e["tool_axis"]),
+            _fmt(e["tool_axis"]),
         )
-    out.append(t)
+    return t
 
+
+def _process_table(proc: dict) -> Table:
+    """Cutting data and force of the process."""
     t = _table(f"process: {proc['name']} ({proc['mode']})")
     _column(t, "quantity")
     _column(t, "value", justify="right")
@@ -245,11 +268,11 @@ def _tables(doc: dict) -> None:
         ("mean chip h_m", f"{proc['mean_chip_mm']:.4f} mm"),
         ("k_c", f"{proc['kc_N_mm2']:.1f} N/mm^2"),
         ("force F per engaged edge", f"{proc['force_N']:.2f} N"),
-        ("mean force vector (x feed, z tool)", fmt(proc["force_vector_N"]) + " N"),
+        ("mean force vector (x feed, z tool)", _fmt(proc["force_vector_N"]) + " N"),
         ("cutting power", f"{proc['cutting_power_W']:.1f} W"),
         (
             "process frame offset",
-            fmt(proc["offset_mm"]) + " mm, ABC " + fmt(proc["offset_abc_deg"]) + " deg",
+            _fmt(proc["offset_mm"]) + " mm, ABC " + _fmt(proc["offset_abc_deg"]) + " deg",
         ),
         ("free rotation δα", f"[{proc['dalpha_min_deg']:g}, {proc['dalpha_max_deg']:g}] deg"),
     ]
@@ -258,8 +281,11 @@ def _tables(doc: dict) -> None:
         rows.append(("material", f"{m['name']}: k_c1.1 {m['kc11_N_mm2']:g}, m_c {m['mc']:g}"))
     for r in rows:
         t.add_row(*r)
-    out.append(t)
+    return t
 
+
+def _resource_table(res: dict) -> Table:
+    """Robot, tool and controller settings of the cell."""
     t = _table(f"resource: {res['cell']}")
     _column(t, "item")
     _column(t, "value")
@@ -281,14 +307,29 @@ def _tables(doc: dict) -> None:
         ("load", _load(res)),
         ("workpiece base", f"BASE_DATA[{res['base_number']}] = " + _frame(res["T_world_part"])),
         ("robot base $ROBROOT", _frame(res["T_world_base"])),
-        ("gravity (base)", fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
+        ("gravity (base)", _fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
         ("spindle", _spindle(res)),
-        ("home", fmt(res["home_deg"]) + " deg"),
+        ("home", _fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
     ):
         t.add_row(*r)
-    out.append(t)
-    _print(out)
+    return t
+
+
+def _tables(doc: dict) -> None:
+    """Print the three tables: on a terminal at its width (cells wrap), else as wide as they
+    need; a closed pipe (``| head``) ends quietly."""
+    from rmp.console import stdout_console
+
+    job, res = doc["job"], doc["resource"]
+    tables = [_product_table(doc["product"]), _process_table(doc["process"]), _resource_table(res)]
+    con = stdout_console()
+    if not con.is_terminal:
+        wide = stdout_console(width=10_000)
+        con = stdout_console(width=max(80, *(wide.measure(t).maximum for t in tables)))
+    con.print(f"job {job['name']}  material {job['material']}  cell {res['cell']}", markup=False)
+    for t in tables:
+        con.print(t)
 
 
 def inspect(

@@ -44,6 +44,7 @@ from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Cutter, SpindleSpeed, Table, Tool
 from rmp.resource import load_end_effector, load_robot
 from rmp.resource.files import read_toml
+from rmp.tolerances import HOME_LIMIT_TOL_RAD
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
 DEFAULT_GRAVITY_MM_S2 = np.array([0.0, 0.0, -9810.0])
@@ -97,7 +98,19 @@ def _int_in(el, name, path, lo, hi, default):
     return v
 
 
-def _cutter_attr(tool_ie, path: Path) -> Cutter | None:
+def _cell_element(p: Path):
+    """The cell file's one top-level InternalElement and the cell's name."""
+    root = read_xml(p, what="cell file")
+    caex.check_caex_root(root, p)
+    tops = caex.instance_elements(root)
+    if len(tops) != 1:
+        raise InputError(
+            f"a cell file needs exactly one top-level InternalElement, has {len(tops)}", p
+        )
+    return tops[0], tops[0].get("Name") or p.parent.name
+
+
+def _cutter(tool_ie, path: Path) -> Cutter | None:
     """The ``Cutter`` attribute of the cell's Tool element (None if absent)."""
     cut = caex.attribute(tool_ie, "Cutter", path)
     if cut is None:
@@ -112,6 +125,32 @@ def _cutter_attr(tool_ie, path: Path) -> Cutter | None:
     if length is not None and not length > 0:
         raise InputError(f"cutter Length must be > 0 (got {length:g})", path)
     return Cutter(caex.attr_str(cut, "Name", path, default="cutter"), dia, teeth, length)
+
+
+def _gravity_base(cell_ie, p: Path, T_world_base: np.ndarray) -> np.ndarray:
+    """The cell's ``Gravity`` (world frame, about 9.81 m/s²) in the robot base, mm/s², (3,)."""
+    g_world = caex.vector_attr(cell_ie, "Gravity", "acceleration", p)
+    g_world = DEFAULT_GRAVITY_MM_S2 if g_world is None else g_world
+    g_norm = float(np.linalg.norm(g_world))
+    if not 9000.0 <= g_norm <= 10500.0:
+        raise InputError(f"Gravity has magnitude {g_norm / 1000:g} m/s^2 (expected about 9.81)", p)
+    return T_world_base[:3, :3].T @ g_world
+
+
+def _home_rad(ctrl, p: Path, robot) -> np.ndarray:
+    """The controller's ``Home`` (A1..A6, rad; default the robot's), inside the joint limits."""
+    home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
+    home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
+    q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    outside = (home < q_min - HOME_LIMIT_TOL_RAD) | (home > q_max + HOME_LIMIT_TOL_RAD)
+    if np.any(outside):
+        bad = int(np.flatnonzero(outside)[0])
+        raise InputError(
+            f"Home A{bad + 1} = {np.degrees(home[bad]):g} deg is outside the robot's range "
+            f"[{np.degrees(q_min[bad]):g}, {np.degrees(q_max[bad]):g}] deg",
+            p,
+        )
+    return home
 
 
 def _spindle_speed(ctrl, path: Path) -> SpindleSpeed | None:
@@ -205,44 +244,8 @@ def with_tool(cell: Cell, tool: Tool) -> Cell:
     )
 
 
-def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
-    """Read a cell AML file and the robot and tool files it references.
-
-    Raises
-    ------
-    InputError
-        Hostile or malformed XML, missing elements or attributes, references outside the
-        library, bad values, or a robot/tool file the resource loaders reject.
-    """
-    p = Path(path)
-    root_dir = Path(cells_root).resolve()
-    root = read_xml(p, what="cell file")
-    caex.check_caex_root(root, p)
-    tops = caex.instance_elements(root)
-    if len(tops) != 1:
-        raise InputError(
-            f"a cell file needs exactly one top-level InternalElement, has {len(tops)}", p
-        )
-    cell_ie = tops[0]
-    name = cell_ie.get("Name") or p.parent.name
-
-    robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
-    T_world_base = frame_pose(robot_ie, p)
-    T_world_base = np.eye(4) if T_world_base is None else T_world_base
-    robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
-    robot = load_robot(robot_path)
-
-    tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
-    tool = load_tool(_ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES))
-    cutter = _cutter_attr(tool_ie, p) or tool.cutter
-
-    g_world = caex.vector_attr(cell_ie, "Gravity", "acceleration", p)
-    g_world = DEFAULT_GRAVITY_MM_S2 if g_world is None else g_world
-    g_norm = float(np.linalg.norm(g_world))
-    if not 9000.0 <= g_norm <= 10500.0:
-        raise InputError(f"Gravity has magnitude {g_norm / 1000:g} m/s^2 (expected about 9.81)", p)
-    gravity_base = T_world_base[:3, :3].T @ g_world
-
+def _controller(cell_ie, p: Path, name: str, robot) -> dict:
+    """The RobotController element's settings, as keyword arguments of :class:`Cell`."""
     ctrl = caex.one_with_role(cell_ie, "RobotController", p, f"cell '{name}'")
     tool_number = _int_in(ctrl, "ToolDataIndex", p, *TOOL_DATA_RANGE, 1)
     load_number = _int_in(ctrl, "LoadDataIndex", p, *LOAD_DATA_RANGE, tool_number)
@@ -254,61 +257,86 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
             p,
         )
     spindle_output = _int_in(ctrl, "SpindleOutput", p, 1, 4096, 1)
-    spindle_speed = _spindle_speed(ctrl, p)
     dwell = caex.attr_quantity(ctrl, "SpindleDwell", "time", p, default=0.0)
     if not 0.0 <= dwell <= 600.0:
         raise InputError(f"SpindleDwell {dwell:g} s outside [0, 600] s", p)
     approach = caex.attr_quantity(ctrl, "SafeApproachHeight", "length", p, default=50.0)
     if not 0.0 < approach <= 2000.0:
         raise InputError(f"SafeApproachHeight {approach:g} mm outside (0, 2000] mm", p)
-    home_deg = caex.vector_attr(ctrl, "Home", "angle", p, keys=("A1", "A2", "A3", "A4", "A5", "A6"))
-    home = np.asarray(robot.home, float) if home_deg is None else np.radians(home_deg)
-    q_min, q_max = np.asarray(robot.q_min), np.asarray(robot.q_max)
-    if np.any(home < q_min - 1e-9) or np.any(home > q_max + 1e-9):
-        bad = int(np.flatnonzero((home < q_min - 1e-9) | (home > q_max + 1e-9))[0])
-        raise InputError(
-            f"Home A{bad + 1} = {np.degrees(home[bad]):g} deg is outside the robot's range "
-            f"[{np.degrees(q_min[bad]):g}, {np.degrees(q_max[bad]):g}] deg",
-            p,
-        )
-    controller = caex.attr_str(ctrl, "ControllerType", p, default="KR C4")
+    return dict(
+        tool_number=tool_number,
+        load_number=load_number,
+        base_number=base_number,
+        spindle_output=spindle_output,
+        spindle_speed=_spindle_speed(ctrl, p),
+        spindle_dwell_s=float(dwell),
+        home_rad=_frozen(_home_rad(ctrl, p, robot)),
+        approach_mm=float(approach),
+        controller=caex.attr_str(ctrl, "ControllerType", p, default="KR C4"),
+    )
 
-    table = None
+
+def _table(cell_ie, p: Path) -> Table | None:
+    """The cell's optional table (role StaticObject): top-face frame and positive size."""
     tables = caex.descendants_with_role(cell_ie, "StaticObject")
     if len(tables) > 1:
         raise InputError("a cell may have one table (role StaticObject)", p)
-    if tables:
-        t = tables[0]
-        T_table = frame_pose(t, p)
-        size = caex.vector_attr(t, "Size", "length", p)
-        if size is not None and np.any(size <= 0):
-            raise InputError("table Size must be positive", p)
-        table = Table(
-            t.get("Name") or "table",
-            np.eye(4) if T_table is None else T_table,
-            np.zeros(3) if size is None else size,
-        )
+    if not tables:
+        return None
+    t = tables[0]
+    T_table = frame_pose(t, p)
+    size = caex.vector_attr(t, "Size", "length", p)
+    if size is not None and np.any(size <= 0):
+        raise InputError("table Size must be positive", p)
+    return Table(
+        t.get("Name") or "table",
+        np.eye(4) if T_table is None else T_table,
+        np.zeros(3) if size is None else size,
+    )
 
-    for a in (T_world_base, gravity_base, home):
-        a.setflags(write=False)
-    return Cell(
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
+    """Read a cell AML file and the robot and tool files it references.
+
+    Raises
+    ------
+    InputError
+        Hostile or malformed XML, missing elements or attributes, references outside the
+        library, bad values, or a robot/tool file the resource loaders reject.
+    """
+    p = Path(path)
+    root_dir = Path(cells_root).resolve()
+    cell_ie, name = _cell_element(p)
+
+    robot_ie = caex.one_with_role(cell_ie, "Robot", p, f"cell '{name}'")
+    T_world_base = frame_pose(robot_ie, p)
+    T_world_base = np.eye(4) if T_world_base is None else T_world_base
+    robot_path = _ref_file(robot_ie, p, root_dir, "robot model", TOML_MIMES)
+    robot = load_robot(robot_path)
+
+    tool_ie = caex.one_with_role(robot_ie, "Tool", p, f"robot '{robot_ie.get('Name')}'")
+    tool = load_tool(_ref_file(tool_ie, p, root_dir, "tool model", TOML_MIMES))
+    cutter = _cutter(tool_ie, p) or tool.cutter
+    gravity_base = _gravity_base(cell_ie, p, T_world_base)
+    controller = _controller(cell_ie, p, name, robot)
+    table = _table(cell_ie, p)
+    cell = Cell(
         name=name,
         path=p,
         robot=robot,
         end_effector=tool.end_effector,
-        T_world_base=T_world_base,
-        gravity_base_mm_s2=gravity_base,
-        tool_number=tool.tool_number or tool_number,
-        base_number=base_number,
-        spindle_output=spindle_output,
-        spindle_dwell_s=float(dwell),
+        T_world_base=_frozen(T_world_base),
+        gravity_base_mm_s2=_frozen(gravity_base),
         cutter=cutter,
-        load_number=tool.load_number or load_number,
-        spindle_speed=spindle_speed,
-        home_rad=home,
-        approach_mm=float(approach),
-        controller=controller,
         robot_path=robot_path,
         end_effector_path=tool.path,
         table=table,
+        **controller,
     )
+    # the tool file's own TOOL_DATA/LOAD_DATA numbers, if it gives them, win over the cell's
+    return with_tool(cell, replace(tool, cutter=cutter))
