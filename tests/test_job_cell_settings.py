@@ -235,3 +235,20 @@ def test_the_process_speed_is_checked_against_the_spindle(tmp_path):
         load_job(JOBS / "inclined_pocket" / "job.aml", cells_dir=lib)
     assert exc.value.path.endswith("process.xml") and "10000" in exc.value.message
     load_job(JOBS / "paper_square" / "job.aml", cells_dir=lib)  # 1000 1/min fits
+
+
+def test_a_job_with_its_own_tool_plans_and_verifies(tmp_path, rmp):
+    """The program selects the tool's TOOL_DATA[2]/LOAD_DATA[2] and states its TCP and load;
+    rmp verify passes against the job (and fails against the job without the tool)."""
+    job = d12_job(tmp_path)
+    out = tmp_path / "out"
+    r = rmp("plan", job, "--out", out, "--planner", "grid", "--quiet", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert "cutter" not in r.stderr  # no cutter warning
+    text = (out / "paper_square.src").read_text()
+    assert "$TOOL=TOOL_DATA[2]" in text and "$LOAD=LOAD_DATA[2]" in text
+    assert "; TOOL_DATA[2]={X 332.0000,Y 0.0000,Z 180.0000," in text
+    r = rmp("verify", out / "paper_square.src", "--job", job)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = rmp("verify", out / "paper_square.src", "--job", d12_job(tmp_path / "c", ref=None))
+    assert r.returncode == 3 and "TOOL_DATA[1]" in r.stdout
