@@ -17,21 +17,21 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 PINS = {
     "hex_boss": {
         "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
-        "hex_boss.dat": "cb24b7a92d842538ab7d549f3e3be2264e180f76d2fb13c4400f79689a23e82f",
-        "path.csv": "dd66e578cfa9c27f44dc24206184900ade63bf0e18d650ebe4c249c83eb57bc2",
-        "costmap.csv": "4f631e50bb03495a1935e4eb869da8d847516a57410873968918046b4755916b",
+        "hex_boss.dat": "8c114d324569cc0968e9f052170077311a319bc823c8da9204994c60efa3c913",
+        "path.csv": "d02e669bf6e2c0cd6ed2405275565224da28f7704995175b202dd8a6f8e9917b",
+        "costmap.csv": "fd258559681e887f51374a350312ace405dff3eacdf7310d133814b383d54cf4",
     },
     "inclined_pocket": {
-        "inclined_pocket.src": "e9d18c85d00a55c3fd78cd03ed5b331b7a6cbce6b354e42615be21780f928ef9",
-        "inclined_pocket.dat": "e9d20d02b050e2c9ec37b015f180f0810dc9418d5ffbd165d9930ad7c37e12d3",
-        "path.csv": "2762540541bb2d6b5c9178c44cfce4041540383d1445c04821c22224a582c1c4",
-        "costmap.csv": "f6e020c5bb199a82efe4064e6f6bafc1488f29b910f077cd30567e091fa631ca",
+        "inclined_pocket.src": "2b269d5e914a33cc71f0c546f61b7c715a0448276b085a08a2aa8b8a3f78b86c",
+        "inclined_pocket.dat": "c49738b5665d109b50fd9930f15c4897c35eb1c6e37d31497732d9552a29a2f2",
+        "path.csv": "d87a794601470a71aa0a86566f28ca982cc785f75120a68fb86c128b7943f3a7",
+        "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
     "paper_square": {
-        "paper_square.src": "9427cb2d8dcf127e3a93c15bc47dc55d317f44d4d6d5a0b95736680a3e94f069",
-        "paper_square.dat": "1ebaf0daa8ce3011857b0d1fba968c0419eb74826900ae1cf2f47fb02c3b5b8d",
-        "path.csv": "aa49dd28fe43790d711b245fb9dad7a0f621a81d6b33d71f7e03b94730ea098c",
-        "costmap.csv": "59add06542b811bd9591e3b3815fee642e1f2da4dc8d7076a8a04beabd2c70bf",
+        "paper_square.src": "a8ecc386f5fb67a17daf98da2d77912a6fb405657a962a7980b198befb072335",
+        "paper_square.dat": "f2c0c5167bbd691617cdb402644ed8dcc3855321f59390cc8a6060b4f0592afe",
+        "path.csv": "47d5d3db2653d3aec5a7d1eb59c2456f87c3aca6c3715635410088ebf4760828",
+        "costmap.csv": "c0b6c9d2bae58374454c4b260b8263bdb456a11a78913898f845675381e42280",
     },
 }
 

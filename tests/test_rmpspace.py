@@ -29,10 +29,14 @@ def paper():
     return job, space, build_costmap(job, space, COARSE)
 
 
-def state_cost(job, T, status):
-    """The state-cost chain at frames ``T (N, 4, 4)``; the process force acts in ``T``'s frame."""
+def state_cost(job, space, k, T, status):
+    """The state-cost chain at frames ``T (N, 4, 4)`` of path parameters ``k (N,)``; the process
+    force acts in the product frame ``T_W^p(k)`` (x along the feed, z the tool axis: the feed
+    frame wherever the commanded tool axis is the product's z, as on paper_square)."""
     cell = job.cell
-    force_base = T[:, :3, :3] @ np.asarray(job.process.force_vector_N, float)
+    R_path = space.product.frames(np.asarray(k, float))[:, :3, :3]
+    np.testing.assert_allclose(T[:, :3, 2], R_path[:, :, 2], atol=1e-12)
+    force_base = R_path @ np.asarray(job.process.force_vector_N, float)
     return evaluate_tcp_poses(
         cell.robot, cell.end_effector, T, force_base, cell.gravity_base_mm_s2, status
     )
@@ -44,7 +48,7 @@ def test_a_map_cell_is_the_state_cost_chain_at_the_eq7_frame(paper):
     i = rng.integers(0, cm.n_k, 60)
     j = rng.integers(0, cm.n_alpha, 60)
     T = space.transform(cm.k[i], cm.dalpha_deg[j])
-    ev = state_cost(job, T, cm.status)
+    ev = state_cost(job, space, cm.k[i], T, cm.status)
     ok = np.asarray(ev.ok, bool)
     assert ok.any()
     np.testing.assert_allclose(cm.cost_mm[i, j][ok], ev.cost_mm[ok], rtol=1e-12)
@@ -66,7 +70,7 @@ def test_corner_turn_cells_are_the_chain_at_the_ending_edges_frame(paper):
     for jj, row in enumerate(cm.junction_rows):
         assert cm.edge[row] != cm.edge[row + 1]
         T = space.transform(np.full(36, cm.k[row]), cm.corner_alpha_deg)
-        ev = state_cost(job, T, cm.status)
+        ev = state_cost(job, space, np.full(36, cm.k[row]), T, cm.status)
         ok = np.asarray(ev.ok, bool)
         np.testing.assert_allclose(cm.corner_cost_mm[jj][ok], ev.cost_mm[ok], rtol=1e-12)
         wrist = np.abs(ev.q[:, 4]) >= np.deg2rad(COARSE.wrist_margin_deg)

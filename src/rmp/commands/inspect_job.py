@@ -159,6 +159,7 @@ def _resource_doc(job: Job) -> dict:
         "spindle_dwell_s": cell.spindle_dwell_s,
         "home_deg": _r(np.degrees(cell.home_rad)),
         "approach_mm": cell.approach_mm,
+        "deflection_compensation": cell.deflection_compensation,
     }
 
 
@@ -311,6 +312,7 @@ def _resource_table(res: dict) -> Table:
         ("spindle", _spindle(res)),
         ("home", _fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
+        ("controller compensates", res["deflection_compensation"]),
     ):
         t.add_row(*r)
     return t

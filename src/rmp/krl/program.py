@@ -151,6 +151,8 @@ class RobotProgram:
         ``BAS(#VEL_PTP, ...)`` axis speed of the PTP moves, percent.
     planner_note : str or None
         Header line on the planner choice (why ``auto`` did not run T-RRT); None for none.
+    compensated : bool
+        The targets are pre-deflected (offline deflection compensation, header field).
     T_base_tcp : ndarray, shape (N, 4, 4)
         Commanded TCP frames in the robot base frame.
     q : ndarray, shape (N, 6)
@@ -196,6 +198,7 @@ class RobotProgram:
     planner_note: str | None = None
     load: LoadData | None = None
     spindle_speed: SpindleCommand | None = None
+    compensated: bool = False
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):
@@ -238,9 +241,15 @@ class RobotProgram:
 
 
 def program_from_motion(
-    job: Job, motion: Motion, settings: Settings, seed: int | None, rmp_version: str
+    job: Job,
+    motion: Motion,
+    settings: Settings,
+    seed: int | None,
+    rmp_version: str,
+    compensated: bool = False,
 ) -> RobotProgram:
-    """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion."""
+    """Fill a :class:`RobotProgram` from the job's cell and process and the planned motion
+    (``compensated``: its targets are the pre-deflected commanded poses)."""
     cell, process = job.cell, job.process
     robot, ee = cell.robot, cell.end_effector
     status, turn = status_turn(robot, motion.q)
@@ -279,6 +288,7 @@ def program_from_motion(
         planner_note=settings.planner_choice.header_note(),
         load=load,
         spindle_speed=spindle_command(cell.spindle_speed, float(process.spindle_speed_rpm)),
+        compensated=bool(compensated),
     )
 
 

@@ -4,6 +4,8 @@ The program is read back from the ``.src``/``.dat`` files (sub-programs followed
 are solved (:func:`~rmp.verify.targets.solve_targets`), measured against the job's milling path
 (:func:`~rmp.verify.path.fit_path`), and every check of :data:`~rmp.verify.checks.CHECKS` runs
 on the result in order.
+A compensated program (header) is checked on the predicted loaded TCP of its targets
+(:mod:`rmp.verify.compensation`).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import numpy as np
 from rmp.job.model import Job
 from rmp.krl.reader import KrlProgram, read_krl
 from rmp.verify.checks import CHECKS, VerifyContext
+from rmp.verify.compensation import path_poses
 from rmp.verify.path import fit_path, path_geometry
 from rmp.verify.report import Check, VerifyReport
 from rmp.verify.targets import select_turn, solve_targets
@@ -40,8 +43,10 @@ def verify_context(
     T = job.T_base_part if T_base_krlbase is None else T_base_krlbase
     targets = solve_targets(program.motions, cell.robot, cell.end_effector, np.asarray(T, float))
     geometry = path_geometry(job)
-    fit = fit_path(geometry, program.motions, targets.T_tcp)
-    return VerifyContext(job, program, targets, geometry, fit, tol_mm, tol_deg)
+    src = program.files[0] if program.files else None
+    T_path = path_poses(src, job, program.motions, targets.q, targets.solved, targets.T_tcp)
+    fit = fit_path(geometry, program.motions, T_path)  # loaded TCP if compensated
+    return VerifyContext(job, program, targets, geometry, fit, tol_mm, tol_deg, T_path)
 
 
 def verify_program(
