@@ -16,20 +16,20 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 #: job -> file -> SHA-256 of the bytes ``rmp plan jobs/<job>/job.aml --no-plots`` writes.
 PINS = {
     "hex_boss": {
-        "hex_boss.src": "d6e9549cad8013624e255ccf8cf37bc90eadde0bb6c56017b45b274921c5b401",
-        "hex_boss.dat": "988a73b0cd857343f2e2ec1989d2c09a2652920b1911930cc1c9113249aa2903",
+        "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
+        "hex_boss.dat": "8c114d324569cc0968e9f052170077311a319bc823c8da9204994c60efa3c913",
         "path.csv": "d02e669bf6e2c0cd6ed2405275565224da28f7704995175b202dd8a6f8e9917b",
         "costmap.csv": "fd258559681e887f51374a350312ace405dff3eacdf7310d133814b383d54cf4",
     },
     "inclined_pocket": {
-        "inclined_pocket.src": "bb003548b2f4735f5e5eefded646ee0ed20ad0b02d49f1a4fc4ff661040e7b85",
-        "inclined_pocket.dat": "0ff13fbea58ee249fc4f5b7105de2febfe4ee78b03100dc4e9d86833543d89a8",
+        "inclined_pocket.src": "2b269d5e914a33cc71f0c546f61b7c715a0448276b085a08a2aa8b8a3f78b86c",
+        "inclined_pocket.dat": "c49738b5665d109b50fd9930f15c4897c35eb1c6e37d31497732d9552a29a2f2",
         "path.csv": "d87a794601470a71aa0a86566f28ca982cc785f75120a68fb86c128b7943f3a7",
         "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
     "paper_square": {
-        "paper_square.src": "7f1cef22ef07dfc83a57444c108adfb2b810be56f6979fbd51383992b06f9e3a",
-        "paper_square.dat": "d32292a9779b991623fb8a94b413327d2799fef8e95f8e44db2b3655be50602e",
+        "paper_square.src": "a8ecc386f5fb67a17daf98da2d77912a6fb405657a962a7980b198befb072335",
+        "paper_square.dat": "f2c0c5167bbd691617cdb402644ed8dcc3855321f59390cc8a6060b4f0592afe",
         "path.csv": "47d5d3db2653d3aec5a7d1eb59c2456f87c3aca6c3715635410088ebf4760828",
         "costmap.csv": "c0b6c9d2bae58374454c4b260b8263bdb456a11a78913898f845675381e42280",
     },

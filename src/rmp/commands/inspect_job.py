@@ -100,10 +100,33 @@ def _process_doc(job: Job) -> dict:
     }
 
 
-def _resource_doc(cell: Cell) -> dict:
-    """The ``resource`` part: robot, tool, cutter and the controller settings of the cell."""
+def _load_doc(ee) -> dict:
+    """The tool's load data (``LOAD_DATA``): mass, centre of mass, inertia (None: not given)."""
+    return {
+        "mass_kg": ee.mass_kg,
+        "com_mm": _r(ee.com_mm),
+        "inertia_abc_deg": _r(ee.inertia_abc_deg),
+        "inertia_kg_m2": None if ee.inertia_kg_m2 is None else _r(ee.inertia_kg_m2),
+    }
+
+
+def _spindle_speed_doc(cell: Cell) -> dict | None:
+    sp = cell.spindle_speed
+    if sp is None:
+        return None
+    return {
+        "interface": sp.kind,
+        "output": sp.output,
+        "max_rpm": sp.max_rpm,
+        "subprogram": sp.subprogram,
+    }
+
+
+def _resource_doc(job: Job) -> dict:
+    """The ``resource`` part: robot, tool, cutter, load, frames and the controller settings."""
     from rmp.resource import abc_from_matrix
 
+    cell = job.cell
     ee = cell.end_effector
     tool_abc = abc_from_matrix(ee.T_flange_tcp[:3, :3])
     return {
@@ -114,20 +137,25 @@ def _resource_doc(cell: Cell) -> dict:
         "tool": ee.name,
         "tool_path": str(cell.end_effector_path),
         "tool_data": _r(np.concatenate([ee.T_flange_tcp[:3, 3], tool_abc])),
+        "job_tool": job.tool_path is not None,
         "cutter": None
         if cell.cutter is None
         else {
             "name": cell.cutter.name,
             "diameter_mm": cell.cutter.diameter_mm,
             "teeth": cell.cutter.teeth,
+            "length_mm": cell.cutter.length_mm,
         },
+        "load": _load_doc(ee),
         "T_world_base": _r(cell.T_world_base),
+        "T_world_part": _r(job.T_world_part),
         "gravity_base_mm_s2": _r(cell.gravity_base_mm_s2),
         "controller": cell.controller,
         "tool_number": cell.tool_number,
+        "load_number": cell.load_number,
         "base_number": cell.base_number,
-        "T_base_krlbase": _r(cell.T_base_krlbase),
         "spindle_output": cell.spindle_output,
+        "spindle_speed": _spindle_speed_doc(cell),
         "spindle_dwell_s": cell.spindle_dwell_s,
         "home_deg": _r(np.degrees(cell.home_rad)),
         "approach_mm": cell.approach_mm,
@@ -147,25 +175,68 @@ def inspect_document(job: Job) -> dict:
         },
         "product": _product_doc(job),
         "process": _process_doc(job),
-        "resource": _resource_doc(job.cell),
+        "resource": _resource_doc(job),
     }
 
 
+def _num(x: float) -> str:
+    """``x`` with 3 decimals, never ``-0.000``."""
+    text = f"{x:.3f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
 def _fmt(v) -> str:
-    return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+    return "(" + ", ".join(_num(x) for x in v) + ")"
+
+
+def _frame(T) -> str:
+    """A pose (4, 4) as KUKA X, Y, Z (mm), A, B, C (deg)."""
+    from rmp.resource import abc_from_matrix
+
+    T = np.asarray(T, float)
+    x, y, z = T[:3, 3]
+    a, b, c = abc_from_matrix(T[:3, :3])
+    return " ".join(f"{k} {_num(v)}" for k, v in zip("XYZABC", (x, y, z, a, b, c), strict=True))
+
+
+def _spindle(res: dict) -> str:
+    text = f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"
+    sp = res["spindle_speed"]
+    if sp is None:
+        return text + ", speed not set by the program"
+    if sp["interface"] == "anout":
+        return text + f", speed $ANOUT[{sp['output']}] = n / {sp['max_rpm']:g} 1/min"
+    return text + f", speed {sp['subprogram']}(n)"
+
+
+def _load(res: dict) -> str:
+    ld = res["load"]
+    j = "not in the tool file" if ld["inertia_kg_m2"] is None else _fmt(ld["inertia_kg_m2"])
+    return (
+        f"LOAD_DATA[{res['load_number']}]: M {ld['mass_kg']:g} kg, CM {_fmt(ld['com_mm'])} mm, "
+        f"J {j} kg m^2"
+    )
+
+
+def _table(title: str) -> Table:
+    """A table whose cells wrap instead of cutting values (``overflow="fold"`` columns)."""
+    from rich.table import Table
+
+    return Table(title=title, title_justify="left")
+
+
+def _column(table: Table, name: str, **kwargs) -> None:
+    table.add_column(name, overflow="fold", **kwargs)
 
 
 def _product_table(prod: dict) -> Table:
     """The selected edges in the robot base frame."""
-    from rich.table import Table
-
-    t = Table(
-        title=f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
-        "(robot base frame, mm)",
-        title_justify="left",
+    t = _table(
+        f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
+        "(robot base frame, mm)"
     )
     for col in ("#", "edge", "id", "k", "start", "end", "length", "tool axis"):
-        t.add_column(col)
+        _column(t, col)
     for i, e in enumerate(prod["edges"]):
         t.add_row(
             str(i + 1),
@@ -182,11 +253,9 @@ def _product_table(prod: dict) -> Table:
 
 def _process_table(proc: dict) -> Table:
     """Cutting data and force of the process."""
-    from rich.table import Table
-
-    t = Table(title=f"process: {proc['name']} ({proc['mode']})", title_justify="left")
-    t.add_column("quantity")
-    t.add_column("value", justify="right")
+    t = _table(f"process: {proc['name']} ({proc['mode']})")
+    _column(t, "quantity")
+    _column(t, "value", justify="right")
     rows = [
         ("spindle speed n", f"{proc['spindle_speed_rpm']:g} 1/min"),
         (
@@ -218,11 +287,9 @@ def _process_table(proc: dict) -> Table:
 
 def _resource_table(res: dict) -> Table:
     """Robot, tool and controller settings of the cell."""
-    from rich.table import Table
-
-    t = Table(title=f"resource: {res['cell']}", title_justify="left")
-    t.add_column("item")
-    t.add_column("value")
+    t = _table(f"resource: {res['cell']}")
+    _column(t, "item")
+    _column(t, "value")
     td = res["tool_data"]
     for r in (
         ("robot", res["robot"]),
@@ -231,16 +298,18 @@ def _resource_table(res: dict) -> Table:
             f"{res['tool']}  TOOL_DATA[{res['tool_number']}] = "
             f"X {td[0]:g} Y {td[1]:g} Z {td[2]:g} A {td[3]:g} B {td[4]:g} C {td[5]:g}",
         ),
+        ("tool file", res["tool_path"] + ("  (the job's tool)" if res["job_tool"] else "")),
         (
             "cutter",
             "-"
             if res["cutter"] is None
             else f"{res['cutter']['name']} (D {res['cutter']['diameter_mm']:g} mm)",
         ),
-        ("base", f"BASE_DATA[{res['base_number']}]"),
-        ("robot base in world", _fmt(np.asarray(res["T_world_base"])[:3, 3]) + " mm"),
+        ("load", _load(res)),
+        ("workpiece base", f"BASE_DATA[{res['base_number']}] = " + _frame(res["T_world_part"])),
+        ("robot base $ROBROOT", _frame(res["T_world_base"])),
         ("gravity (base)", _fmt(res["gravity_base_mm_s2"]) + " mm/s^2"),
-        ("spindle", f"$OUT[{res['spindle_output']}], dwell {res['spindle_dwell_s']:g} s"),
+        ("spindle", _spindle(res)),
         ("home", _fmt(res["home_deg"]) + " deg"),
         ("approach", f"{res['approach_mm']:g} mm"),
         ("controller compensates", res["deflection_compensation"]),
@@ -250,17 +319,19 @@ def _resource_table(res: dict) -> Table:
 
 
 def _tables(doc: dict) -> None:
-    from rich.console import Console
+    """Print the three tables: on a terminal at its width (cells wrap), else as wide as they
+    need; a closed pipe (``| head``) ends quietly."""
+    from rmp.console import stdout_console
 
-    con = Console(highlight=False)
     job, res = doc["job"], doc["resource"]
-    con.print(
-        f"[bold]job[/bold] {job['name']}  material {job['material']}  cell {res['cell']}",
-        markup=True,
-    )
-    con.print(_product_table(doc["product"]))
-    con.print(_process_table(doc["process"]))
-    con.print(_resource_table(res))
+    tables = [_product_table(doc["product"]), _process_table(doc["process"]), _resource_table(res)]
+    con = stdout_console()
+    if not con.is_terminal:
+        wide = stdout_console(width=10_000)
+        con = stdout_console(width=max(80, *(wide.measure(t).maximum for t in tables)))
+    con.print(f"job {job['name']}  material {job['material']}  cell {res['cell']}", markup=False)
+    for t in tables:
+        con.print(t)
 
 
 def inspect(
@@ -271,6 +342,7 @@ def inspect(
     ),
 ) -> None:
     """Show the interpreted product, process and resource model of a job."""
+    from rmp.console import write_stdout
     from rmp.job import load_job
 
     loaded = load_job(job, cells_dir=cells)
@@ -278,6 +350,6 @@ def inspect(
         sys.stderr.write(f"warning: {w}\n")
     doc = inspect_document(loaded)
     if json_out:
-        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+        write_stdout(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     else:
         _tables(doc)

@@ -3,7 +3,9 @@
 The job file (CAEX 3.0) has one top-level ``InternalElement`` — the job, whose ``Name`` names
 it — holding three PPR elements found by role:
 
-* role ``Resource``: ``ExternalDataReference`` to the cell AML, relative to the cells library;
+* role ``Resource``: ``ExternalDataReference`` to the cell AML, relative to the cells library,
+  and optionally a child with role ``Tool`` whose ``ExternalDataReference`` names a tool file
+  of the library (relative to it) that replaces the cell's tool for this job;
 * role ``Product`` (the workpiece): ``Frame`` (where the part lies, in the cell world, or in
   the robot base with ``FrameReference`` = ``robot_base``), ``Material``, optional
   ``ModelUnit`` (STL unit, mm), ``ExternalDataReference`` to the STL (``model/stl``), and a child
@@ -33,7 +35,7 @@ from rmp.filenames import unportable_name_reason
 from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.io.units import unit_factor
-from rmp.job.cells import find_cells_dir, load_cell
+from rmp.job.cells import TOML_MIMES, find_cells_dir, load_cell, load_tool, with_tool
 from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Job
 from rmp.job.sanity import check_part_size, check_path_size
@@ -119,6 +121,31 @@ def _edge_requests(path_ie, path: Path):
     return reqs
 
 
+def _job_tool(res_ie, path: Path, lib: Path) -> Path | None:
+    """The job's own tool file (child of the Resource element with role Tool), or None."""
+    tools = caex.descendants_with_role(res_ie, "Tool")
+    if not tools:
+        return None
+    if len(tools) > 1:
+        raise InputError(f"the job's Resource element has {len(tools)} tools (at most 1)", path)
+    ref = caex.one_external_ref(tools[0], path, TOML_MIMES)
+    return resolve_ref(ref.uri, base_dir=lib, root=lib, source=path, what="tool file")
+
+
+def _check_spindle_speed(cell, process, path: Path) -> None:
+    """The process's spindle speed must fit the cell's spindle interface (``$ANOUT`` ≤ 1)."""
+    spindle = cell.spindle_speed
+    if spindle is None or spindle.max_rpm is None:
+        return
+    rpm = float(process.spindle_speed_rpm)
+    if rpm > spindle.max_rpm:
+        raise InputError(
+            f"SpindleSpeed {rpm:g} 1/min exceeds the spindle's maximum {spindle.max_rpm:g} 1/min "
+            f"(cell '{cell.name}', SpindleMaxSpeed)",
+            path,
+        )
+
+
 def read_job_element(path: Path):
     """The job's top-level InternalElement and its checked name (it names the output folder)."""
     root = read_xml(path, what="job file")
@@ -143,12 +170,17 @@ def read_job_element(path: Path):
     return job_ie, name
 
 
-def _load_resource(job_ie, p: Path, name: str, lib: Path) -> Cell:
-    """The job's cell: the Resource element's reference into the cells library."""
+def _load_resource(job_ie, p: Path, name: str, lib: Path) -> tuple[Cell, Path | None]:
+    """The job's cell (the Resource element's reference into the cells library) with the job's
+    own tool mounted when it selects one, and that tool file (None: the cell's tool)."""
     res_ie = caex.one_with_role(job_ie, "Resource", p, f"job '{name}'")
     ref = caex.one_external_ref(res_ie, p)
     cell_path = resolve_ref(ref.uri, base_dir=lib, root=lib, source=p, what="cell")
-    return load_cell(cell_path, lib)
+    cell = load_cell(cell_path, lib)
+    tool_path = _job_tool(res_ie, p, lib)
+    if tool_path is not None:
+        cell = with_tool(cell, load_tool(tool_path))
+    return cell, tool_path
 
 
 def _part_placement(prod_ie, p: Path, cell: Cell) -> np.ndarray:
@@ -231,9 +263,10 @@ def _load_process(
     material = find_material(load_materials(lib / "materials.toml"), material_name, p)
     cutter_d = None if cell.cutter is None else cell.cutter.diameter_mm
     process = build_process_model(desc, material, cutter_d)
+    _check_spindle_speed(cell, process, proc_path)
     if cell.cutter is not None and cell.cutter.teeth not in (None, process.teeth):
         warnings.append(
-            f"NrToolTeeth {process.teeth} differs from the cell's cutter ({cell.cutter.teeth})"
+            f"NrToolTeeth {process.teeth} differs from the tool's cutter ({cell.cutter.teeth})"
         )
     return process, proc_path, material
 
@@ -273,7 +306,7 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     job_dir = p.resolve().parent
     lib = find_cells_dir(p, cells_dir)
     warnings: list[str] = []
-    cell = _load_resource(job_ie, p, name, lib)
+    cell, tool_path = _load_resource(job_ie, p, name, lib)
 
     prod_ie = caex.one_with_role(job_ie, "Product", p, f"job '{name}'")
     T_base_part = _part_placement(prod_ie, p, cell)
@@ -313,4 +346,5 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         selected=selected,
         mesh=mesh,
         warnings=tuple(warnings),
+        tool_path=tool_path,
     )

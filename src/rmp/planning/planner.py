@@ -246,11 +246,16 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
     )
     if not run.exact:
         raise task.infeasible(
-            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)"
+            f"T-RRT found no path within {time_limit_s:g} s although a feasible path exists; "
+            f"give it more time (--time-limit {max(2 * time_limit_s, 10):g}) or use the exact "
+            "grid planner (--planner grid)"
         )
     best, values = _best_tree(task, run)
     if best is None:
-        raise task.infeasible("T-RRT path cannot be made feasible")
+        raise task.infeasible(
+            "T-RRT's paths cannot be made feasible on the grid; use the exact grid planner "
+            "(--planner grid) or another --seed"
+        )
     chosen, rows, columns, corners = best
     snapped = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)[columns]
     raw = _raw_metrics(task, rows)
