@@ -308,13 +308,28 @@ ALL_SETTINGS = (
 )
 
 
+#: A job's own tool (docs/job-format.md), so the fuzzer mutates that reference too.
+JOB_TOOL = (
+    '<InternalElement ID="job_tool" Name="Tool"><ExternalInterface Name="ToolModel" '
+    'ID="job_tool_ref" RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/'
+    'ExternalDataConnector/ExternalDataReference"><Attribute Name="refURI" '
+    'AttributeDataType="xs:anyURI"><Value>tools/milling_spindle_offaxis_d12.toml</Value>'
+    '</Attribute><Attribute Name="MIMEType" AttributeDataType="xs:string">'
+    "<Value>application/toml</Value></Attribute></ExternalInterface><RoleRequirements "
+    'RefBaseRoleClassPath="AutomationMLDMIRoleClassLib/DiscManufacturingEquipment/Tool"/>'
+    "</InternalElement>"
+)
+
+
 def test_fuzz_planning_settings(workspace):
     from rmp.settings import PlanOptions, resolve_settings
 
     folder, lib = workspace / "jobs" / "paper_square", workspace / "cells"
     text = (JOBS / "paper_square" / "job.aml").read_text(encoding="utf-8")
-    original = text.replace('<Attribute Name="PlanningSettings">', ALL_SETTINGS, 1).encode()
-    assert b"BlendDistance" in original
+    text = text.replace('<Attribute Name="PlanningSettings">', ALL_SETTINGS, 1)
+    ppr = '<ExternalInterface Name="PPR" ID="cell_ppr"'
+    original = text.replace(ppr, JOB_TOOL + ppr, 1).encode()
+    assert b"BlendDistance" in original and b"job_tool" in original
 
     @fuzz_settings(120)
     @given(mutated_xml(original, AML_ATTRS))
@@ -327,6 +342,7 @@ def test_fuzz_planning_settings(workspace):
             assert s.status is None or 0 <= s.status <= 7
             assert 0 <= s.wrist_margin_deg <= 45 and s.dk > 0 and s.dalpha_step_deg > 0
             assert isinstance(s.compensate, bool)
+            assert 1 <= loaded.cell.tool_number <= 16 and 1 <= loaded.cell.load_number <= 16
 
     seen = Outcomes()
     try:
