@@ -18,6 +18,7 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.job.model import Job
 from rmp.process import feed_frame, force_in_base
+from rmp.resource import evaluate_tcp_poses, joint_deflection, joint_torques, tcp_deviation
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.space import RmpSpace
 
@@ -25,8 +26,9 @@ from rmp.rmpspace.space import RmpSpace
 MAX_GRID_STATES = 20_000_000
 #: Most δα columns (0.25° over a full turn): the corner turns cost memory ∝ columns².
 MAX_ALPHA_COLUMNS = 1441
-#: States evaluated per chunk (keeps the working set in cache and memory bounded).
-CHUNK_STATES = 8192
+#: States per block of map rows evaluated at once: bounds the memory of the frames of a block
+#: (the state-cost chain itself runs in cache-sized chunks inside ``rmp.resource``).
+BLOCK_STATES = 65536
 
 
 @dataclass(frozen=True)
@@ -99,8 +101,8 @@ def feed_frames(space: RmpSpace, k, T_base_tcp) -> np.ndarray:
 
 
 def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_margin_rad: float):
-    """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` in chunks, the process force in
-    the feed frames ``R_feed (N, 3, 3)``.
+    """Evaluate the state-cost chain on frames ``T (N, 4, 4)``, the process force in the feed
+    frames ``R_feed (N, 3, 3)`` (``rmp.resource`` evaluates them in cache-sized chunks).
 
     The cost counts only the deviation the controller leaves (the cell's
     ``DeflectionCompensation``): with ``gravity`` the deviation under the weights alone is taken
@@ -108,35 +110,21 @@ def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_ma
 
     Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,).
     """
-    from rmp.resource import evaluate_tcp_poses, joint_deflection, joint_torques, tcp_deviation
-
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
-    force_proc = np.asarray(job.process.force_vector_N, float)
-    n = T.shape[0]
-    cost = np.empty(n)
-    dx = np.empty((n, 3))
-    reach = np.empty(n, bool)
-    limits = np.empty(n, bool)
-    wrist = np.empty(n, bool)
-    for s in range(0, n, CHUNK_STATES):
-        e = min(n, s + CHUNK_STATES)
-        Tc = T[s:e]
-        force_base = force_in_base(R_feed[s:e], force_proc)
-        ev = evaluate_tcp_poses(robot, ee, Tc, force_base, g, status)
-        ok = np.asarray(ev.ok, bool)
-        d = np.asarray(ev.dx_mm, float)
-        if cell.controller_gravity:
-            q = np.where(ok[:, None], ev.q, 0.0)
-            dq_g = joint_deflection(robot.compliance, joint_torques(robot, ee, q, g, np.zeros(3)))
-            d = d - tcp_deviation(robot, ee, q, dq_g)
-        c = np.sqrt(np.sum(d * d, axis=-1))
-        cost[s:e] = np.where(ok, c, np.nan)
-        dx[s:e] = np.where(ok[:, None], d, np.nan)
-        reach[s:e] = ok
-        limits[s:e] = ok & np.asarray(ev.within_limits, bool)
-        wrist[s:e] = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
-    return cost, dx, reach, limits, wrist
+    force_base = force_in_base(R_feed, np.asarray(job.process.force_vector_N, float))
+    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status)
+    ok = np.asarray(ev.ok, bool)
+    d = np.asarray(ev.dx_mm, float)
+    if cell.controller_gravity:
+        q = np.where(ok[:, None], ev.q, 0.0)
+        dq_g = joint_deflection(robot.compliance, joint_torques(robot, ee, q, g, np.zeros(3)))
+        d = d - tcp_deviation(robot, ee, q, dq_g)
+    cost = np.where(ok, np.sqrt(np.sum(d * d, axis=-1)), np.nan)
+    dx = np.where(ok[:, None], d, np.nan)
+    limits = ok & np.asarray(ev.within_limits, bool)
+    wrist = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
+    return cost, dx, ok, limits, wrist
 
 
 def choose_status(
@@ -210,7 +198,7 @@ def _evaluate_grid(
         np.empty((n_k, n_a), bool),
         np.empty((n_k, n_a), bool),
     )
-    rows_per_chunk = max(1, CHUNK_STATES * 8 // n_a)
+    rows_per_chunk = max(1, BLOCK_STATES // n_a)
     for r0 in range(0, n_k, rows_per_chunk):
         r1 = min(n_k, r0 + rows_per_chunk)
         T = space.grid_transform(k[r0:r1], dalpha)
