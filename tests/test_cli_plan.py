@@ -49,6 +49,23 @@ def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_
     assert {"costmap.png", "deviation.png", "summary.json"} <= {p.name for p in out.iterdir()}
 
 
+def test_a_trrt_miss_on_a_feasible_job_writes_the_grid_optimum_with_a_warning(tmp_path):
+    out = tmp_path / "miss"
+    proc = run_rmp(
+        "plan", JOBS / "hex_boss" / "job.aml", "--out", out, "--time-limit", "1e-6", "--no-plots"
+    )
+    assert proc.returncode == 0, proc.stderr
+    warning = "warning: T-RRT found no path within 1e-06 s (a feasible path exists); wrote the "
+    assert warning + "grid optimum instead" in proc.stderr.splitlines()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["plan"]["fallback"].startswith("T-RRT found no path within 1e-06 s")
+    assert summary["optimum"]["gap"] == 0.0  # the program is the grid optimum's
+    _verify(out, summary, "hex_boss")
+    grid = _plan("hex_boss", tmp_path / "grid", "--planner", "grid", "--no-plots")
+    assert grid["plan"]["fallback"] is None
+    assert (out / "path.csv").read_bytes() == (tmp_path / "grid" / "path.csv").read_bytes()
+
+
 def test_mean_objective_beats_the_baseline_on_paper_square(tmp_path):
     summary = _plan("paper_square", tmp_path / "o", "--objective", "mean", "--no-plots")
     assert summary["plan"]["mean_dev_mm"] < summary["baseline"]["mean_dev_mm"]

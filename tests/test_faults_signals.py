@@ -102,12 +102,15 @@ def test_a_crashed_worker_fails_only_its_job(tmp_path, how, name):
     assert sorted(p.name for p in out.iterdir()) == ["copy0", "copy2"]
 
 
-def test_batch_planner_failure_names_the_job_file(tmp_path):
+def test_batch_infeasible_job_names_the_job_file_and_a_planner_miss_falls_back(tmp_path):
     jobs = jobs_copies(tmp_path / "jobs", 2)
+    far = jobs[1].read_text().replace("<Value>2300</Value>", "<Value>3600</Value>", 1)
+    jobs[1].write_text(far)  # the workpiece out of reach along part of edge 1
     proc = start(*jobs, "--out", tmp_path / "out", "--time-limit", "0.001", "--json", "-q")
     stdout, stderr = proc.communicate(timeout=120)
     records = [json.loads(line) for line in stdout.splitlines()]
     assert proc.returncode == 3, stderr
-    for job, record in zip(jobs, records, strict=True):
-        assert record["exit_code"] == 3
-        assert record["error"].startswith(f"{job}: T-RRT found no path within 0.001 s")
+    assert [r["exit_code"] for r in records] == [0, 3]
+    assert records[0]["plan"]["fallback"].startswith("T-RRT found no path within 0.001 s")
+    assert records[1]["error"].startswith(f"{jobs[1]}: no feasible path: ")
+    assert "(edge 1)" in records[1]["error"]

@@ -5,7 +5,7 @@ import pytest
 from synthetic_maps import synthetic_costmap
 
 from rmp.errors import InfeasibleTaskError
-from rmp.planning import find_blocking, plan
+from rmp.planning import PlannerGaveUp, find_blocking, plan
 
 
 @pytest.fixture
@@ -23,6 +23,17 @@ def test_fully_invalid_band_is_named_by_every_planner(open_map):
     for planner in ("grid", "trrt"):
         with pytest.raises(InfeasibleTaskError, match=r"k 120-130 \(edge 2\)"):
             plan(cm, planner, time_limit_s=0.2)
+
+
+def test_a_trrt_miss_is_told_apart_from_an_infeasible_task(open_map):
+    cm = open_map
+    with pytest.raises(PlannerGaveUp, match=r"a feasible path exists"):
+        plan(cm, "trrt", time_limit_s=1e-9)  # no time for a tree: the grid would find a path
+    cm.valid[60:66] = False
+    with pytest.raises(InfeasibleTaskError) as blocked:
+        plan(cm, "trrt", time_limit_s=1e-9)
+    assert not isinstance(blocked.value, PlannerGaveUp)
+    assert blocked.value.message == find_blocking(cm).message()
 
 
 def test_rate_limit_blocking_is_explained(open_map):

@@ -65,11 +65,13 @@ ProgressFactory = Callable[[str], AbstractContextManager]
 @dataclass(frozen=True)
 class Plans:
     """The planned path and, beside it, the grid optimum (None when not computed) and the
-    δα = 0 baseline."""
+    δα = 0 baseline. ``fallback`` is why the grid optimum replaced the chosen planner's path
+    (None when it did not)."""
 
     planned: PlannedPath
     optimum: PlannedPath | None
     baseline: PlannedPath
+    fallback: str | None = None
 
 
 def plan_job(
@@ -113,20 +115,28 @@ def plan_job(
 def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) -> Plans:
     """The plan of the chosen planner, the grid optimum beside it, and the baseline.
 
-    Raises InfeasibleTaskError when the chosen plan is not executable.
+    When the T-RRT finds no path on a task the grid solves (``planning.PlannerGaveUp``), the
+    grid optimum is the plan and ``Plans.fallback`` says why. Raises InfeasibleTaskError when no
+    feasible path exists (naming the blocked k band) or the chosen plan is not executable.
     """
     progress = progress or NoProgress()
     common = dict(objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm)
     if settings.epsilon is not None:
         common["epsilon"] = settings.epsilon
     progress.stage(f"planning ({settings.planner}, {settings.objective})")
-    planned = planning.plan(
-        costmap,
-        planner=settings.planner.value,
-        seed=settings.seed,
-        time_limit_s=settings.time_limit_s,
-        **common,
-    )
+    try:
+        planned = planning.plan(
+            costmap,
+            planner=settings.planner.value,
+            seed=settings.seed,
+            time_limit_s=settings.time_limit_s,
+            **common,
+        )
+    except planning.PlannerGaveUp as exc:
+        progress.stage("grid optimum (fallback)")
+        planned = planning.plan(costmap, planner=Planner.grid.value, **common)
+        baseline = planning.plan(costmap, planner=Planner.none.value, **common)
+        return Plans(planned, planned, baseline, fallback=exc.message)
     if not planned.valid:
         what = "the baseline (δα = 0)" if settings.planner is Planner.none else "the plan"
         reason = planned.violations[0] if planned.violations else "invalid"
@@ -155,6 +165,8 @@ def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarra
 def _warnings(job: Job, plans: Plans) -> list[str]:
     out = [str(w) for w in job.warnings]
     out += [str(w) for w in job.process.warnings]
+    if plans.fallback is not None:
+        out.append(f"{plans.fallback}; wrote the grid optimum instead")
     if not plans.planned.valid:
         out += [f"planned path: {v}" for v in plans.planned.violations]
     if not plans.baseline.valid:
@@ -216,6 +228,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> 
             "max_dev_mm": float(planned.max_mm),
             "mechanical_work": float(planned.work),
             "objective_value": float(planned.value),
+            "fallback": plans.fallback,
         },
         baseline={
             "valid": bool(baseline.valid),

@@ -73,6 +73,10 @@ SUMMARY_SCHEMA: dict = {
                 "max_dev_mm": {**_NONNEG, "description": "largest TCP deviation along the path"},
                 "mechanical_work": {**_NUM, "description": "Eq. 12 of the planned path"},
                 "objective_value": {**_NUM, "description": "value of the chosen objective"},
+                "fallback": {
+                    "type": ["string", "null"],
+                    "description": "why the grid optimum replaced the chosen planner's path",
+                },
             },
         },
         "baseline": {

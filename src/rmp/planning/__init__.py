@@ -10,7 +10,7 @@ from rmp.planning.baseline import baseline_path
 from rmp.planning.feasibility import Blocking, find_blocking
 from rmp.planning.objectives import PathMetrics, best_turn, evaluate_path, gap, path_metrics
 from rmp.planning.path import CornerTurn, PlannedPath
-from rmp.planning.planner import plan
+from rmp.planning.planner import PlannerGaveUp, plan
 from rmp.planning.problem import (
     EPSILON_RELATIVE,
     default_epsilon,
@@ -27,6 +27,7 @@ __all__ = [
     "CornerTurn",
     "PathMetrics",
     "PlannedPath",
+    "PlannerGaveUp",
     "baseline_path",
     "best_turn",
     "default_epsilon",

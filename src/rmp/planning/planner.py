@@ -56,6 +56,19 @@ class _Task:
         """The error naming the first blocked band (``fallback`` when no band blocks)."""
         return _infeasible(self.problem, self.start, self.goal, self.limit, fallback)
 
+    def gave_up(self, what: str) -> InfeasibleTaskError:
+        """``InfeasibleTaskError`` naming the blocked band when the grid finds no path, else
+        ``PlannerGaveUp(what)``: the task is feasible, the sampling planner missed it."""
+        blocking = blocking_of(self.problem, self.start, self.goal, self.limit)
+        if blocking is not None:
+            return InfeasibleTaskError(blocking.message())
+        return PlannerGaveUp(f"{what} (a feasible path exists)")
+
+
+class PlannerGaveUp(InfeasibleTaskError):
+    """The T-RRT found no path on a task the grid solves (exit 3 when not caught; ``rmp plan``
+    writes the grid optimum instead, ``pipeline.run_planners``)."""
+
 
 def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
     """The ``PlannedPath`` of rows ``a`` (n_k,) and ``corners``, scored by the evaluator."""
@@ -203,6 +216,8 @@ def plan(
         Unknown planner or objective, non-positive time limit or rate, negative ε, bad map.
     InfeasibleTaskError
         No valid start or goal, or no feasible path (names the first blocked k band and edge).
+    PlannerGaveUp
+        (an ``InfeasibleTaskError``) the T-RRT found no path although the grid finds one.
     """
     _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg)
     if planner == "trrt":
@@ -241,12 +256,10 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
         task.problem, task.objective, task.eps, task.start, task.goal, time_limit_s, settings
     )
     if not run.exact:
-        raise task.infeasible(
-            f"T-RRT found no path within {time_limit_s:g} s (a feasible path exists)"
-        )
+        raise task.gave_up(f"T-RRT found no path within {time_limit_s:g} s")
     best, values = _best_tree(task, run)
     if best is None:
-        raise task.infeasible("T-RRT path cannot be made feasible")
+        raise task.gave_up("T-RRT path cannot be made feasible")
     chosen, rows, columns, corners = best
     snapped = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)[columns]
     raw = _raw_metrics(task, rows)
