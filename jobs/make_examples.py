@@ -80,10 +80,13 @@ def prism_with_feature(
     feature_uv: np.ndarray,
     feature_height: float,
     pieces: int = 3,
+    centre_uv=None,
 ) -> trimesh.Trimesh:
     """A prism over ``outer_xy`` (CCW) from z = 0 to the plane z = h0 + slope_x·x, with a
     feature polygon ``feature_uv`` (CCW, in the top plane's u/v coordinates centred on the plane
-    point above the origin) raised by ``feature_height`` (> 0: boss) or sunk (< 0: pocket)."""
+    point above the origin) raised by ``feature_height`` (> 0: boss) or sunk (< 0: pocket).
+    Both polygons must be star-shaped about ``centre_uv`` (default: the feature's vertex mean),
+    the centre of the top face's triangulation."""
     outer_xy = _subdivide(np.asarray(outer_xy, float), pieces)
     feature_uv = _subdivide(np.asarray(feature_uv, float), pieces)
     theta = np.arctan(slope_x)
@@ -110,7 +113,8 @@ def prism_with_feature(
         j = (i + 1) % n_out
         faces += [(B + i, B + j, T + j), (B + i, T + j, T + i)]
     top_uv = np.column_stack([(top - o) @ u, (top - o) @ v])
-    for tri in _zipper(top_uv, feature_uv, feature_uv.mean(axis=0)):
+    centre = feature_uv.mean(axis=0) if centre_uv is None else np.asarray(centre_uv, float)
+    for tri in _zipper(top_uv, feature_uv, centre):
         faces.append(tuple((T if ring == 0 else R) + k for ring, k in tri))
     for i in range(n_in):  # feature walls: into a pocket / out of a boss (sign of the height)
         j = (i + 1) % n_in

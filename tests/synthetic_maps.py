@@ -4,6 +4,7 @@
 ``synthetic_costmap`` builds a smooth landscape with drifting valleys, invalid blobs and corner
 circles that agree with the rows they meet (the ending edge's landscape at the corner);
 ``two_edge_map`` and ``short_edge_map`` are the two shapes the planning tests use most;
+``narrow_band_map`` confines the path to a narrow valid band after a corner;
 ``random_costmap`` is a small map of random costs for brute-force comparisons.
 
 Benchmarks import this module with ``tests/`` on ``sys.path``.
@@ -163,6 +164,17 @@ def two_edge_map(seed: int, n_blobs: int = 3) -> CostMap:
         n_blobs=n_blobs,
         seed=seed,
     )
+
+
+def narrow_band_map(seed: int = 0, width: int = 1, first: int = 30) -> CostMap:
+    """``two_edge_map(seed, n_blobs=0)`` whose second edge is valid only in the ``width``
+    columns from ``first`` on (δα = -30 + first ... degrees): after the corner the path must
+    enter a band as narrow as one column and keep to it up to the goal."""
+    cm = two_edge_map(seed, n_blobs=0)
+    band = np.zeros(cm.n_alpha, dtype=bool)
+    band[first : first + width] = True
+    cm.valid[int(cm.junction_rows[0]) + 1 :, ~band] = False
+    return cm
 
 
 def short_edge_map(n_edges: int = 8) -> CostMap:

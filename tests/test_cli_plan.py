@@ -37,6 +37,13 @@ def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(job, tmp_pat
     assert summary["plan"]["mean_dev_mm"] <= summary["plan"]["max_dev_mm"]
     # the grid optimum of the default objective (work) is its own optimum
     assert summary["optimum"]["gap"] == pytest.approx(0.0, abs=1e-12)
+    executable = summary["executable_baseline"]  # a constant orientation the robot can run
+    assert executable is not None and executable["mean_dev_mm"] > 0
+    versus = "baseline" if summary["baseline"]["valid"] else "executable_baseline"
+    assert summary["improvement_vs"] == versus
+    reference = summary[versus]["mean_dev_mm"]
+    expected = 100 * (reference - summary["plan"]["mean_dev_mm"]) / reference
+    assert summary["improvement_pct"] == pytest.approx(expected, abs=1e-6)
 
 
 def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_path):
@@ -63,7 +70,8 @@ def test_a_trrt_miss_on_a_feasible_job_writes_the_grid_optimum_with_a_warning(tm
     _verify(out, summary, "hex_boss")
     grid = _plan("hex_boss", tmp_path / "grid", "--planner", "grid", "--no-plots")
     assert grid["plan"]["fallback"] is None
-    assert (out / "path.csv").read_bytes() == (tmp_path / "grid" / "path.csv").read_bytes()
+    for name in ("path.csv", f"{grid['program']}.src", f"{grid['program']}.dat"):
+        assert (out / name).read_bytes() == (tmp_path / "grid" / name).read_bytes(), name
 
 
 def test_mean_objective_beats_the_baseline_on_paper_square(tmp_path):

@@ -226,6 +226,20 @@ def test_summary_keys_values_and_validation():
     assert isinstance(s["baseline"]["mechanical_work"], float)
 
 
+def test_improvement_is_against_the_executable_baseline_when_the_baseline_cannot_run():
+    executable = {"dalpha_start_deg": -66.0, "mean_dev_mm": 0.60, "max_dev_mm": 0.7,
+                  "mechanical_work": 1.5}  # fmt: skip
+    s = _summary(executable_baseline=executable)  # the δα = 0 baseline is valid: it is used
+    assert s["improvement_vs"] == "baseline" and s["improvement_pct"] == pytest.approx(25.0)
+    invalid = {"valid": False, "mean_dev_mm": 0.40, "max_dev_mm": 0.52, "mechanical_work": 2.0}
+    s = _summary(baseline=invalid, executable_baseline=executable)
+    assert s["improvement_vs"] == "executable_baseline"
+    assert s["improvement_pct"] == pytest.approx(50.0)  # (0.60 - 0.30) / 0.60
+    assert s["executable_baseline"] == executable and validate_summary(s) == []
+    s = _summary(baseline=invalid)  # no constant orientation is executable either
+    assert s["improvement_vs"] == "baseline" and s["executable_baseline"] is None
+
+
 def test_summary_without_baseline_or_optimum():
     s = _summary(
         baseline={"valid": False, "mean_dev_mm": None, "max_dev_mm": None,

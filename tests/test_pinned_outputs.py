@@ -17,14 +17,14 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 PINS = {
     "hex_boss": {
         "hex_boss.src": "d6e9549cad8013624e255ccf8cf37bc90eadde0bb6c56017b45b274921c5b401",
-        "hex_boss.dat": "ef5f3a167beb99d1c68c29447859e7376e74edba81257b783d2ace783ff4c636",
-        "path.csv": "dd66e578cfa9c27f44dc24206184900ade63bf0e18d650ebe4c249c83eb57bc2",
+        "hex_boss.dat": "ccce4e39de1b94b2cad0267adb5f139f9f2a8b9ff48f8470b6252f4c98fe732b",
+        "path.csv": "90d61e71a34f7132a9bdc5fc7e4ea6d71aa9ea1fa12a6c1311f516262aa0b180",
         "costmap.csv": "4f631e50bb03495a1935e4eb869da8d847516a57410873968918046b4755916b",
     },
     "inclined_pocket": {
         "inclined_pocket.src": "fb756f8d2cbd19572e27274171b63586ce1e14db8112af49af3c62736bd9ed77",
-        "inclined_pocket.dat": "f79be96c5e93c89d5e5994a6efc977df53877758d421be4c828db303c0cf5038",
-        "path.csv": "2762540541bb2d6b5c9178c44cfce4041540383d1445c04821c22224a582c1c4",
+        "inclined_pocket.dat": "1cf5bee581b8eeeb7ea0d5d7349fbe81320abe477aae57414274efd9ffff9e9c",
+        "path.csv": "163090eb373403a42433c24c268337f3c12fa54687c60bbc2f13fd52238bab6d",
         "costmap.csv": "f6e020c5bb199a82efe4064e6f6bafc1488f29b910f077cd30567e091fa631ca",
     },
     "paper_square": {

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from synthetic_maps import synthetic_costmap
+from synthetic_maps import narrow_band_map, synthetic_costmap
 
-from rmp.planning import gap, path_metrics, plan
+from rmp.planning import find_blocking, gap, path_metrics, plan
 from rmp.planning.grid import DPSpec, backtrack, run_dp
 from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
@@ -46,6 +46,37 @@ def test_trrt_paths_are_feasible_and_not_better_than_the_grid(objective, two_edg
         assert p.extra["motion_checks"] > 0  # and the Python motion validator
         gaps.append(gap(p.value, grid.value))
     print(f"{objective}: T-RRT gap to the grid optimum {np.round(gaps, 3).tolist()}")
+
+
+@pytest.mark.parametrize(("width", "first"), [(1, 5), (1, 30), (3, 50)])
+def test_a_narrow_valid_band_after_a_corner_plans_with_trrt(width, first):
+    cm = narrow_band_map(0, width, first)
+    assert find_blocking(cm) is None
+    grid = plan(cm, "grid")
+    p = plan(cm, "trrt", seed=3, time_limit_s=20.0)
+    assert_feasible(cm, p)
+    after = np.asarray(cm.k) > cm.k[cm.junction_rows[0]]
+    assert np.all(np.isin(p.j[after], np.arange(first, first + width)))  # inside the band
+    assert p.extra["solved_trees"] == p.extra["trees"]  # every tree found the band
+    assert grid.value - 1e-12 <= p.value <= grid.value + 0.05 * abs(grid.value)
+
+
+def test_the_connect_goal_joins_any_state_with_a_valid_motion_into_rmp_goal():
+    cm = narrow_band_map(0, 1, 30)
+    problem = prepare(cm, 2.0)
+    start, goal = start_goal(cm)
+    search = TRRTSearch(problem, "work", default_epsilon(cm), start, goal, TRRTSettings())
+    search.problem_definition()
+    region = search.goal_region
+    g = search.goal_values[0]
+    k_goal = float(cm.k[-1])
+    near = search.state(k_goal - 10.0, g)
+    assert region.distanceGoal(near()) == 0.0  # holding the band's δα into the goal
+    assert region.joined(near()) is not None
+    off = search.state(k_goal - 10.0, g + 5.0)  # outside the one-column band
+    assert region.distanceGoal(off()) >= 1.0 and region.joined(off()) is None
+    far = search.state(k_goal - 2 * search.reach, g)  # beyond one extension
+    assert region.joined(far()) is None
 
 
 def test_motion_validator_rules(two_edge_map):

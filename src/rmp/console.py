@@ -122,12 +122,18 @@ def job_table(summary: dict) -> Table:
     imp = summary.get("improvement_pct")
     gap = opt.get("gap")
     table.caption = (
-        f"improvement over baseline {'—' if imp is None else f'{imp:.1f} %'}; "
+        f"improvement over {_versus(summary)} {'—' if imp is None else f'{imp:.1f} %'}; "
         f"gap to optimum {'—' if gap is None else f'{100 * gap:.2f} %'}; "
         f"cost map {cm.get('n_k')} × {cm.get('n_alpha')} in {_fmt(cm.get('seconds'), '.2f')} s, "
         f"plan {_fmt(plan.get('seconds'), '.2f')} s"
     )
     return table
+
+
+def _versus(summary: dict) -> str:
+    """What ``improvement_pct`` compares with, in words."""
+    executable = summary.get("improvement_vs") == "executable_baseline"
+    return "the executable baseline (constant orientation)" if executable else "baseline"
 
 
 def batch_table(summaries: list[dict], title: str) -> Table:

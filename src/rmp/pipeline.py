@@ -15,7 +15,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from contextlib import AbstractContextManager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -66,12 +66,14 @@ ProgressFactory = Callable[[str], AbstractContextManager]
 class Plans:
     """The planned path and, beside it, the grid optimum (None when not computed) and the
     δα = 0 baseline. ``fallback`` is why the grid optimum replaced the chosen planner's path
-    (None when it did not)."""
+    (None when it did not); ``executable`` the constant-orientation baseline
+    (``planning.executable_baseline``; None when no constant orientation is executable)."""
 
     planned: PlannedPath
     optimum: PlannedPath | None
     baseline: PlannedPath
     fallback: str | None = None
+    executable: PlannedPath | None = None
 
 
 def plan_job(
@@ -135,8 +137,7 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
     except planning.PlannerGaveUp as exc:
         progress.stage("grid optimum (fallback)")
         planned = planning.plan(costmap, planner=Planner.grid.value, **common)
-        baseline = planning.plan(costmap, planner=Planner.none.value, **common)
-        return Plans(planned, planned, baseline, fallback=exc.message)
+        return _with_baselines(costmap, common, planned, planned, exc.message)
     if not planned.valid:
         what = "the baseline (δα = 0)" if settings.planner is Planner.none else "the plan"
         reason = planned.violations[0] if planned.violations else "invalid"
@@ -147,8 +148,14 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
         optimum = planning.plan(costmap, planner=Planner.grid.value, **common)
     elif settings.planner is Planner.grid:
         optimum = planned
+    return _with_baselines(costmap, common, planned, optimum, None)
+
+
+def _with_baselines(costmap, common: dict, planned, optimum, fallback) -> Plans:
+    """``Plans`` with the δα = 0 baseline and the constant-orientation baseline beside."""
     baseline = planning.plan(costmap, planner=Planner.none.value, **common)
-    return Plans(planned, optimum, baseline)
+    executable = planning.executable_baseline(costmap, **common)
+    return Plans(planned, optimum, baseline, fallback=fallback, executable=executable)
 
 
 def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarray, np.ndarray]:
@@ -238,8 +245,21 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files) -> 
         },
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
+        executable_baseline=_executable_entry(plans.executable),
         warnings=_warnings(job, plans),
     )
+
+
+def _executable_entry(path: PlannedPath | None) -> dict | None:
+    """The ``executable_baseline`` entry of the summary (None: no constant orientation)."""
+    if path is None:
+        return None
+    return {
+        "dalpha_start_deg": float(path.extra["dalpha_start_deg"]),
+        "mean_dev_mm": float(path.mean_mm),
+        "max_dev_mm": float(path.max_mm),
+        "mechanical_work": float(path.work),
+    }
 
 
 def write_outputs(
@@ -252,8 +272,10 @@ def write_outputs(
     motion: Motion,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
-    summary."""
-    program = program_from_motion(job, motion, settings, plans.planned.seed, __version__)
+    summary. The program's header names the planner that made the path (the grid after a
+    fallback)."""
+    made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
+    program = program_from_motion(job, motion, made_by, plans.planned.seed, __version__)
     loads = path_loads(job, motion)
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:

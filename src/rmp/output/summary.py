@@ -100,6 +100,24 @@ SUMMARY_SCHEMA: dict = {
                 },
             },
         },
+        "executable_baseline": {
+            "type": ["object", "null"],
+            "description": "one tool orientation kept constant in the workpiece frame, the "
+            "executable one closest to δα = 0 at the start (docs/method.md); null: none is",
+            "required": ["dalpha_start_deg", "mean_dev_mm", "max_dev_mm", "mechanical_work"],
+            "properties": {
+                "dalpha_start_deg": {**_NUM, "description": "its δα at the start"},
+                "mean_dev_mm": _NONNEG,
+                "max_dev_mm": _NONNEG,
+                "mechanical_work": _NUM,
+            },
+        },
+        "improvement_vs": {
+            "type": "string",
+            "enum": ["baseline", "executable_baseline"],
+            "description": "what improvement_pct compares with: the executable baseline when "
+            "the δα = 0 baseline is not executable and a constant orientation is",
+        },
         "files": {
             "type": "array",
             "items": {"type": "string"},
@@ -107,7 +125,8 @@ SUMMARY_SCHEMA: dict = {
         },
         "improvement_pct": {
             **_NUM_OR_NULL,
-            "description": "100 · (baseline mean_dev − plan mean_dev) / baseline mean_dev",
+            "description": "100 · (baseline mean_dev − plan mean_dev) / baseline mean_dev, "
+            "the baseline named by improvement_vs",
         },
         "warnings": {"type": "array", "items": {"type": "string"}},
     },
@@ -227,12 +246,15 @@ def build_summary(
     optimum_objective_value: float | None = None,
     warnings: Sequence[str] = (),
     extra: Mapping | None = None,
+    executable_baseline: Mapping | None = None,
 ) -> dict:
     """Assemble and validate a summary document.
 
     ``costmap`` is :func:`costmap_stats`; ``plan`` and ``baseline`` hold the keys the schema
     requires (extra keys are kept). ``improvement_pct`` and ``optimum.gap`` are computed here.
-    ``extra`` adds further top-level keys.
+    ``extra`` adds further top-level keys. ``executable_baseline`` (the constant-orientation
+    baseline's ``dalpha_start_deg`` and deviations, None when there is none): when the δα = 0
+    baseline is not ``valid``, ``improvement_pct`` compares with it (``improvement_vs``).
 
     Raises
     ------
@@ -241,6 +263,10 @@ def build_summary(
     """
     plan = dict(plan)
     baseline = dict(baseline)
+    versus = "baseline"
+    reference = baseline
+    if executable_baseline is not None and baseline.get("valid") is False:
+        versus, reference = "executable_baseline", executable_baseline
     doc = {
         "job": job,
         "program": program,
@@ -252,7 +278,9 @@ def build_summary(
         "plan": plan,
         "baseline": baseline,
         "files": sorted(str(f) for f in files),
-        "improvement_pct": improvement_pct(plan.get("mean_dev_mm"), baseline.get("mean_dev_mm")),
+        "improvement_pct": improvement_pct(plan.get("mean_dev_mm"), reference.get("mean_dev_mm")),
+        "improvement_vs": versus,
+        "executable_baseline": None if executable_baseline is None else dict(executable_baseline),
         "warnings": [str(w) for w in warnings],
     }
     if optimum_objective_value is not None:

@@ -1,16 +1,27 @@
-"""The baseline without optimisation: δα = 0 on every edge (the paper's product convention).
+"""The baselines without optimisation.
 
-At each corner the tool turns with the product frame, by the corner's shift, in the valid and
-cheaper sense. The baseline never raises for an invalid path: ``valid`` and ``violations`` say
-where it fails, so it can be reported beside every plan.
+``baseline_path``: δα = 0 on every edge (the paper's product convention). At each corner the tool
+turns with the product frame, by the corner's shift, in the valid and cheaper sense. It never
+raises for an invalid path: ``valid`` and ``violations`` say where it fails, so it can be reported
+beside every plan.
+
+``constant_orientation_path``: the program a robot programmer writes by hand, one tool orientation
+kept constant in the workpiece frame over the whole contour (``docs/method.md``): the physical
+angle about the tool axis ``φ = δα + S_m`` (``S_m`` the sum of the corner shifts before edge m)
+is the same on every row, so δα = φ - S_m on edge m and every corner turn sweeps 0°. Among the
+start columns φ = δα_j of the map, the executable one closest to δα = 0 (then the lower one).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from rmp.planning.corner_interpolation import on_corner_circle
 from rmp.planning.objectives import best_turn
+from rmp.planning.path import CornerTurn
+from rmp.planning.prefix_sums import prefix_sum
 from rmp.rmpspace.costmap import CostMap
+from rmp.tolerances import GRID_SNAP
 
 
 def baseline_path(
@@ -24,3 +35,67 @@ def baseline_path(
         for n in range(np.asarray(costmap.junction_rows).shape[0])
     )
     return a, corners
+
+
+def _constant_rows(cm: CostMap, phi: np.ndarray) -> np.ndarray:
+    """δα = φ - S_m of every row for every candidate φ (n_c,), the representative mod 360° in
+    ``[δα_min, δα_min + 360)``; shape (n_c, n_k)."""
+    alpha0 = float(cm.dalpha_deg[0])
+    edge_of_row = np.searchsorted(np.asarray(cm.junction_rows), np.arange(cm.n_k), side="left")
+    shift = prefix_sum(np.asarray(cm.corner_shift_deg, dtype=float))[edge_of_row]
+    a = phi[:, None] - shift[None, :]
+    return (
+        alpha0
+        + np.mod(a - alpha0 + GRID_SNAP * cm.dalpha_step_deg, 360.0)
+        - (GRID_SNAP * cm.dalpha_step_deg)
+    )
+
+
+def _constant_ok(cm: CostMap, a: np.ndarray) -> np.ndarray:
+    """Every row valid (off the grid: both neighbouring columns) and every zero turn valid on
+    its corner circle, per candidate; ``a`` (n_c, n_k) → (n_c,)."""
+    n_a = cm.n_alpha
+    valid = np.asarray(cm.valid, dtype=bool)
+    u = (a - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+    inside = (u >= -GRID_SNAP) & (u <= n_a - 1 + GRID_SNAP)
+    j0 = np.clip(np.floor(u + GRID_SNAP).astype(np.int64), 0, n_a - 1)
+    on = np.abs(u - j0) <= GRID_SNAP
+    j1 = np.minimum(j0 + 1, n_a - 1)
+    rows = np.arange(cm.n_k)[None, :]
+    ok = (inside & valid[rows, j0] & (on | valid[rows, j1])).all(axis=1)
+    jr = np.asarray(cm.junction_rows, dtype=np.int64)
+    if jr.size:
+        circle = np.asarray(cm.corner_alpha_deg, dtype=float)
+        c_step = 360.0 / circle.shape[0]
+        cc, cv = np.asarray(cm.corner_cost_mm, float), np.asarray(cm.corner_valid, bool)
+        for n, row in enumerate(jr):
+            pos = np.mod((a[:, row] - circle[0]) / c_step, circle.shape[0])
+            ok &= on_corner_circle(cc[n], cv[n], pos, GRID_SNAP)[1]
+    return ok
+
+
+def constant_orientation_path(costmap: CostMap):
+    """The constant-orientation baseline: ``(φ, dalpha (n_k,), corners)``, or None when no
+    start column gives an executable constant orientation (rows and zero turns valid)."""
+    cm = costmap
+    phi = np.asarray(cm.dalpha_deg, dtype=float)
+    a = _constant_rows(cm, phi)
+    order = np.lexsort((np.arange(phi.shape[0]), np.abs(phi)))
+    ok = _constant_ok(cm, a)
+    chosen = [c for c in order if ok[c]]
+    if not chosen:
+        return None
+    c = chosen[0]
+    rows = a[c]
+    corners = tuple(
+        CornerTurn(
+            junction=n,
+            row=int(row),
+            from_deg=float(rows[row]),
+            to_deg=float(rows[row]),
+            exit_deg=float(rows[row + 1]),
+            swept_deg=0.0,
+        )
+        for n, row in enumerate(np.asarray(cm.junction_rows, dtype=np.int64))
+    )
+    return float(phi[c]), rows, corners

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
-from rmp.planning.baseline import baseline_path
+from rmp.planning.baseline import baseline_path, constant_orientation_path
 from rmp.planning.feasibility import blocking_of
 from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, runs, solve_objective
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
@@ -24,7 +24,7 @@ from rmp.planning.path import PlannedPath
 from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
 from rmp.settings import PLANNERS
-from rmp.tolerances import GRID_SNAP
+from rmp.tolerances import GRID_SNAP, WINDOW_FLOOR
 
 
 def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
@@ -169,6 +169,16 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     return cols, corners
 
 
+def refine_in_tube(problem, columns, objective, eps, start, goal, limit, half_width_deg):
+    """The best grid path within ±``half_width_deg`` of the path ``columns`` (n_k,): the exact
+    DP (``grid.solve_objective``) on the states of that tube. ``columns`` itself lies in the
+    tube, so a feasible path is always found; returns ``(columns (n_k,), corners)``."""
+    w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
+    tube = np.abs(np.arange(problem.n_a)[None, :] - np.asarray(columns)[:, None]) <= w
+    res = solve_objective(problem, objective, eps, start, goal, limit, tube)
+    return None if res is None else (res.columns, res.corners)
+
+
 def _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg) -> None:
     """InputError for an unknown planner or objective or an out-of-range setting."""
     if planner not in PLANNERS:
@@ -257,7 +267,7 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
     )
     if not run.exact:
         raise task.gave_up(f"T-RRT found no path within {time_limit_s:g} s")
-    best, values = _best_tree(task, run)
+    best, values, unrefined = _best_tree(task, run, settings.refine_deg)
     if best is None:
         raise task.gave_up("T-RRT path cannot be made feasible")
     chosen, rows, columns, corners = best
@@ -275,6 +285,7 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
         "solved_trees": len(run.solutions),
         "chosen_tree": chosen,
         "tree_values": values,
+        "unrefined_values": unrefined,
         "solve_seconds": float(sum(s.seconds for s in run.solutions)),
         "trrt_seconds": run.seconds,
         "state_cost_calls": run.state_cost_calls,
@@ -289,17 +300,24 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
     return _finish(task, "trrt", snapped, corners, seed, extra)
 
 
-def _best_tree(task: _Task, run):
-    """Every tree's path resampled at the rows and snapped (``snap_to_grid``), scored by the
+def _best_tree(task: _Task, run, refine_deg=None):
+    """Every tree's path resampled at the rows and snapped (``snap_to_grid``), refined in a tube
+    of ±``refine_deg`` around it (``refine_in_tube``; None: not refined) and scored by the
     evaluator (inf when invalid, NaN when it cannot be snapped).
 
-    Returns ``((tree, rows (n_k,), columns (n_k,), corners) of the best or None, values)``.
+    Returns ``((tree, rows (n_k,), columns (n_k,), corners) of the best or None, values,
+    snapped values)``, the last before the refinement.
     """
     from rmp.planning import trrt
 
     problem = task.problem
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    best, best_value, values = None, None, []
+
+    def score(columns, corners) -> float:
+        m = task.metrics(alpha[columns], corners)
+        return m.value(task.objective) if m.valid else float("inf")
+
+    best, best_value, values, unrefined = None, None, [], []
     for n, sol in enumerate(run.solutions):
         rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
         snapped = snap_to_grid(
@@ -307,14 +325,18 @@ def _best_tree(task: _Task, run):
         )
         if snapped is None:
             values.append(float("nan"))
+            unrefined.append(float("nan"))
             continue
         columns, corners = snapped
-        m = task.metrics(alpha[columns], corners)
-        value = m.value(task.objective) if m.valid else float("inf")
+        unrefined.append(score(columns, corners))
+        if refine_deg is not None:
+            args = (task.objective, task.eps, task.start, task.goal, task.limit, refine_deg)
+            columns, corners = refine_in_tube(problem, columns, *args) or snapped
+        value = score(columns, corners)
         values.append(value)
         if best is None or value < best_value:
             best, best_value = (n, rows, columns, corners), value
-    return best, values
+    return best, values, unrefined
 
 
 def _raw_metrics(task: _Task, rows: np.ndarray):
@@ -327,3 +349,28 @@ def _raw_metrics(task: _Task, rows: np.ndarray):
         for jg in task.problem.junctions
     ]
     return task.metrics(rows, corners)
+
+
+def executable_baseline(
+    costmap: CostMap,
+    objective: str = "work",
+    *,
+    epsilon: float | None = None,
+    rate_deg_per_mm: float = 2.0,
+    rotation_limit_deg: float | None = None,
+) -> PlannedPath | None:
+    """The hand-written program's path: one tool orientation kept constant in the workpiece
+    frame, the executable one closest to δα = 0 at the start (``constant_orientation_path``),
+    scored by the evaluator (planner ``"constant"``, ``extra["dalpha_start_deg"]``); None when
+    no constant orientation is executable."""
+    check_objective(objective)
+    t0 = time.perf_counter()
+    found = constant_orientation_path(costmap)
+    if found is None:
+        return None
+    phi, a, corners = found
+    problem = prepare(costmap, rate_deg_per_mm)
+    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+    task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
+    path = _finish(task, "constant", a, corners, None, {"dalpha_start_deg": phi})
+    return path if path.valid else None

@@ -24,6 +24,15 @@ points are). A motion across one junction holds δα up to the corner, turns in 
 ``δα₂ + shift`` (either sense, every swept corner sample valid, both neighbours of an end
 between samples) and holds δα₂ in the next edge; motions across two junctions are rejected.
 
+Samples come from ``RowSampler``: a row drawn uniformly, then one of its valid grid states, so
+a valid band one column wide (after a corner, say) gets as many samples per unit of k as open
+ground; OMPL's uniform box sampler puts a fraction band/range of them there, and an extension
+toward a sample outside the band leaves it and is rejected. The goal is ``ConnectGoal``: a tree
+state counts as reaching RMP_goal (Eq. 15) when a valid motion joins it to RMP_goal, and the
+path ends with that motion; a single goal state within a tolerance is hit only when the nearest
+tree state to a goal sample happens to see it within the rate limit. With both, a map whose
+second edge is valid in one column only plans at once; with neither, no tree found it in 5 s.
+
 A plan grows ``TRRTSettings.trees`` independent trees one after the other (each from the start
 to its first exact solution); the planner keeps the best of their paths by the shared evaluator
 (``planner.plan``). OMPL's random generator is process-global and ``util.RNG.setSeed`` only takes
@@ -33,12 +42,16 @@ is fixed and a stalled tree restarts after a number of T-RRT iterations (``resta
 ``IterationBudget``), so the random stream is consumed in the same order on every run; only the
 time limit can cut a search short, and trees not started when it is reached are skipped.
 
+Each tree's path is snapped to the grid and refined by the exact DP in a tube around it
+(``TRRTSettings.refine_deg``, in ``planner``).
+
 Steps: ``TRRTSearch`` sets up OMPL once per plan, ``grow_tree`` runs one tree's searches,
 ``solve_trrt`` grows the trees; ``resample_rows`` turns a tree's vertices into one δα per row.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -74,7 +87,16 @@ class TRRTSettings:
     budget twice as large, up to the time limit; counted in iterations, not seconds, so a seed
     reproduces its plan. The time to a first solution of forward-only, rate-limited RRTs is
     heavy-tailed (a tree whose frontier sits at dead ends, or whose temperature dropped to 0,
-    never recovers). None: one search per tree.
+    never recovers). None: one search per tree. ``sampler``: ``"valid_rows"`` (default) draws a
+    row uniformly, then one of its valid grid states (``RowSampler``: as many samples per unit
+    of k in a narrow valid band as in a wide one, so a band of one column after a corner is
+    entered as readily as open ground); ``"box"`` is OMPL's uniform sampler over the bounds.
+    ``goal``: ``"connect"`` (default) counts a tree state as the goal when a valid motion joins
+    it to RMP_goal (``ConnectGoal``; the path then ends with that motion, on Eq. 15's goal);
+    ``"state"`` only a state within ``goal_tolerance`` of RMP_goal. ``refine_deg``: the snapped
+    path of each tree is improved by the exact DP restricted to the states within ±refine_deg
+    of it (``planner.refine_in_tube``: a local optimisation, like OMPL's path simplification,
+    that keeps the tree's route through valleys and corners); None: no refinement.
     """
 
     range_k: float | None = None
@@ -89,6 +111,9 @@ class TRRTSettings:
     transition: str = "rise"
     trees: int = 8
     restart_after: int | None = 2000
+    sampler: str = "valid_rows"
+    goal: str = "connect"
+    refine_deg: float | None = 20.0
     extra: dict = field(default_factory=dict)
 
 
@@ -265,6 +290,72 @@ class MapMotionValidator(base.MotionValidator):
         return self._ok(s1[0], s1[1] * inv, s2[0], s2[1] * inv)
 
 
+class RowSampler(base.StateSampler):
+    """Uniform over the map's rows, then uniform over the row's valid grid states
+    (``MapModel.row_samples``); OMPL's random generator, so a seed reproduces the samples. A row
+    without valid states falls back to OMPL's uniform sample of the bounds."""
+
+    def __init__(self, space, model: MapModel, scale: float):
+        super().__init__(space)
+        self._k = list(model.k)
+        t, start, count = model.row_samples()
+        self._t = (t * scale).tolist()
+        self._start, self._count = start.tolist(), count.tolist()
+        self._box = base.RealVectorStateSampler(space)
+        self._rng = util.RNG()
+        self._last = len(self._k) - 1
+
+    def sampleUniform(self, state):  # noqa: N802 (OMPL's name)
+        r = self._rng.uniformInt(0, self._last)
+        n = self._count[r]
+        if n == 0:
+            self._box.sampleUniform(state)
+            return
+        state[0] = self._k[r]
+        state[1] = self._t[self._start[r] + self._rng.uniformInt(0, n - 1)]
+
+    def sampleUniformNear(self, state, near, distance):  # noqa: N802
+        self._box.sampleUniformNear(state, near, distance)
+
+    def sampleGaussian(self, state, mean, std):  # noqa: N802
+        self._box.sampleGaussian(state, mean, std)
+
+
+class ConnectGoal(base.GoalSampleableRegion):
+    """RMP_goal (Eq. 15) as a region: a state is in it when a valid motion (``motion_ok``,
+    at most ``reach`` long in k) joins it to one of the goal states; the goal states are what
+    goal biasing samples. ``joined(s)`` is the goal state that state ``s`` reaches, or None."""
+
+    def __init__(self, si, model: MapModel, goals: list, reach: float, inv: float):
+        super().__init__(si)
+        self._ok, self._goals, self._reach, self._inv = model.motion_ok, goals, reach, inv
+        self._next = 0
+        self.setThreshold(0.5)  # joined: 0; not joined: at least 1
+
+    def joined(self, s):
+        inv = self._inv
+        for g in self._goals:
+            dk = g[0] - s[0]
+            if dk == 0.0 and s[1] == g[1]:
+                return g
+            if 0.0 < dk <= self._reach and self._ok(s[0], s[1] * inv, g[0], g[1] * inv):
+                return g
+        return None
+
+    def distanceGoal(self, s):  # noqa: N802 (OMPL's name)
+        if self.joined(s) is not None:
+            return 0.0
+        return min(math.hypot(g[0] - s[0], g[1] - s[1]) for g in self._goals) + 1.0
+
+    def sampleGoal(self, s):  # noqa: N802
+        g = self._goals[self._next % len(self._goals)]
+        self._next += 1
+        s[0], s[1] = g[0], g[1]
+
+    def maxSampleCount(self):  # noqa: N802
+        return len(self._goals)
+
+
 class ProcessSeed:
     """OMPL's random generator, global to the process: ``seed`` sets it and says whether this
     was the first seeding of the process (the only one OMPL guarantees to reproduce)."""
@@ -351,6 +442,12 @@ class TRRTSearch:
         bounds.setLow(1, model.t_low * scale)
         bounds.setHigh(1, max(model.t_high, model.t_low + TRRT_BOUNDS_DEG) * scale)
         self.space.setBounds(bounds)
+        if settings.sampler == "valid_rows":
+            self.space.setStateSamplerAllocator(
+                base.StateSamplerAllocator(lambda space: RowSampler(space, model, scale))
+            )
+        elif settings.sampler != "box":
+            raise ValueError(f"unknown T-RRT sampler {settings.sampler!r}")
         self.si = base.SpaceInformation(self.space)
         valid_fn = model.state_valid
         self.si.setStateValidityChecker(
@@ -378,14 +475,21 @@ class TRRTSearch:
         return s
 
     def problem_definition(self):
-        """A fresh problem definition: start, goal states within the tolerance, objective."""
+        """A fresh problem definition: start, goal (``TRRTSettings.goal``), objective."""
         s0 = self.state(self.k_start, self.t_start)
         pdef = base.ProblemDefinition(self.si)
         pdef.addStartState(s0)
-        goals = base.GoalStates(self.si)
-        for value in self.goal_values:
-            goals.addState(self.state(self.k_goal, value))
-        goals.setThreshold(self.settings.goal_tolerance)
+        states = [self.state(self.k_goal, value) for value in self.goal_values]
+        if self.settings.goal == "connect":
+            goals = ConnectGoal(self.si, self.model, states, self.reach, self.inv)
+        elif self.settings.goal == "state":
+            goals = base.GoalStates(self.si)
+            for g in states:
+                goals.addState(g)
+            goals.setThreshold(self.settings.goal_tolerance)
+        else:
+            raise ValueError(f"unknown T-RRT goal {self.settings.goal!r}")
+        self.goal_region = goals  # OMPL keeps a reference; so does the search
         pdef.setGoal(goals)
         pdef.setOptimizationObjective(self.objective)
         return pdef
@@ -414,8 +518,13 @@ class TRRTSearch:
             return None
         path = pdef.getSolutionPath()
         states = [path.getState(n) for n in range(path.getStateCount())]
-        k = np.asarray([st[0] for st in states], dtype=float)
-        coordinate = np.asarray([st[1] * self.inv for st in states], dtype=float)
+        points = [(st[0], st[1]) for st in states]
+        if isinstance(self.goal_region, ConnectGoal):
+            g = self.goal_region.joined(states[-1])
+            if g is not None and (g[0], g[1]) != points[-1]:
+                points.append((g[0], g[1]))  # the motion into RMP_goal
+        k = np.asarray([p[0] for p in points], dtype=float)
+        coordinate = np.asarray([p[1] * self.inv for p in points], dtype=float)
         return k, coordinate
 
 

@@ -254,6 +254,18 @@ class MapModel:
             return False
         return self.segment_valid(k1, a1, k2, a2)
 
+    def row_samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The valid grid states of every row in planner coordinates, for the state sampler:
+        ``t`` (n_valid,) row by row (``δα + offset`` of the row's edge), ``start`` and ``count``
+        (n_k,) of each row's run in ``t``."""
+        valid = self.problem.valid
+        rows, cols = np.nonzero(valid)
+        alpha = self.a0 + self.step * np.arange(self.n_a)
+        t = alpha[cols] + np.asarray(self.off_row)[rows]
+        count = valid.sum(axis=1)
+        start = np.concatenate([[0], np.cumsum(count)[:-1]])
+        return t, start.astype(np.int64), count.astype(np.int64)
+
 
 def full_circle(problem: Problem) -> bool:
     """The δα columns cover the whole circle (δα_max - δα_min ≥ 360° - step)."""
