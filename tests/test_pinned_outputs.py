@@ -17,8 +17,8 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 PINS = {
     "hex_boss": {
         "hex_boss.src": "d6e9549cad8013624e255ccf8cf37bc90eadde0bb6c56017b45b274921c5b401",
-        "hex_boss.dat": "ccce4e39de1b94b2cad0267adb5f139f9f2a8b9ff48f8470b6252f4c98fe732b",
-        "path.csv": "90d61e71a34f7132a9bdc5fc7e4ea6d71aa9ea1fa12a6c1311f516262aa0b180",
+        "hex_boss.dat": "574e0c0e9842ec631a2f3292afcbb610927b359c7bf90e0c55f77e24598df1dd",
+        "path.csv": "df48dbeb458d7e855a486585e8f30926cbfc6eb05c48e440260ae1901acf71db",
         "costmap.csv": "4f631e50bb03495a1935e4eb869da8d847516a57410873968918046b4755916b",
     },
     "inclined_pocket": {

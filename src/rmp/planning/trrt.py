@@ -24,9 +24,10 @@ points are). A motion across one junction holds δα up to the corner, turns in 
 ``δα₂ + shift`` (either sense, every swept corner sample valid, both neighbours of an end
 between samples) and holds δα₂ in the next edge; motions across two junctions are rejected.
 
-Samples come from ``RowSampler``: a row drawn uniformly, then one of its valid grid states, so
-a valid band one column wide (after a corner, say) gets as many samples per unit of k as open
-ground; OMPL's uniform box sampler puts a fraction band/range of them there, and an extension
+Half the samples come from ``RowSampler``: a row drawn uniformly, then one of its valid grid
+states (the other half uniformly from the bounds), so a valid band one column wide (after a
+corner, say) gets at least half as many samples per unit of k as open ground; OMPL's uniform
+box sampler alone puts a fraction band/range of them there, and an extension
 toward a sample outside the band leaves it and is rejected. The goal is ``ConnectGoal``: a tree
 state counts as reaching RMP_goal (Eq. 15) when a valid motion joins it to RMP_goal, and the
 path ends with that motion; a single goal state within a tolerance is hit only when the nearest
@@ -90,7 +91,10 @@ class TRRTSettings:
     never recovers). None: one search per tree. ``sampler``: ``"valid_rows"`` (default) draws a
     row uniformly, then one of its valid grid states (``RowSampler``: as many samples per unit
     of k in a narrow valid band as in a wide one, so a band of one column after a corner is
-    entered as readily as open ground); ``"box"`` is OMPL's uniform sampler over the bounds.
+    entered as readily as open ground), mixed with OMPL's uniform sample of the bounds in a
+    share ``box_share`` of the draws (valid-state samples alone crowd the tree's frontier where
+    the valid region is wide, and T-RRT's frontier control then stalls some trees); ``"box"``
+    is OMPL's uniform sampler alone.
     ``goal``: ``"connect"`` (default) counts a tree state as the goal when a valid motion joins
     it to RMP_goal (``ConnectGoal``; the path then ends with that motion, on Eq. 15's goal);
     ``"state"`` only a state within ``goal_tolerance`` of RMP_goal. ``refine_deg``: the snapped
@@ -112,6 +116,7 @@ class TRRTSettings:
     trees: int = 8
     restart_after: int | None = 2000
     sampler: str = "valid_rows"
+    box_share: float = 0.5
     goal: str = "connect"
     refine_deg: float | None = 20.0
     extra: dict = field(default_factory=dict)
@@ -292,11 +297,13 @@ class MapMotionValidator(base.MotionValidator):
 
 class RowSampler(base.StateSampler):
     """Uniform over the map's rows, then uniform over the row's valid grid states
-    (``MapModel.row_samples``); OMPL's random generator, so a seed reproduces the samples. A row
-    without valid states falls back to OMPL's uniform sample of the bounds."""
+    (``MapModel.row_samples``), or with probability ``box_share`` OMPL's uniform sample of the
+    bounds; OMPL's random generator, so a seed reproduces the samples. A row without valid
+    states falls back to the uniform sample of the bounds."""
 
-    def __init__(self, space, model: MapModel, scale: float):
+    def __init__(self, space, model: MapModel, scale: float, box_share: float = 0.0):
         super().__init__(space)
+        self._box_share = float(box_share)
         self._k = list(model.k)
         t, start, count = model.row_samples()
         self._t = (t * scale).tolist()
@@ -306,6 +313,9 @@ class RowSampler(base.StateSampler):
         self._last = len(self._k) - 1
 
     def sampleUniform(self, state):  # noqa: N802 (OMPL's name)
+        if self._box_share > 0.0 and self._rng.uniform01() < self._box_share:
+            self._box.sampleUniform(state)
+            return
         r = self._rng.uniformInt(0, self._last)
         n = self._count[r]
         if n == 0:
@@ -444,7 +454,9 @@ class TRRTSearch:
         self.space.setBounds(bounds)
         if settings.sampler == "valid_rows":
             self.space.setStateSamplerAllocator(
-                base.StateSamplerAllocator(lambda space: RowSampler(space, model, scale))
+                base.StateSamplerAllocator(
+                    lambda space: RowSampler(space, model, scale, settings.box_share)
+                )
             )
         elif settings.sampler != "box":
             raise ValueError(f"unknown T-RRT sampler {settings.sampler!r}")
