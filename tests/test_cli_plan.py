@@ -41,6 +41,13 @@ def test_every_shipped_job_plans_and_verifies_with_the_grid_optimum(cli, job, tm
     assert summary["plan"]["mean_dev_mm"] <= summary["plan"]["max_dev_mm"]
     # the grid optimum of the default objective (work) is its own optimum
     assert summary["optimum"]["gap"] == pytest.approx(0.0, abs=1e-12)
+    executable = summary["executable_baseline"]  # a constant orientation the robot can run
+    assert executable is not None and executable["mean_dev_mm"] > 0
+    versus = "baseline" if summary["baseline"]["valid"] else "executable_baseline"
+    assert summary["improvement_vs"] == versus
+    reference = summary[versus]["mean_dev_mm"]
+    expected = 100 * (reference - summary["plan"]["mean_dev_mm"]) / reference
+    assert summary["improvement_pct"] == pytest.approx(expected, abs=1e-6)
 
 
 @pytest.mark.ompl
@@ -52,6 +59,25 @@ def test_paper_square_default_plan_is_trrt_and_reports_baseline_and_optimum(tmp_
     assert summary["optimum"]["gap"] >= -1e-9  # T-RRT is never better than the grid optimum
     assert summary["plan"]["mechanical_work"] <= summary["baseline"]["mechanical_work"] + 1e-9
     assert {"costmap.png", "deviation.png", "summary.json"} <= {p.name for p in out.iterdir()}
+
+
+def test_a_trrt_miss_on_a_feasible_job_writes_the_grid_optimum_with_a_warning(cli, tmp_path):
+    out = tmp_path / "miss"
+    proc = run_rmp(
+        "plan", JOBS / "hex_boss" / "job.aml", "--out", out, "--time-limit", "1e-6", "--no-plots"
+    )
+    assert proc.returncode == 0, proc.stderr
+    warning = "warning: T-RRT found no path within 1e-06 s (a feasible path exists); wrote the "
+    assert warning + "grid optimum instead" in proc.stderr.splitlines()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["plan"]["fallback"].startswith("T-RRT found no path within 1e-06 s")
+    assert summary["optimum"]["gap"] == 0.0  # the program is the grid optimum's
+    assert summary["planner"] == "grid" and summary["planner_requested"] == "auto"
+    _verify(cli, out, summary, "hex_boss")
+    grid = _plan(cli, "hex_boss", tmp_path / "grid", "--planner", "grid", "--no-plots")
+    assert grid["plan"]["fallback"] is None
+    for name in ("path.csv", f"{grid['program']}.src", f"{grid['program']}.dat"):
+        assert (out / name).read_bytes() == (tmp_path / "grid" / name).read_bytes(), name
 
 
 def test_mean_objective_beats_the_baseline_on_paper_square(tmp_path):

@@ -17,20 +17,20 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 PINS = {
     "hex_boss": {
         "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
-        "hex_boss.dat": "8c114d324569cc0968e9f052170077311a319bc823c8da9204994c60efa3c913",
-        "path.csv": "d02e669bf6e2c0cd6ed2405275565224da28f7704995175b202dd8a6f8e9917b",
+        "hex_boss.dat": "a1c9a6e6400a4de73a0768aeb0ce37ce30ac115c9e490075510866e8195f6f79",
+        "path.csv": "03648cb7451d72242899b0071f40149c929acf0704d957b36067f8ac4f9c7bd9",
         "costmap.csv": "fd258559681e887f51374a350312ace405dff3eacdf7310d133814b383d54cf4",
     },
     "inclined_pocket": {
-        "inclined_pocket.src": "2b269d5e914a33cc71f0c546f61b7c715a0448276b085a08a2aa8b8a3f78b86c",
-        "inclined_pocket.dat": "c49738b5665d109b50fd9930f15c4897c35eb1c6e37d31497732d9552a29a2f2",
-        "path.csv": "d87a794601470a71aa0a86566f28ca982cc785f75120a68fb86c128b7943f3a7",
+        "inclined_pocket.src": "e9d18c85d00a55c3fd78cd03ed5b331b7a6cbce6b354e42615be21780f928ef9",
+        "inclined_pocket.dat": "b0fab57c957aef1c4500f480a72167ac6ed3dfbd4c22de623ab7aa9de5086d6c",
+        "path.csv": "fc696805a626d277d26c86152c67ac0355bfd93bc7155f5ec970b47cd78b1353",
         "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
     "paper_square": {
-        "paper_square.src": "a8ecc386f5fb67a17daf98da2d77912a6fb405657a962a7980b198befb072335",
-        "paper_square.dat": "f2c0c5167bbd691617cdb402644ed8dcc3855321f59390cc8a6060b4f0592afe",
-        "path.csv": "47d5d3db2653d3aec5a7d1eb59c2456f87c3aca6c3715635410088ebf4760828",
+        "paper_square.src": "9427cb2d8dcf127e3a93c15bc47dc55d317f44d4d6d5a0b95736680a3e94f069",
+        "paper_square.dat": "4e39152e7dbc25bdad0a69e90a8548b20f6bf4ef11542c63233ac837a8e559e9",
+        "path.csv": "4ebeb7c2a988597a640e6f66f185eb5241acf6022cee127082b51ea0a20c4f29",
         "costmap.csv": "c0b6c9d2bae58374454c4b260b8263bdb456a11a78913898f845675381e42280",
     },
 }

@@ -15,7 +15,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from contextlib import AbstractContextManager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -71,11 +71,15 @@ ProgressFactory = Callable[[str], AbstractContextManager]
 @dataclass(frozen=True)
 class Plans:
     """The planned path and, beside it, the grid optimum (None when not computed) and the
-    δα = 0 baseline."""
+    δα = 0 baseline. ``fallback`` is why the grid optimum replaced the chosen planner's path
+    (None when it did not); ``executable`` the constant-orientation baseline
+    (``planning.executable_baseline``; None when no constant orientation is executable)."""
 
     planned: PlannedPath
     optimum: PlannedPath | None
     baseline: PlannedPath
+    fallback: str | None = None
+    executable: PlannedPath | None = None
 
 
 def plan_job(
@@ -121,20 +125,27 @@ def plan_job(
 def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) -> Plans:
     """The plan of the chosen planner, the grid optimum beside it, and the baseline.
 
-    Raises InfeasibleTaskError when the chosen plan is not executable.
+    When the T-RRT finds no path on a task the grid solves (``planning.PlannerGaveUp``), the
+    grid optimum is the plan and ``Plans.fallback`` says why. Raises InfeasibleTaskError when no
+    feasible path exists (naming the blocked k band) or the chosen plan is not executable.
     """
     progress = progress or NoProgress()
     common = dict(objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm)
     if settings.epsilon is not None:
         common["epsilon"] = settings.epsilon
     progress.stage(f"planning ({settings.planner}, {settings.objective})")
-    planned = planning.plan(
-        costmap,
-        planner=settings.planner.value,
-        seed=settings.seed,
-        time_limit_s=settings.time_limit_s,
-        **common,
-    )
+    try:
+        planned = planning.plan(
+            costmap,
+            planner=settings.planner.value,
+            seed=settings.seed,
+            time_limit_s=settings.time_limit_s,
+            **common,
+        )
+    except planning.PlannerGaveUp as exc:
+        progress.stage("grid optimum (fallback)")
+        planned = planning.plan(costmap, planner=Planner.grid.value, **common)
+        return _with_baselines(costmap, common, planned, planned, exc.message)
     if not planned.valid:
         what = "the baseline (δα = 0)" if settings.planner is Planner.none else "the plan"
         reason = planned.violations[0] if planned.violations else "invalid"
@@ -145,8 +156,14 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
         optimum = planning.plan(costmap, planner=Planner.grid.value, **common)
     elif settings.planner is Planner.grid:
         optimum = planned
+    return _with_baselines(costmap, common, planned, optimum, None)
+
+
+def _with_baselines(costmap, common: dict, planned, optimum, fallback) -> Plans:
+    """``Plans`` with the δα = 0 baseline and the constant-orientation baseline beside."""
     baseline = planning.plan(costmap, planner=Planner.none.value, **common)
-    return Plans(planned, optimum, baseline)
+    executable = planning.executable_baseline(costmap, **common)
+    return Plans(planned, optimum, baseline, fallback=fallback, executable=executable)
 
 
 def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarray, np.ndarray]:
@@ -163,6 +180,8 @@ def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarra
 def _warnings(job: Job, plans: Plans) -> list[str]:
     out = [str(w) for w in job.warnings]
     out += [str(w) for w in job.process.warnings]
+    if plans.fallback is not None:
+        out.append(f"{plans.fallback}; wrote the grid optimum instead")
     if not plans.planned.valid:
         out += [f"planned path: {v}" for v in plans.planned.violations]
     if not plans.baseline.valid:
@@ -248,7 +267,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files, ext
     return build_summary(
         job=job.name,
         program=program.name,
-        planner=settings.planner.value,
+        planner=(Planner.grid if plans.fallback else settings.planner).value,
         objective=settings.objective.value,
         seed=planned.seed,
         rmp_version=__version__,
@@ -260,6 +279,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files, ext
             "max_dev_mm": float(planned.max_mm),
             "mechanical_work": float(planned.work),
             "objective_value": float(planned.value),
+            "fallback": plans.fallback,
         },
         baseline={
             "valid": bool(baseline.valid),
@@ -269,11 +289,24 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files, ext
         },
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
+        executable_baseline=_executable_entry(plans.executable),
         warnings=_warnings(job, plans),
         planner_requested=settings.planner_choice.requested,
         planner_fallback=settings.planner_choice.fallback,
         extra=extra,
     )
+
+
+def _executable_entry(path: PlannedPath | None) -> dict | None:
+    """The ``executable_baseline`` entry of the summary (None: no constant orientation)."""
+    if path is None:
+        return None
+    return {
+        "dalpha_start_deg": float(path.extra["dalpha_start_deg"]),
+        "mean_dev_mm": float(path.mean_mm),
+        "max_dev_mm": float(path.max_mm),
+        "mechanical_work": float(path.work),
+    }
 
 
 def write_outputs(
@@ -288,10 +321,12 @@ def write_outputs(
     space: RmpSpace | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
-    summary. With ``compensated`` the program holds its pre-deflected targets."""
+    summary. With ``compensated`` the program holds its pre-deflected targets. The program's
+    header names the planner that made the path (the grid after a fallback)."""
     run = motion if compensated is None else compensated.motion
+    made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
     program = program_from_motion(
-        job, run, settings, plans.planned.seed, __version__, compensated=compensated is not None
+        job, run, made_by, plans.planned.seed, __version__, compensated=compensated is not None
     )
     before = path_loads(job, motion)
     loads = before if compensated is None else path_loads(job, run)

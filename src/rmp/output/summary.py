@@ -99,6 +99,10 @@ SUMMARY_SCHEMA: dict = {
                 "max_dev_mm": {**_NONNEG, "description": "largest TCP deviation along the path"},
                 "mechanical_work": {**_NUM, "description": "Eq. 12 of the planned path"},
                 "objective_value": {**_NUM, "description": "value of the chosen objective"},
+                "fallback": {
+                    "type": ["string", "null"],
+                    "description": "why the grid optimum replaced the chosen planner's path",
+                },
             },
         },
         "baseline": {
@@ -122,6 +126,24 @@ SUMMARY_SCHEMA: dict = {
                 },
             },
         },
+        "executable_baseline": {
+            "type": ["object", "null"],
+            "description": "one tool orientation kept constant in the workpiece frame, the "
+            "executable one closest to δα = 0 at the start (docs/method.md); null: none is",
+            "required": ["dalpha_start_deg", "mean_dev_mm", "max_dev_mm", "mechanical_work"],
+            "properties": {
+                "dalpha_start_deg": {**_NUM, "description": "its δα at the start"},
+                "mean_dev_mm": _NONNEG,
+                "max_dev_mm": _NONNEG,
+                "mechanical_work": _NUM,
+            },
+        },
+        "improvement_vs": {
+            "type": "string",
+            "enum": ["baseline", "executable_baseline"],
+            "description": "what improvement_pct compares with: the executable baseline when "
+            "the δα = 0 baseline is not executable and a constant orientation is",
+        },
         "files": {
             "type": "array",
             "items": {"type": "string"},
@@ -129,7 +151,8 @@ SUMMARY_SCHEMA: dict = {
         },
         "improvement_pct": {
             **_NUM_OR_NULL,
-            "description": "100 · (baseline mean_dev − plan mean_dev) / baseline mean_dev",
+            "description": "100 · (baseline mean_dev − plan mean_dev) / baseline mean_dev, "
+            "the baseline named by improvement_vs",
         },
         "warnings": {"type": "array", "items": {"type": "string"}},
         "deviation": {
@@ -294,6 +317,7 @@ def build_summary(
     extra: Mapping | None = None,
     planner_requested: str | None = None,
     planner_fallback: str | None = None,
+    executable_baseline: Mapping | None = None,
 ) -> dict:
     """Assemble and validate a summary document.
 
@@ -301,6 +325,9 @@ def build_summary(
     requires (extra keys are kept). ``improvement_pct`` and ``optimum.gap`` are computed here.
     ``extra`` adds further top-level keys. ``planner_requested`` defaults to ``planner``;
     ``planner_fallback`` says why ``auto`` did not run T-RRT (None: no fallback).
+    ``executable_baseline`` (the constant-orientation
+    baseline's ``dalpha_start_deg`` and deviations, None when there is none): when the δα = 0
+    baseline is not ``valid``, ``improvement_pct`` compares with it (``improvement_vs``).
 
     Raises
     ------
@@ -309,6 +336,10 @@ def build_summary(
     """
     plan = dict(plan)
     baseline = dict(baseline)
+    versus = "baseline"
+    reference = baseline
+    if executable_baseline is not None and baseline.get("valid") is False:
+        versus, reference = "executable_baseline", executable_baseline
     doc = {
         "job": job,
         "program": program,
@@ -322,7 +353,9 @@ def build_summary(
         "plan": plan,
         "baseline": baseline,
         "files": sorted(str(f) for f in files),
-        "improvement_pct": improvement_pct(plan.get("mean_dev_mm"), baseline.get("mean_dev_mm")),
+        "improvement_pct": improvement_pct(plan.get("mean_dev_mm"), reference.get("mean_dev_mm")),
+        "improvement_vs": versus,
+        "executable_baseline": None if executable_baseline is None else dict(executable_baseline),
         "warnings": [str(w) for w in warnings],
     }
     if optimum_objective_value is not None:
