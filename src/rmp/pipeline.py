@@ -105,7 +105,12 @@ def plan_job(
         costmap = build_costmap(
             job,
             space,
-            GridSpec(settings.dk, settings.dalpha_step_deg, settings.wrist_margin_deg),
+            GridSpec(
+                settings.dk,
+                settings.dalpha_step_deg,
+                settings.wrist_margin_deg,
+                settings.corner_speed_deg_s,
+            ),
             on_progress=reporter.costmap,
             grid_source=settings.grid_source,
             status=settings.status,

@@ -5,7 +5,9 @@ one arm configuration (KUKA Status), the joint torques of Eq. 3-5 are computed f
 end-effector weights and the process force (in the feed frame of the path, the same for every
 δα: :func:`feed_frames`), the joint deflections from Eq. 6 (Eq. 8), and the TCP
 deviation δx = FK(q + δq) − FK(q) (Eq. 9) and its norm (Eq. 10). Validity layers: IK reachable,
-joint limits, wrist-singularity margin |A5| ≥ margin.
+joint limits, wrist-singularity margin |A5| ≥ margin, and joint speed: the LIN from a state to
+the same tool rotation on the next row (δα held), at the programmed feed, turns no axis faster
+than its limit (the timing model of :mod:`rmp.resource.timing`).
 """
 
 from __future__ import annotations
@@ -18,9 +20,17 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.job.model import Job
 from rmp.process import feed_frame, force_in_base
-from rmp.resource import evaluate_tcp_poses, joint_deflection, joint_torques, tcp_deviation
+from rmp.resource import (
+    evaluate_tcp_poses,
+    joint_deflection,
+    joint_torques,
+    tcp_deviation,
+    wrap_angle,
+)
+from rmp.resource.timing import lin_joint_speeds
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.space import RmpSpace
+from rmp.settings import DEFAULT_CORNER_SPEED_DEG_S
 
 #: Largest grid the map builder accepts (k rows × δα columns); documented in docs/limits.md.
 MAX_GRID_STATES = 20_000_000
@@ -29,15 +39,19 @@ MAX_ALPHA_COLUMNS = 1441
 #: States per block of map rows evaluated at once: bounds the memory of the frames of a block
 #: (the state-cost chain itself runs in cache-sized chunks inside ``rmp.resource``).
 BLOCK_STATES = 65536
+#: Axes whose values the motion unwraps (A4, A6): a row step turns them the short way.
+WRIST_TURNS = [3, 5]
 
 
 @dataclass(frozen=True)
 class GridSpec:
-    """Grid steps of the cost map: ``dk`` path units and ``dalpha_step_deg`` degrees."""
+    """Grid steps of the cost map: ``dk`` path units and ``dalpha_step_deg`` degrees; the wrist
+    margin and the orientation speed (``$VEL.ORI1/2``) of the joint-speed layer."""
 
     dk: float = 1.0
     dalpha_step_deg: float = 1.0
     wrist_margin_deg: float = 5.0
+    corner_speed_deg_s: float = DEFAULT_CORNER_SPEED_DEG_S
 
 
 def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, np.ndarray]:
@@ -108,7 +122,8 @@ def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_ma
     ``DeflectionCompensation``): with ``gravity`` the deviation under the weights alone is taken
     off, ``FK(q + δq_all) − FK(q + δq_g)``, at the unloaded solution q of the target.
 
-    Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,).
+    Returns cost (N,), dx (N, 3), reachable (N,), in_limits (N,), wrist_ok (N,), q (N, 6) (NaN
+    where unreachable).
     """
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
@@ -124,7 +139,7 @@ def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_ma
     dx = np.where(ok[:, None], d, np.nan)
     limits = ok & np.asarray(ev.within_limits, bool)
     wrist = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
-    return cost, dx, ok, limits, wrist
+    return cost, dx, ok, limits, wrist, np.where(ok[:, None], ev.q, np.nan)
 
 
 def choose_status(
@@ -151,7 +166,7 @@ def choose_status(
     margin = np.deg2rad(grid.wrist_margin_deg)
     counts = []
     for status in range(8):
-        _, _, _, limits, wrist = _evaluate(job, T, R_feed, status, margin)
+        _, _, _, limits, wrist, _ = _evaluate(job, T, R_feed, status, margin)
         counts.append(int(np.count_nonzero(limits & wrist)))
     best = int(np.argmax(counts))
     if counts[best] == 0:
@@ -178,6 +193,29 @@ class _MapLayers:
     reach: np.ndarray
     limits: np.ndarray
     wrist: np.ndarray
+    too_fast: np.ndarray  # (n_k - 1, n_a): the same-column step from row i to row i + 1
+
+
+def _step_too_fast(job: Job, T: np.ndarray, q: np.ndarray, ori_deg_s: float) -> np.ndarray:
+    """Same-column row steps whose LIN at the feed overruns an axis speed limit.
+
+    ``T (r, n_a, 4, 4)`` and ``q (r, n_a, 6)`` are consecutive map rows; step ``i`` is the LIN
+    from row ``i`` to row ``i + 1`` at the same δα, timed by :func:`lin_joint_speeds` at
+    ``$VEL.CP`` = the feed and ``$VEL.ORI1/2`` = ``ori_deg_s``, A4/A6 turning the short way
+    (the motion unwraps them). Returns (r - 1, n_a) bool (False where a state is unreachable:
+    that state is invalid already).
+    """
+    shape = q[1:].shape[:2]
+    feed = float(job.process.feed_mm_min) / 60.0
+    dq = q[1:] - q[:-1]
+    dq[..., WRIST_TURNS] = wrap_angle(dq[..., WRIST_TURNS])  # A4/A6 unwrapped, as in the motion
+    dq = dq.reshape(-1, 6)
+    speed = lin_joint_speeds(
+        T[:-1].reshape(-1, 4, 4), T[1:].reshape(-1, 4, 4), dq, feed, ori_deg_s, ori_deg_s
+    )
+    qdot_max = np.asarray(job.cell.robot.qdot_max, float)
+    with np.errstate(invalid="ignore"):
+        return np.any(speed > qdot_max, axis=-1).reshape(shape)
 
 
 def _evaluate_grid(
@@ -187,9 +225,11 @@ def _evaluate_grid(
     dalpha: np.ndarray,
     status: int,
     margin: float,
+    ori_deg_s: float,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> _MapLayers:
-    """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time."""
+    """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time, and the
+    speed of the same-column steps between rows (the last row of a block is kept for the next)."""
     n_k, n_a = len(k), len(dalpha)
     out = _MapLayers(
         np.empty((n_k, n_a)),
@@ -197,13 +237,22 @@ def _evaluate_grid(
         np.empty((n_k, n_a), bool),
         np.empty((n_k, n_a), bool),
         np.empty((n_k, n_a), bool),
+        np.zeros((max(n_k - 1, 0), n_a), bool),
     )
     rows_per_chunk = max(1, BLOCK_STATES // n_a)
+    last = None  # (T, q) of the previous block's last row
     for r0 in range(0, n_k, rows_per_chunk):
         r1 = min(n_k, r0 + rows_per_chunk)
         T = space.grid_transform(k[r0:r1], dalpha)
         R_feed = feed_frames(space, k[r0:r1, None], T).reshape(-1, 3, 3)
-        c, d, re, li, wr = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+        c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+        q = q.reshape(r1 - r0, n_a, 6)
+        if last is not None:
+            T_steps, q_steps = np.concatenate([last[0], T]), np.concatenate([last[1], q])
+            out.too_fast[r0 - 1 : r1 - 1] = _step_too_fast(job, T_steps, q_steps, ori_deg_s)
+        else:
+            out.too_fast[r0 : r1 - 1] = _step_too_fast(job, T, q, ori_deg_s)
+        last = (T[-1:], q[-1:])
         out.cost[r0:r1] = c.reshape(r1 - r0, n_a)
         out.dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
         out.reach[r0:r1] = re.reshape(r1 - r0, n_a)
@@ -241,13 +290,29 @@ def _corner_turns(
     if n_j:
         T = space.grid_transform(k[junction_rows], corner_alpha)
         R_feed = feed_frames(space, k[junction_rows, None], T).reshape(-1, 3, 3)
-        c, _, _, li, wr = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+        c, _, _, li, wr, _ = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
         corner_cost[:] = c.reshape(n_j, n_c)
         corner_valid[:] = (li & wr).reshape(n_j, n_c)
         rotations = space.product.rotations
         for j, i in enumerate(junction_rows):
             corner_shift[j] = _corner_shift_deg(rotations[edge[i]], rotations[edge[i + 1]])
     return corner_alpha, corner_cost, corner_valid, corner_shift
+
+
+def _speed_layer(too_fast: np.ndarray, junction_rows: np.ndarray, reach: np.ndarray):
+    """The ``joint_speed`` layer (n_k, n_a): a reachable state whose same-column step in from the
+    previous row or out to the next row overruns an axis speed limit is invalid.
+
+    Both ends of a too-fast step are taken out, so no path that holds δα across a row step can
+    use it. The step from a junction row to the next edge's first row is the corner turn, not
+    a row step (its columns are in different frames): it is not judged here.
+    """
+    steps = too_fast.copy()
+    steps[junction_rows[junction_rows < len(steps)]] = False
+    bad = np.zeros(reach.shape, bool)
+    bad[1:] |= steps
+    bad[:-1] |= steps
+    return reach & ~bad
 
 
 def build_costmap(
@@ -286,11 +351,14 @@ def build_costmap(
     k, dalpha = grid_axes(space, grid, grid_source or job.path)
     status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
-    layers = _evaluate_grid(job, space, k, dalpha, status, margin, on_progress)
+    layers = _evaluate_grid(
+        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress
+    )
 
     edge = np.asarray(space.product.edge_of(k), int)
     lengths = np.asarray(space.product.lengths_mm, float)
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
+    speed_ok = _speed_layer(layers.too_fast, junction_rows, layers.reach)
     corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
         job, space, k, edge, junction_rows, grid.dalpha_step_deg, status, margin
     )
@@ -298,7 +366,7 @@ def build_costmap(
         k=k,
         dalpha_deg=dalpha,
         cost_mm=layers.cost,
-        valid=layers.limits & layers.wrist,
+        valid=layers.limits & layers.wrist & speed_ok,
         dx_mm=layers.dx,
         edge=edge,
         mm_per_k=lengths[edge] / float(space.product.l),
@@ -307,6 +375,11 @@ def build_costmap(
         corner_alpha_deg=corner_alpha,
         corner_cost_mm=corner_cost,
         corner_valid=corner_valid,
-        layers={"reachable": layers.reach, "joint_limits": layers.limits, "wrist": layers.wrist},
+        layers={
+            "reachable": layers.reach,
+            "joint_limits": layers.limits,
+            "wrist": layers.wrist,
+            "joint_speed": speed_ok,
+        },
         status=status,
     )
