@@ -47,8 +47,8 @@ def check_joint_speeds(job, motion, corner_speed_deg_s: float) -> None:
     n = int(i[m])
     where = f"k = {ks[n]:g} on edge {edges[n] + 1}" if edges[n] >= 0 else f"the {kinds[n]} move"
     raise InfeasibleTaskError(
-        f"the planned motion turns A{axis + 1} at {np.degrees(speed[m, axis]):.0f} deg/s at "
-        f"{where}, above its {np.degrees(robot.qdot_max[axis]):.0f} deg/s at the programmed "
+        f"the planned motion turns A{axis + 1} at {np.degrees(speed[m, axis]):.3g} deg/s at "
+        f"{where}, above its {np.degrees(robot.qdot_max[axis]):.3g} deg/s at the programmed "
         "feed (near the wrist singularity: raise the wrist margin or lower the feed)",
         job.path,
     )
