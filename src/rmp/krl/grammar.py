@@ -25,6 +25,8 @@ SPINDLE_ON = "SPINDLE ON"
 SPINDLE_OFF = "SPINDLE OFF"
 PATH = "PATH"
 POINTS = "RMP POINTS"
+#: Header line of a program whose targets are pre-deflected (offline compensation).
+COMPENSATED_HEADER = "deflection compensation: offline, targets pre-deflected"
 
 # Fold titles of the motion sections; the plain ones are their own kind (lower case).
 APPROACH = "APPROACH"

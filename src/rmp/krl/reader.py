@@ -20,6 +20,7 @@ from pathlib import Path
 from rmp.errors import InputError
 from rmp.krl.grammar import (
     BASE_DATA,
+    COMPENSATED_HEADER,
     LOAD_DATA,
     ROBROOT,
     TOOL_DATA,
@@ -156,7 +157,8 @@ class KrlProgram:
 
     ``header_frames`` maps ``TOOL_DATA``, ``BASE_DATA`` and ``$ROBROOT`` (number 0) of the
     header to ``(number, (X, Y, Z, A, B, C))``; ``header_load`` is the header's
-    ``LOAD_DATA[n]`` as ``(n, M, CM X..C, J X..Z)`` (None: not stated).
+    ``LOAD_DATA[n]`` as ``(n, M, CM X..C, J X..Z)`` (None: not stated); ``compensated``: the
+    header says the targets are pre-deflected (``grammar.COMPENSATED_HEADER``).
     """
 
     name: str
@@ -167,6 +169,7 @@ class KrlProgram:
     header_frames: dict[str, tuple[int, tuple[float, ...]]] = field(default_factory=dict)
     ori_type: str | None = None
     header_load: tuple[int, float, tuple[float, ...], tuple[float, ...]] | None = None
+    compensated: bool = False
 
 
 def _is_section(title: str) -> bool:
@@ -521,6 +524,7 @@ class _Reader:
         self.modules: list[str] = []
         self.header_frames: dict[str, tuple[int, tuple[float, ...]]] = {}
         self.header_load: tuple[int, float, tuple[float, ...], tuple[float, ...]] | None = None
+        self.compensated = False
         self._cache: dict[str, tuple[Path, dict[str, _Routine], dict[str, _Point | None]]] = {}
 
     def _find_module(self, name: str) -> Path | None:
@@ -563,6 +567,7 @@ class _Reader:
             header_frames=self.header_frames,
             ori_type=self.state.ori_type,
             header_load=self.header_load,
+            compensated=self.compensated,
         )
 
     def _run_routine(self, path, routine, routines, points, depth, stack) -> None:
@@ -587,6 +592,8 @@ class _Reader:
                 folds.pop()
             return
         text = comment.strip()
+        if COMPENSATED_HEADER.lower() in text.lower():
+            self.compensated = True
         fields = parse_data_fields(text)
         robroot = parse_robroot(text)
         if robroot is not None:

@@ -37,13 +37,11 @@ from pathlib import Path
 import numpy as np
 
 from rmp.krl import grammar as g
-from rmp.krl.grammar import ascii_line, corner_title, edge_title, fold_open
+from rmp.krl.grammar import COMPENSATED_HEADER, ascii_line, corner_title, edge_title, fold_open
 from rmp.krl.program import KRL_NAME_MAX, LoadData, RobotProgram, SpindleCommand, is_krl_name
 from rmp.resource import abc_from_matrix
 from rmp.settings import DEFAULT_MAX_LINES
 
-#: Header line of a program whose targets are pre-deflected (read by ``rmp verify``).
-COMPENSATED_HEADER = "deflection compensation: offline, targets pre-deflected"
 #: Smallest accepted line limit (a part needs room for its header and a few motions).
 MIN_MAX_LINES = 100
 #: Line end of KRL files (the KR C4's Windows convention).

@@ -1,23 +1,20 @@
 """``rmp verify`` of a compensated program: the predicted loaded TCP must lie on the path.
 
 A program written with ``rmp plan --compensate`` says so in its header
-(:data:`rmp.krl.COMPENSATED_HEADER`). Its targets are pre-deflected, so they lie off the path by
-the predicted deflection; what must lie on the path is the TCP of the loaded robot. For every
-solved target the joints the controller moves to (the plain inverse kinematics, or, when the
-cell's controller compensates the weights, the joints whose TCP under the weights is the
-target) are loaded with the weights and, at cutting targets, the process force in the feed
-frame of the path (x along the feed, z the tool axis; on the arc round an outside corner its
-tangent, at a turn in place the feed of the arriving edge). The path checks then run on those
-loaded TCP poses instead of the targets.
+(:data:`rmp.krl.grammar.COMPENSATED_HEADER`, read into ``KrlProgram.compensated``). Its targets
+are pre-deflected, so they lie off the path by the predicted deflection; what must lie on the
+path is the TCP of the loaded robot. For every solved target the joints the controller moves to
+(the plain inverse kinematics, or, when the cell's controller compensates the weights, the
+joints whose TCP under the weights is the target) are loaded with the weights and, at cutting
+targets, the process force in the feed frame of the path (x along the feed, z the tool axis; on
+the arc round an outside corner its tangent, at a turn in place the feed of the arriving edge).
+The path checks then run on those loaded TCP poses instead of the targets.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from rmp.krl import COMPENSATED_HEADER
 from rmp.motion.kinds import CUTTING
 from rmp.process import feed_frame, force_in_base
 from rmp.resource import compensate, loaded_tcp_pose
@@ -25,17 +22,6 @@ from rmp.tolerances import OFFSET_MIN_MM
 
 #: Fixed-point passes of the feed direction on corner arcs (it depends on where the TCP is).
 ARC_PASSES = 3
-
-
-def is_compensated(src_path) -> bool:
-    """True when the program's main ``.src`` carries the compensation header line."""
-    if src_path is None:
-        return False
-    try:
-        text = Path(src_path).read_text(encoding="ascii", errors="replace")
-    except OSError:
-        return False
-    return COMPENSATED_HEADER.lower() in text.lower()
 
 
 def _feed_directions(job, motions, positions) -> np.ndarray:
@@ -85,9 +71,9 @@ def loaded_poses(job, motions, q, solved, T_tcp) -> np.ndarray:
     return out
 
 
-def path_poses(src_path, job, motions, q, solved, T_tcp) -> np.ndarray:
-    """The poses the path checks use: the targets, or for a compensated program the predicted
-    loaded TCP poses."""
-    if not is_compensated(src_path):
+def path_poses(compensated: bool, job, motions, q, solved, T_tcp) -> np.ndarray:
+    """The poses the path checks use: the targets, or for a compensated program
+    (``KrlProgram.compensated``) the predicted loaded TCP poses."""
+    if not compensated:
         return T_tcp
     return loaded_poses(job, motions, q, solved, T_tcp)

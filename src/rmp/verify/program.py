@@ -43,8 +43,9 @@ def verify_context(
     T = job.T_base_part if T_base_krlbase is None else T_base_krlbase
     targets = solve_targets(program.motions, cell.robot, cell.end_effector, np.asarray(T, float))
     geometry = path_geometry(job)
-    src = program.files[0] if program.files else None
-    T_path = path_poses(src, job, program.motions, targets.q, targets.solved, targets.T_tcp)
+    T_path = path_poses(
+        program.compensated, job, program.motions, targets.q, targets.solved, targets.T_tcp
+    )
     fit = fit_path(geometry, program.motions, T_path)  # loaded TCP if compensated
     return VerifyContext(job, program, targets, geometry, fit, tol_mm, tol_deg, T_path)
 
