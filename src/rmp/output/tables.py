@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rmp.output.fixed import csv_lines, fixed_field, text_field
 from rmp.resource import abc_from_matrix
 
 COSTMAP_COLUMNS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "dy_mm", "dz_mm")
@@ -48,37 +49,29 @@ def _column(x, decimals: int) -> list[str]:
 CSV_BLOCK_ROWS = 256
 
 
-def _costmap_block(k, a, cost, valid, dx, r0: int, r1: int) -> str:
+def _costmap_block(k, a, cost, valid, dx, r0: int, r1: int) -> bytes:
     """Rows ``r0 .. r1-1`` of the map as costmap.csv lines (each ending in a newline)."""
-    n_a = a.shape[0]
-    k_txt = _column(k[r0:r1], DEC_K)
-    a_txt = _column(a, DEC_DEG)
-    k_col = [s for s in k_txt for _ in range(n_a)]
-    a_col = a_txt * (r1 - r0)
-    spec = f"%.{DEC_DEV_MM}f,%s,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f,%.{DEC_DEV_MM}f"
-    rest = [
-        spec % row
-        for row in zip(
-            _clean(cost[r0:r1], DEC_DEV_MM),
-            np.where(valid[r0:r1].ravel(), "1", "0").tolist(),
-            _clean(dx[r0:r1, :, 0], DEC_DEV_MM),
-            _clean(dx[r0:r1, :, 1], DEC_DEV_MM),
-            _clean(dx[r0:r1, :, 2], DEC_DEV_MM),
-            strict=True,
-        )
+    n_r, n_a = r1 - r0, a.shape[0]
+    n = n_r * n_a
+    fields = [
+        np.repeat(fixed_field(k[r0:r1], DEC_K), n_a, axis=0),
+        np.tile(fixed_field(a, DEC_DEG), (n_r, 1)),
+        fixed_field(cost[r0:r1], DEC_DEV_MM),
+        text_field(np.where(valid[r0:r1].ravel(), b"1", b"0"), n),
+        *(fixed_field(dx[r0:r1, :, i], DEC_DEV_MM) for i in range(3)),
     ]
-    return "".join(f"{ks},{als},{r}\n" for ks, als, r in zip(k_col, a_col, rest, strict=True))
+    return csv_lines(fields)
 
 
 def _costmap_blocks(costmap):
-    """The header, then blocks of costmap.csv text, k-major (row i, then column j)."""
+    """The header, then blocks of costmap.csv text (ASCII bytes), k-major (row i, then column j)."""
     k = np.asarray(costmap.k, float)
     a = np.asarray(costmap.dalpha_deg, float)
     n_k, n_a = k.shape[0], a.shape[0]
     cost = np.asarray(costmap.cost_mm, float).reshape(n_k, n_a)
     valid = np.asarray(costmap.valid, bool).reshape(n_k, n_a)
     dx = np.asarray(costmap.dx_mm, float).reshape(n_k, n_a, 3)
-    yield ",".join(COSTMAP_COLUMNS) + "\n"
+    yield (",".join(COSTMAP_COLUMNS) + "\n").encode("ascii")
     for r0 in range(0, n_k, CSV_BLOCK_ROWS):
         yield _costmap_block(k, a, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
 
@@ -97,7 +90,7 @@ def costmap_csv_text(costmap) -> str:
     str
         Header plus ``n_k · n_a`` rows.
     """
-    return "".join(_costmap_blocks(costmap))
+    return b"".join(_costmap_blocks(costmap)).decode("ascii")
 
 
 def write_costmap_csv(path, costmap) -> Path:
@@ -105,7 +98,7 @@ def write_costmap_csv(path, costmap) -> Path:
     path = Path(path)
     with path.open("wb") as fh:
         for block in _costmap_blocks(costmap):
-            fh.write(block.encode("ascii"))
+            fh.write(block)
     return path
 
 

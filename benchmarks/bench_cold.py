@@ -1,0 +1,85 @@
+"""Cold-start benchmark: whole ``rmp`` processes on ``jobs/paper_square``.
+
+    python benchmarks/bench_cold.py [--repeats 5] [--job paper_square]
+
+Each run is a fresh interpreter (``python -m rmp.cli``), so the figures include importing. Prints
+the median wall time, the median CPU time (user + system of the child, less sensitive to a busy
+machine) and the peak memory (max RSS) of
+
+- ``rmp --help`` (goal: no heavy import),
+- ``rmp plan job.aml`` with its plots (goal ≤ 1.0 s wall),
+- ``rmp plan job.aml --no-plots`` (goal ≤ 0.6 s wall).
+
+The settings are interleaved run by run, so a change in the machine's load touches them alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+#: Runs ``rmp`` with the arguments given; reports its own CPU time and peak RSS on stderr.
+_RUN = """
+import resource, sys
+from rmp.cli import main
+try:
+    code = main(sys.argv[1:])
+finally:
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    sys.stderr.write(f"\\nRUSAGE {ru.ru_utime + ru.ru_stime} {ru.ru_maxrss}\\n")
+sys.exit(code)
+"""
+
+
+def run_once(args: list[str]) -> tuple[float, float, float]:
+    """Wall s, CPU s and max RSS MiB of one ``rmp`` process with ``args``."""
+    t = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", _RUN, *args], capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    if proc.returncode != 0:
+        raise SystemExit(f"rmp {' '.join(args)} exited {proc.returncode}: {proc.stderr[-500:]}")
+    cpu, rss = proc.stderr.rsplit("RUSAGE ", 1)[1].split()
+    return wall, float(cpu), float(rss) / 1024.0
+
+
+def measure(job: Path, repeats: int) -> dict[str, tuple[float, float, float]]:
+    """Median (wall s, CPU s, max RSS MiB) per setting, the settings interleaved."""
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = {
+            "rmp --help": ["--help"],
+            "rmp plan (plots)": ["plan", str(job), "--out", f"{tmp}/a", "--quiet"],
+            "rmp plan --no-plots": ["plan", str(job), "--out", f"{tmp}/b", "--quiet", "--no-plots"],
+        }
+        runs: dict[str, list[tuple[float, float, float]]] = {name: [] for name in settings}
+        for _ in range(repeats):
+            for name, args in settings.items():
+                runs[name].append(run_once(args))
+    return {
+        name: tuple(statistics.median(r[i] for r in rs) for i in range(3))
+        for name, rs in runs.items()
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--job", default="paper_square")
+    args = ap.parse_args()
+    job = REPO / "jobs" / args.job / "job.aml"
+    res = measure(job, args.repeats)
+    print(f"{args.job}, median of {args.repeats}, load average {os.getloadavg()[0]:.2f}")
+    print(f"{'command':24s} {'wall s':>8s} {'CPU s':>8s} {'max RSS MiB':>12s}")
+    for name, (wall, cpu, rss) in res.items():
+        print(f"{name:24s} {wall:8.3f} {cpu:8.3f} {rss:12.0f}")
+
+
+if __name__ == "__main__":
+    main()
