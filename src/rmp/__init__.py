@@ -5,13 +5,21 @@ Stiffness with Sample-Based Planning" (Machines 2017): product (Algorithm 1), pr
 section 4.2.1), resource (Eq. 3-6), RMP space (Eq. 7-15) and T-RRT planning (Algorithm 2).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("rmp")
-except PackageNotFoundError:  # running from a source tree without installation
-    __version__ = "0.0.0+unknown"
-
 from rmp.errors import InfeasibleTaskError, InputError, RmpError
+
+
+def __getattr__(name: str):
+    """``rmp.__version__``, looked up when first asked for (``importlib.metadata`` is slow to
+    import, and ``rmp --help`` does not need it)."""
+    if name != "__version__":
+        raise AttributeError(f"module 'rmp' has no attribute {name!r}")
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        value = version("rmp")
+    except PackageNotFoundError:  # running from a source tree without installation
+        value = "0.0.0+unknown"
+    globals()["__version__"] = value
+    return value
 
 __all__ = ["__version__", "RmpError", "InputError", "InfeasibleTaskError"]

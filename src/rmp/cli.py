@@ -15,7 +15,6 @@ import sys
 
 import typer
 
-from rmp import __version__
 from rmp.console import print_error
 from rmp.errors import EXIT_INTERNAL, EXIT_SIGNAL_BASE, RmpError, environment_fault
 
@@ -30,6 +29,8 @@ app = typer.Typer(
 
 def _version_callback(value: bool) -> None:
     if value:
+        from rmp import __version__
+
         typer.echo(f"rmp {__version__}")
         raise typer.Exit()
 

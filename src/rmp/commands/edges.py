@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import typer
 
 from rmp.errors import InputError
 
 
 def _vec(v) -> list[float]:
+    import numpy as np
+
     return [round(float(x), 6) + 0.0 for x in np.asarray(v)]
 
 

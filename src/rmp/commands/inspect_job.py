@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
 import typer
 
 if TYPE_CHECKING:  # pragma: no cover - types only
@@ -19,6 +18,8 @@ if TYPE_CHECKING:  # pragma: no cover - types only
 
 def _r(x, nd: int = 6):
     """JSON-friendly rounding of scalars and arrays (no -0.0)."""
+    import numpy as np
+
     a = np.asarray(x, float)
     if a.ndim == 0:
         return round(float(a), nd) + 0.0
@@ -124,6 +125,8 @@ def _spindle_speed_doc(cell: Cell) -> dict | None:
 
 def _resource_doc(job: Job) -> dict:
     """The ``resource`` part: robot, tool, cutter, load, frames and the controller settings."""
+    import numpy as np
+
     from rmp.resource import abc_from_matrix
 
     cell = job.cell
@@ -191,6 +194,8 @@ def _fmt(v) -> str:
 
 def _frame(T) -> str:
     """A pose (4, 4) as KUKA X, Y, Z (mm), A, B, C (deg)."""
+    import numpy as np
+
     from rmp.resource import abc_from_matrix
 
     T = np.asarray(T, float)

@@ -1,5 +1,8 @@
 """PNG plots: the cost map with the planned and baseline paths (paper Fig. 10-11, 13) and the
 deviation along the path (Fig. 14). Matplotlib with the Agg backend, no screen needed.
+
+The figures are made as :class:`matplotlib.figure.Figure` on their own Agg canvas, without
+``pyplot`` (no figure manager, and ``pyplot``'s import is not paid by a run).
 """
 
 from __future__ import annotations
@@ -7,17 +10,32 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")  # never a window: must precede pyplot
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import patheffects  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
+import numpy as np
+from matplotlib import patheffects
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.layout_engine import TightLayoutEngine
+from matplotlib.patches import Patch
 
 #: PNG metadata without software/version/time stamps.
 PNG_METADATA = {"Software": None}
 DPI = 130
+#: zlib level of the PNGs (3: a quarter larger than the default 6, in two thirds of the time).
+PNG_COMPRESS_LEVEL = 3
+
+
+def _figure(**subplots) -> tuple[Figure, object]:
+    """A figure on its own Agg canvas and its axes (``Figure.subplots`` arguments)."""
+    figsize, dpi = subplots.pop("figsize"), subplots.pop("dpi", DPI)
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(**subplots)
+
+
+def _tight_layout(fig) -> None:
+    """``fig.tight_layout()`` without leaving a layout engine on the figure: with one,
+    ``savefig`` draws the whole figure once more before the drawing it saves."""
+    TightLayoutEngine(rect=None).execute(fig)  # the arguments of Figure.tight_layout()
 
 
 def _junction_k(costmap) -> np.ndarray:
@@ -142,8 +160,11 @@ def plot_deviation(path, k, dx_mm, *args, **kwargs) -> Path:
 
 def _save(fig, path) -> Path:
     out = Path(path)
-    fig.savefig(out, format="png", metadata=PNG_METADATA)
-    plt.close(fig)
+    fig.savefig(
+        out, format="png", metadata=PNG_METADATA,
+        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL},
+    )  # fmt: skip
+    fig.clear()
     return out
 
 
@@ -182,8 +203,8 @@ def costmap_figure(
     da = a[1] - a[0] if a.size > 1 else 1.0
     extent = (k[0] - dk / 2, k[-1] + dk / 2, a[0] - da / 2, a[-1] + da / 2)
 
-    fig, ax = plt.subplots(figsize=(11, 5.8), dpi=DPI)
-    cmap = plt.get_cmap("viridis").with_extremes(bad="#c8c8c8")
+    fig, ax = _figure(figsize=(11, 5.8))
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="#c8c8c8")
     vmin, vmax = (float(masked.min()), float(masked.max())) if masked.count() else (0.0, 1.0)
     img = ax.imshow(
         masked.T, origin="lower", extent=extent, aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
@@ -222,7 +243,7 @@ def costmap_figure(
     ax.legend(handles=handles, loc="lower right", framealpha=0.9, fontsize=9)
     if title:
         fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    _tight_layout(fig)
     _refit(fig, labels)
     return fig
 
@@ -258,8 +279,8 @@ def deviation_figure(
     """
     k = np.asarray(k, float)
     dx = np.asarray(dx_mm, float).reshape(-1, 3)
-    fig, (top, bottom) = plt.subplots(
-        2, 1, figsize=(11, 6.8), dpi=DPI, sharex=True, gridspec_kw={"height_ratios": [1.1, 1]}
+    fig, (top, bottom) = _figure(
+        nrows=2, ncols=1, figsize=(11, 6.8), sharex=True, gridspec_kw={"height_ratios": [1.1, 1]}
     )
     if baseline_k is not None and baseline_dx_mm is not None:
         bk = np.asarray(baseline_k, float)
@@ -297,6 +318,6 @@ def deviation_figure(
         _edge_decorations(bottom, costmap, edge_labels, top_labels=False)
     if title:
         fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    _tight_layout(fig)
     _refit(fig, labels)
     return fig
