@@ -22,4 +22,5 @@ def __getattr__(name: str):
     globals()["__version__"] = value
     return value
 
+
 __all__ = ["__version__", "RmpError", "InputError", "InfeasibleTaskError"]

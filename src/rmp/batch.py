@@ -117,10 +117,15 @@ def _crash_if_asked(job_file: str) -> None:
     os.kill(os.getpid(), getattr(signal, "SIGKILL", signal.SIGTERM))
 
 
-def _worker(conn, job_file: str, out_parent: str | None, options: PlanOptions) -> None:
-    """Body of a worker process: plan one job, send its :class:`JobOutcome`, exit."""
+def _worker(
+    conn, job_file: str, out_parent: str | None, options: PlanOptions, threads: int = 1
+) -> None:
+    """Body of a worker process: plan one job on ``threads`` threads (``RMP_THREADS``), send
+    its :class:`JobOutcome`, exit."""
+    from rmp.rmpspace.parallel import THREADS_ENV
     from rmp.signals import signals_end_run
 
+    os.environ[THREADS_ENV] = str(threads)
     try:
         with signals_end_run():
             _crash_if_asked(job_file)
@@ -182,8 +187,10 @@ def run_many(
     job finishes. A worker that dies gives its job exit code 1; the others go on. An exception in
     this process (Ctrl-C, SIGTERM) stops the running workers and is raised again.
     """
+    from rmp.rmpspace.parallel import worker_threads
     from rmp.signals import deferred
 
+    threads = max(1, worker_threads() // max(1, workers))  # the workers share the cores
     ctx = multiprocessing.get_context("spawn")
     outcomes: list[JobOutcome | None] = [None] * len(job_files)
     todo = deque(range(len(job_files)))
@@ -193,7 +200,7 @@ def run_many(
             while todo and len(running) < max(1, workers):
                 i = todo.popleft()
                 recv, send = ctx.Pipe(duplex=False)
-                args = (send, job_files[i], out_parents[i], options)
+                args = (send, job_files[i], out_parents[i], options, threads)
                 proc = ctx.Process(target=_worker, args=args, daemon=True)
                 proc.start()
                 send.close()

@@ -29,6 +29,7 @@ from rmp.resource import (
 )
 from rmp.resource.timing import lin_joint_speeds
 from rmp.rmpspace.costmap import CostMap
+from rmp.rmpspace.parallel import map_threads
 from rmp.rmpspace.space import RmpSpace
 from rmp.settings import DEFAULT_CORNER_SPEED_DEG_S
 
@@ -218,6 +219,25 @@ def _step_too_fast(job: Job, T: np.ndarray, q: np.ndarray, ori_deg_s: float) -> 
         return np.any(speed > qdot_max, axis=-1).reshape(shape)
 
 
+def _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, r0: int, r1: int) -> tuple:
+    """Rows ``r0 .. r1-1`` of the grid: the map layers (rows, n_a[, 3]), the speed of the
+    same-column steps inside the block (rows - 1, n_a), and T and q of its first and last row."""
+    n_r, n_a = r1 - r0, len(dalpha)
+    T = space.grid_transform(k[r0:r1], dalpha)
+    R_feed = feed_frames(space, k[r0:r1, None], T).reshape(-1, 3, 3)
+    c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+    q = q.reshape(n_r, n_a, 6)
+    layers = (
+        c.reshape(n_r, n_a),
+        d.reshape(n_r, n_a, 3),
+        re.reshape(n_r, n_a),
+        li.reshape(n_r, n_a),
+        wr.reshape(n_r, n_a),
+    )
+    too_fast = _step_too_fast(job, T, q, ori_deg_s)
+    return layers, too_fast, (T[:1], q[:1]), (T[-1:], q[-1:])
+
+
 def _evaluate_grid(
     job: Job,
     space: RmpSpace,
@@ -228,8 +248,10 @@ def _evaluate_grid(
     ori_deg_s: float,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> _MapLayers:
-    """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time, and the
-    speed of the same-column steps between rows (the last row of a block is kept for the next)."""
+    """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a block of rows at a time, and the
+    speed of the same-column steps between rows (a step across two blocks from the last row of
+    one and the first of the next). The blocks are independent: on a large map they run on
+    :func:`~rmp.rmpspace.parallel.map_threads`' threads, with the same result."""
     n_k, n_a = len(k), len(dalpha)
     out = _MapLayers(
         np.empty((n_k, n_a)),
@@ -240,24 +262,27 @@ def _evaluate_grid(
         np.zeros((max(n_k - 1, 0), n_a), bool),
     )
     rows_per_chunk = max(1, BLOCK_STATES // n_a)
+    blocks = [(r0, min(n_k, r0 + rows_per_chunk)) for r0 in range(0, n_k, rows_per_chunk)]
+
+    def block(rows):
+        return _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, *rows)
+
     last = None  # (T, q) of the previous block's last row
-    for r0 in range(0, n_k, rows_per_chunk):
-        r1 = min(n_k, r0 + rows_per_chunk)
-        T = space.grid_transform(k[r0:r1], dalpha)
-        R_feed = feed_frames(space, k[r0:r1, None], T).reshape(-1, 3, 3)
-        c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
-        q = q.reshape(r1 - r0, n_a, 6)
+    for (r0, r1), (layers, too_fast, first, end) in zip(
+        blocks, map_threads(block, blocks, n_k * n_a), strict=True
+    ):
+        for dest, src in zip(
+            (out.cost, out.dx, out.reach, out.limits, out.wrist), layers, strict=True
+        ):
+            dest[r0:r1] = src
+        out.too_fast[r0 : r1 - 1] = too_fast
         if last is not None:
-            T_steps, q_steps = np.concatenate([last[0], T]), np.concatenate([last[1], q])
-            out.too_fast[r0 - 1 : r1 - 1] = _step_too_fast(job, T_steps, q_steps, ori_deg_s)
-        else:
-            out.too_fast[r0 : r1 - 1] = _step_too_fast(job, T, q, ori_deg_s)
-        last = (T[-1:], q[-1:])
-        out.cost[r0:r1] = c.reshape(r1 - r0, n_a)
-        out.dx[r0:r1] = d.reshape(r1 - r0, n_a, 3)
-        out.reach[r0:r1] = re.reshape(r1 - r0, n_a)
-        out.limits[r0:r1] = li.reshape(r1 - r0, n_a)
-        out.wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
+            T_step, q_step = (
+                np.concatenate([last[0], first[0]]),
+                np.concatenate([last[1], first[1]]),
+            )
+            out.too_fast[r0 - 1] = _step_too_fast(job, T_step, q_step, ori_deg_s)[0]
+        last = end
         if on_progress is not None:
             on_progress(r1, n_k)
     return out

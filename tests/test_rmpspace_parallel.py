@@ -1,0 +1,86 @@
+"""The cost map on several threads: the same bytes as on one, and the thread settings."""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import numpy as np
+import pytest
+from conftest import PAPER_JOB
+
+from rmp.errors import InputError
+from rmp.job import load_job
+from rmp.rmpspace import RmpSpace, build_costmap, parallel
+
+
+def _map_arrays(cm) -> dict[str, np.ndarray]:
+    arrays = {
+        name: np.asarray(getattr(cm, name))
+        for name in ("cost_mm", "dx_mm", "valid", "corner_cost_mm", "corner_valid")
+    }
+    arrays.update({f"layer_{k}": np.asarray(v) for k, v in cm.layers.items()})
+    return arrays
+
+
+def test_costmap_on_two_threads_is_the_same_bytes(monkeypatch):
+    """paper_square spans three row blocks: the blocks, and the joint-speed steps between
+    them, computed on two threads equal the map computed on one."""
+    job = load_job(PAPER_JOB)
+    space = RmpSpace.from_job(job)
+    monkeypatch.setattr(parallel, "PARALLEL_MIN_STATES", 0)
+    used = set()
+    real = build_costmap.__globals__["_evaluate_rows"]
+
+    def spy(*args):
+        used.add(threading.current_thread().name)
+        return real(*args)
+
+    monkeypatch.setitem(build_costmap.__globals__, "_evaluate_rows", spy)
+    monkeypatch.setenv(parallel.THREADS_ENV, "1")
+    one = _map_arrays(build_costmap(job, space))
+    assert used == {threading.current_thread().name}
+    used.clear()
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    two = _map_arrays(build_costmap(job, space))
+    assert used and all(name.startswith("rmp-map") for name in used)  # the pool's threads
+    for name in one:
+        assert one[name].tobytes() == two[name].tobytes(), name
+    assert np.asarray(one["layer_joint_speed"]).size > 0
+
+
+def test_small_maps_stay_on_this_thread(monkeypatch):
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    names = list(parallel.map_threads(lambda i: threading.current_thread().name, range(4), 10))
+    assert set(names) == {threading.current_thread().name}
+
+
+def test_map_threads_keeps_the_order(monkeypatch):
+    monkeypatch.setenv(parallel.THREADS_ENV, "3")
+    items = list(range(50))
+    out = list(parallel.map_threads(lambda i: i * i, items, parallel.PARALLEL_MIN_STATES))
+    assert out == [i * i for i in items]
+
+
+@pytest.mark.parametrize("text", ["0", "-2", "two", "1.5"])
+def test_bad_thread_setting_is_an_input_error(monkeypatch, text):
+    monkeypatch.setenv(parallel.THREADS_ENV, text)
+    with pytest.raises(InputError, match="RMP_THREADS must be a positive integer"):
+        parallel.worker_threads()
+
+
+def test_default_threads_follow_the_affinity(monkeypatch):
+    monkeypatch.delenv(parallel.THREADS_ENV, raising=False)
+    n = parallel.worker_threads()
+    assert 1 <= n <= parallel.DEFAULT_MAX_THREADS
+    if hasattr(os, "sched_getaffinity"):
+        assert n == min(len(os.sched_getaffinity(0)), parallel.DEFAULT_MAX_THREADS)
+
+
+def test_bad_thread_setting_exits_2(cli, monkeypatch, tmp_path):
+    monkeypatch.setenv(parallel.THREADS_ENV, "lots")
+    res = cli("plan", PAPER_JOB, "--out", tmp_path / "out", "--no-plots", "--planner", "grid")
+    assert res.returncode == 2
+    assert "RMP_THREADS must be a positive integer" in res.stderr
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "out").exists()
