@@ -1,23 +1,29 @@
-"""Planning benchmark: cost map, T-RRT, grid optimum on jobs/paper_square; a 100-edge job.
+"""Planning benchmark: cost map, T-RRT, grid optimum on jobs/paper_square; long generated jobs.
 
-    python benchmarks/bench_plan.py [--seeds 10] [--edges 100]
+    python benchmarks/bench_plan.py [--seeds 10] [--edges 100] [--scaling 25 50 100 200]
+        [--threads-edges 40]
 
 Prints, on ``jobs/paper_square``:
 - cost-map throughput (states/s, median of 5 builds; goal ≥ 1 000 000),
 - T-RRT solve time, median over the seeds, each seed in a fresh process (OMPL's random
-  generator can be seeded once per process; goal ≤ 0.1 s),
+  generator can be seeded once per process; goal ≤ 60 ms for ``work``),
 - T-RRT's median gap to the grid optimum per objective (goal ≤ 10 %),
 - grid DP time per objective;
-and on a generated job with a 100-edge polygonal pocket: total planning time of ``rmp plan``
-(interpretation, cost map, T-RRT, grid optimum, baseline, program; goal ≤ 10 s) and its peak
-memory (max RSS of the process; goal ≤ 1 GB).
+on a generated job with a ``--threads-edges`` polygonal pocket (over 1 M states): the cost map's
+wall time on one thread and on two (``RMP_THREADS``), the speed-up (goal ≥ 1.5 on 2 cores) and
+whether both maps are the same bytes;
+on a generated job with a 100-edge polygonal pocket: the wall time of ``rmp plan --no-plots``
+(interpretation, cost map, T-RRT, grid optimum, baseline, program, files; goal ≤ 4 s) and its
+peak memory (max RSS of the process; goal ≤ 500 MB);
+and for 25, 50, 100 and 200 edges the same wall time, with the microseconds per map state
+(a cost that grows linearly with the states keeps this figure flat).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import resource
+import os
 import statistics
 import subprocess
 import sys
@@ -81,34 +87,122 @@ def trrt_runs(objective: str, seeds: int) -> list[dict]:
     return runs
 
 
-def big_job(n_edges: int) -> None:
+#: Goals of the long jobs: wall time of the 100-edge job (s) and its peak memory (MB).
+BIG_JOB_GOAL_S = 4.0
+BIG_JOB_GOAL_MB = 500.0
+#: Goal of the T-RRT's median plan time on paper_square (objective ``work``), s.
+TRRT_GOAL_S = 0.060
+#: Goal of the cost map's speed-up on two threads.
+THREADS_GOAL = 1.5
+
+#: Builds a job's cost map in a fresh process; prints its wall time and a hash of the layers.
+_COSTMAP = r"""
+import hashlib, json, sys, time
+from rmp.job import load_job
+from rmp.rmpspace import RmpSpace, build_costmap
+job = load_job(sys.argv[1])
+space = RmpSpace.from_job(job)
+t = time.perf_counter()
+cm = build_costmap(job, space)
+wall = time.perf_counter() - t
+h = hashlib.sha256()
+for a in (cm.cost_mm, cm.dx_mm, cm.valid, *cm.layers.values()):
+    h.update(a.tobytes())
+print(json.dumps({"wall": wall, "states": cm.n_k * cm.n_alpha, "hash": h.hexdigest()}))
+"""
+
+
+def plan_generated(n_edges: int, tmp: Path) -> dict:
+    """``rmp plan --no-plots`` of a generated ``n_edges`` pocket in a fresh process: wall s,
+    peak memory MB, states and the summary's cost-map and T-RRT seconds."""
     from _jobgen import write_polygon_job
 
+    job = write_polygon_job(tmp / f"poly{n_edges}", f"poly{n_edges}", n_edges, 300.0)
+    cmd = [sys.executable, "-c", "from rmp.cli import main; main()", "plan", str(job),
+           "--out", str(tmp / f"out{n_edges}"), "--json", "--quiet", "--no-plots"]  # fmt: skip
+    # ru_maxrss of the children is the largest of any child so far: measure in a fresh helper
+    helper = (
+        "import resource, subprocess, sys, json; p = subprocess.run(sys.argv[1:], "
+        "capture_output=True, text=True); print(json.dumps({'rc': p.returncode, 'out': p.stdout,"
+        " 'err': p.stderr, 'rss': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))"
+    )
+    t = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", helper, *cmd], capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    res = json.loads(proc.stdout)
+    if res["rc"] != 0:
+        raise SystemExit(f"{n_edges}-edge job: rmp plan exited {res['rc']}: {res['err'].strip()}")
+    s = json.loads(res["out"])
+    return {
+        "edges": n_edges,
+        "wall": wall,
+        "peak_mb": res["rss"] / 1024.0,
+        "states": s["costmap"]["states"],
+        "shape": (s["costmap"]["n_k"], s["costmap"]["n_alpha"]),
+        "costmap_s": s["costmap"]["seconds"],
+        "trrt_s": s["plan"]["seconds"],
+        "gap": s["optimum"]["gap"],
+    }
+
+
+def big_job(n_edges: int) -> dict:
+    """Plan the generated ``n_edges`` job and print its figures (goals of the 100-edge job)."""
     with tempfile.TemporaryDirectory() as tmp:
-        job = write_polygon_job(Path(tmp) / f"poly{n_edges}", f"poly{n_edges}", n_edges, 300.0)
-        cmd = [sys.executable, "-c", "from rmp.cli import main; main()", "plan", str(job),
-               "--out", str(Path(tmp) / "out"), "--json", "--quiet", "--no-plots"]  # fmt: skip
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        t = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        wall = time.perf_counter() - t
-        peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        if proc.returncode != 0:
-            print(f"{n_edges}-edge job: rmp plan exited {proc.returncode}: {proc.stderr.strip()}")
-            return
-        s = json.loads(proc.stdout)
-        cm, plan = s["costmap"], s["plan"]
-        print(f"{n_edges}-edge job: {cm['n_k']} x {cm['n_alpha']} = {cm['states']} states")
-        print(f"  rmp plan wall time      {wall:8.2f} s   (goal <= 10 s; incl. start-up, files)")
-        print(f"  cost map                {cm['seconds']:8.2f} s")
-        print(f"  T-RRT                   {plan['seconds']:8.2f} s   gap {s['optimum']['gap']:.2%}")
-        print(f"  peak memory (max RSS)   {max(peak_kb, before) / 1024:8.0f} MB (goal <= 1024 MB)")
+        r = plan_generated(n_edges, Path(tmp))
+    n_k, n_a = r["shape"]
+    print(f"{n_edges}-edge job: {n_k} x {n_a} = {r['states']} states")
+    print(f"  rmp plan wall time      {r['wall']:8.2f} s   (goal <= {BIG_JOB_GOAL_S:g} s; "
+          "incl. start-up, files)")  # fmt: skip
+    print(f"  cost map                {r['costmap_s']:8.2f} s")
+    print(f"  T-RRT                   {r['trrt_s']:8.2f} s   gap {r['gap']:.2%}")
+    print(f"  peak memory (max RSS)   {r['peak_mb']:8.0f} MB (goal <= {BIG_JOB_GOAL_MB:g} MB)")
+    return r
+
+
+def scaling(edges: list[int]) -> list[dict]:
+    """``rmp plan --no-plots`` wall time for each number of edges, and µs per map state."""
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in edges:
+            r = plan_generated(n, Path(tmp))
+            rows.append(r)
+            print(f"  {n:4d} edges: {r['states']:9d} states, wall {r['wall']:7.2f} s, "
+                  f"{1e6 * r['wall'] / r['states']:6.2f} us/state, cost map "
+                  f"{1e6 * r['costmap_s'] / r['states']:5.2f} us/state, "
+                  f"peak {r['peak_mb']:5.0f} MB")  # fmt: skip
+    return rows
+
+
+def costmap_threads(n_edges: int, repeats: int = 3) -> dict:
+    """Cost-map wall time of a generated job on 1 and 2 threads (medians, runs interleaved)."""
+    from _jobgen import write_polygon_job
+
+    times: dict[int, list[float]] = {1: [], 2: []}
+    hashes = set()
+    with tempfile.TemporaryDirectory() as tmp:
+        job = write_polygon_job(Path(tmp) / "poly", "poly", n_edges, 300.0)
+        for _ in range(repeats):
+            for threads in (1, 2):
+                env = {**os.environ, "RMP_THREADS": str(threads)}
+                proc = subprocess.run([sys.executable, "-c", _COSTMAP, str(job)], env=env,
+                                      capture_output=True, text=True, check=True)  # fmt: skip
+                r = json.loads(proc.stdout)
+                times[threads].append(r["wall"])
+                hashes.add(r["hash"])
+    t1, t2 = statistics.median(times[1]), statistics.median(times[2])
+    out = {"states": r["states"], "t1": t1, "t2": t2, "speedup": t1 / t2, "same": len(hashes) == 1}
+    print(f"cost map of a {n_edges}-edge job ({out['states']} states): 1 thread {t1:.2f} s, "
+          f"2 threads {t2:.2f} s, speed-up {out['speedup']:.2f}x (goal >= {THREADS_GOAL}x), "
+          f"{'the same bytes' if out['same'] else 'DIFFERENT maps'}")  # fmt: skip
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--edges", type=int, default=100)
+    ap.add_argument("--scaling", type=int, nargs="*", default=[25, 50, 100, 200])
+    ap.add_argument("--threads-edges", type=int, default=40)
     args = ap.parse_args()
 
     rate, states = costmap_throughput()
@@ -123,10 +217,15 @@ def main() -> None:
         med_dp = statistics.median(r["grid_s"] for r in runs)
         print(
             f"  {objective:4s}: T-RRT median {med_t * 1000:7.1f} ms over {len(runs)} seeds "
-            f"(goal <= 100 ms), median gap to grid optimum {med_gap:6.2%} (goal <= 10 %), "
+            f"(goal <= {TRRT_GOAL_S * 1000:g} ms), median gap to grid optimum {med_gap:6.2%} "
+            "(goal <= 10 %), "
             f"grid DP {med_dp * 1000:6.1f} ms"
         )
+    costmap_threads(args.threads_edges)
     big_job(args.edges)
+    if args.scaling:
+        print("rmp plan --no-plots on generated pockets:")
+        scaling(args.scaling)
 
 
 if __name__ == "__main__":

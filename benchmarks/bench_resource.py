@@ -3,7 +3,8 @@
 Builds 401 × 361 = 144 761 TCP poses (a straight 1 m edge on a table 600 mm above the robot's
 mounting face, cutter pointing down, times tool rotations of -180°..180° about the tool axis,
 off-axis milling spindle), evaluates them several times and prints the median states/s of the
-whole chain and of each stage on its own.
+whole chain and of each stage on its own (wall time), and the chain's states per CPU second of
+this process (one core: the chain itself runs on one thread; goal ≥ 2 500 000).
 
 Run: ``python benchmarks/bench_resource.py [--repeat N] [--status S]``.
 """
@@ -64,6 +65,24 @@ def _median_time(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
+#: Goal of the fused chain, states per CPU second on one core.
+CHAIN_GOAL_STATES_PER_S = 2_500_000
+
+
+def chain_rate(repeat: int = 7, status: int = 2) -> float:
+    """States per CPU second of the fused chain (median over ``repeat`` runs, after a warm-up)."""
+    robot, ee = load_robot(ROBOT), load_end_effector(TOOL)
+    poses, force = edge_poses()
+    gravity = np.array(GRAVITY_FLOOR_MM_S2)
+    evaluate_tcp_poses(robot, ee, poses, force, gravity, status)  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        evaluate_tcp_poses(robot, ee, poses, force, gravity, status)
+        times.append(time.process_time() - t0)
+    return poses.shape[0] / statistics.median(times)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
@@ -97,6 +116,9 @@ def main() -> None:
         t = _median_time(fn, args.repeat)
         print(f"{name:28s} {t:10.4f} {n / t:14,.0f}")
     print(f"{'full chain (fused)':28s} {t_chain:10.4f} {n / t_chain:14,.0f}")
+    rate = chain_rate(args.repeat, args.status)
+    print(f"full chain, one core: {rate:,.0f} states per CPU second "
+          f"(goal >= {CHAIN_GOAL_STATES_PER_S:,})")  # fmt: skip
 
 
 if __name__ == "__main__":

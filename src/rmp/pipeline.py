@@ -39,6 +39,7 @@ from rmp.output import (
     write_path_csv,
     write_summary,
 )
+from rmp.output.plot_worker import PlotWorker, plot_worker
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
@@ -100,7 +101,8 @@ def plan_job(
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     space = RmpSpace.from_job(job)
-    with naming(job.path), (progress or (lambda name: NoProgress()))(job.name) as reporter:
+    reporting = (progress or (lambda name: NoProgress()))(job.name)
+    with naming(job.path), plot_worker(settings.plots) as plotter, reporting as reporter:
         t0 = time.perf_counter()
         costmap = build_costmap(
             job,
@@ -122,7 +124,7 @@ def plan_job(
         compensated = compensate_motion(job, motion, settings) if settings.compensate else None
         summary = write_outputs(
             job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion,
-            compensated=compensated, space=space,
+            compensated=compensated, space=space, plotter=plotter,
         )  # fmt: skip
     return summary, Path(out_dir)
 
@@ -216,24 +218,33 @@ def _write_tables(tmp, costmap, program, loads, compensated) -> None:
     )
 
 
-def _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated) -> None:
-    from rmp.output.plots import plot_costmap, plot_deviation
-
+def _write_plots(
+    tmp, job, settings, costmap, plans, program, loads, before, compensated, plotter=None
+) -> None:
+    """Draw costmap.png and deviation.png into ``tmp``: here, or handed to ``plotter`` (a
+    :class:`~rmp.output.plot_worker.PlotWorker`; its ``wait`` then ends the drawing)."""
     labels = tuple(job.product.labels) or tuple(job.product.edge_ids)
     title = f"{job.name}: {settings.planner} / {settings.objective}"
     planned, baseline = plans.planned, plans.baseline
     on_path = is_kind(program.kind, ON_PATH)
     base_dx, base_valid = _baseline_on_map(costmap, baseline)
-    plot_costmap(
-        tmp / "costmap.png", costmap, planned.k, planned.dalpha_deg,
-        baseline.k, baseline.dalpha_deg, edge_labels=labels, title=title,
-    )  # fmt: skip
     residual = None if compensated is None else compensated.residual_mm[on_path]
-    plot_deviation(
-        tmp / "deviation.png", program.k[on_path], before.dx_mm[on_path],
-        baseline.k, base_dx, costmap=costmap, edge_labels=labels, title=title,
-        baseline_valid=base_valid, residual_mm=residual,
-    )  # fmt: skip
+    calls = [
+        ("plot_costmap", (tmp / "costmap.png", costmap, planned.k, planned.dalpha_deg,
+                          baseline.k, baseline.dalpha_deg),
+         {"edge_labels": labels, "title": title}),
+        ("plot_deviation", (tmp / "deviation.png", program.k[on_path], before.dx_mm[on_path],
+                            baseline.k, base_dx),
+         {"costmap": costmap, "edge_labels": labels, "title": title,
+          "baseline_valid": base_valid, "residual_mm": residual}),
+    ]  # fmt: skip
+    if plotter is not None:
+        plotter.submit(calls)
+        return
+    from rmp.output import plots
+
+    for name, args, kwargs in calls:
+        getattr(plots, name)(*args, **kwargs)
 
 
 def _deviation_block(job: Job, program: RobotProgram, loads: PathLoads) -> dict:
@@ -324,10 +335,12 @@ def write_outputs(
     motion: Motion,
     compensated: CompensatedMotion | None = None,
     space: RmpSpace | None = None,
+    plotter: PlotWorker | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
     summary. With ``compensated`` the program holds its pre-deflected targets. The program's
-    header names the planner that made the path (the grid after a fallback)."""
+    header names the planner that made the path (the grid after a fallback). With ``plotter``
+    the plots are drawn by that process while the other files are written."""
     run = motion if compensated is None else compensated.motion
     made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
     program = program_from_motion(
@@ -343,13 +356,17 @@ def write_outputs(
         )
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
+        if settings.plots:  # first: a plotter draws them while the other files are written
+            plot_args = (tmp, job, settings, costmap, plans, program, loads, before, compensated)
+            _write_plots(*plot_args, plotter=plotter)
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
         _write_tables(tmp, costmap, program, loads, compensated)
         files += ["costmap.csv", "path.csv"]
         if settings.plots:
-            _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated)
             files += ["costmap.png", "deviation.png"]
         files.append("summary.json")
         summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)
         write_summary(tmp / "summary.json", summary)
+        if plotter is not None:
+            plotter.wait()
     return summary

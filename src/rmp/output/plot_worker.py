@@ -1,0 +1,126 @@
+"""Plots drawn beside the run: a child process imports matplotlib while the cost map and the
+plan are computed, then draws the PNGs while the run writes its other files.
+
+Started by :func:`plot_worker` where ``fork`` exists and the run may use two threads
+(:func:`rmp.rmpspace.parallel.worker_threads`) and is not a batch worker: otherwise the plots
+are drawn in this process. The PNGs are the same either way: the child runs the same drawing
+functions (:mod:`rmp.output.plots`) on the same data. A failure of the child (an exception, or
+the child dying) is raised by :meth:`PlotWorker.wait`, inside the run's atomic output folder,
+so no output is left behind.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import sys
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+#: The drawing functions a worker may be asked to run (names in :mod:`rmp.output.plots`).
+PLOTS = ("plot_costmap", "plot_deviation")
+
+
+def _serve(conn, parent_end) -> None:
+    """The child: import the plots, then run each batch of calls received; reply per batch.
+    It ends when the parent says so or its end of the pipe closes (the parent died)."""
+    parent_end.close()  # else the pipe stays open after the parent's death
+    for signum in (signal.SIGINT, signal.SIGTERM):  # the parent ends the run, not the child
+        signal.signal(signum, signal.SIG_DFL)
+    from rmp.output import plots
+
+    while True:
+        try:
+            calls = conn.recv()
+        except EOFError:
+            return
+        if calls is None:
+            return
+        try:
+            for name, args, kwargs in calls:
+                getattr(plots, name)(*args, **kwargs)
+            conn.send(None)
+        except BaseException as exc:  # the parent raises it (the traceback with RMP_DEBUG=1)
+            detail = traceback.format_exc(limit=8) if os.environ.get("RMP_DEBUG") == "1" else ""
+            conn.send((f"{type(exc).__name__}: {exc}", detail))
+
+
+class PlotWorker:
+    """A child process drawing plots: :meth:`submit` the calls, :meth:`wait` for their end."""
+
+    def __init__(self) -> None:
+        for stream in (sys.stdout, sys.stderr):  # the child must not write them out again
+            if stream is not None:
+                stream.flush()
+        ctx = multiprocessing.get_context("fork")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(
+            target=_serve, args=(child, self._conn), daemon=True, name="rmp-plots"
+        )
+        self._proc.start()
+        child.close()
+        self._pending = False
+
+    def submit(self, calls: list[tuple[str, tuple, dict]]) -> None:
+        """Ask the child to run ``calls``, each ``(name in PLOTS, args, kwargs)``."""
+        if any(name not in PLOTS for name, _, _ in calls):
+            raise ValueError(f"a plot worker runs only {', '.join(PLOTS)}")
+        self._conn.send(calls)
+        self._pending = True
+
+    def wait(self) -> None:
+        """Wait until the submitted plots are written; RuntimeError if the child failed."""
+        if not self._pending:
+            return
+        self._pending = False
+        try:
+            error = self._conn.recv()
+        except (EOFError, OSError):
+            self._proc.join(1.0)
+            raise RuntimeError(
+                f"the plotting process ended unexpectedly (exit code {self._proc.exitcode})"
+            ) from None
+        if error is not None:
+            message, detail = error
+            if detail:
+                sys.stderr.write(detail)
+            raise RuntimeError(f"plotting failed in the plotting process: {message}")
+
+    def close(self) -> None:
+        """End the child (at once when it is still drawing: the run has failed then)."""
+        if self._pending and self._proc.is_alive():
+            self._proc.terminate()
+        else:
+            try:
+                self._conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+        self._proc.join(5.0)
+        if self._proc.is_alive():
+            self._proc.kill()
+            self._proc.join()
+        self._conn.close()
+
+
+def worker_wanted(plots: bool) -> bool:
+    """True when a run with ``plots`` should draw them in a :class:`PlotWorker`."""
+    from rmp.rmpspace.parallel import worker_threads
+
+    if not plots or "fork" not in multiprocessing.get_all_start_methods():
+        return False
+    if multiprocessing.current_process().daemon:  # a batch worker may not start processes
+        return False
+    return worker_threads() >= 2
+
+
+@contextmanager
+def plot_worker(plots: bool) -> Iterator[PlotWorker | None]:
+    """A :class:`PlotWorker` for the run (None where plots are drawn in this process)."""
+    worker = PlotWorker() if worker_wanted(plots) else None
+    try:
+        yield worker
+    finally:
+        if worker is not None:
+            worker.close()
