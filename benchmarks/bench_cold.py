@@ -10,7 +10,10 @@ machine) and the peak memory (max RSS) of
 - ``rmp plan job.aml`` with its plots (goal ≤ 1.0 s wall),
 - ``rmp plan job.aml --no-plots`` (goal ≤ 0.6 s wall).
 
-The settings are interleaved run by run, so a change in the machine's load touches them alike.
+The settings are interleaved run by run, so a change in the machine's load touches them alike,
+after one untimed run of each. The processes may write and read Python's bytecode cache
+(``PYTHONDONTWRITEBYTECODE`` is taken out of their environment), as an installed rmp does: with
+``--no-bytecode`` every run compiles rmp's modules from source again (about 0.1 s more).
 """
 
 from __future__ import annotations
@@ -39,10 +42,15 @@ sys.exit(code)
 """
 
 
-def run_once(args: list[str]) -> tuple[float, float, float]:
+def run_once(args: list[str], bytecode: bool = True) -> tuple[float, float, float]:
     """Wall s, CPU s and max RSS MiB of one ``rmp`` process with ``args``."""
+    env = dict(os.environ)
+    if bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-c", _RUN, *args], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", _RUN, *args], capture_output=True, text=True, env=env
+    )
     wall = time.perf_counter() - t
     if proc.returncode != 0:
         raise SystemExit(f"rmp {' '.join(args)} exited {proc.returncode}: {proc.stderr[-500:]}")
@@ -50,7 +58,9 @@ def run_once(args: list[str]) -> tuple[float, float, float]:
     return wall, float(cpu), float(rss) / 1024.0
 
 
-def measure(job: Path, repeats: int) -> dict[str, tuple[float, float, float]]:
+def measure(
+    job: Path, repeats: int, bytecode: bool = True
+) -> dict[str, tuple[float, float, float]]:
     """Median (wall s, CPU s, max RSS MiB) per setting, the settings interleaved."""
     with tempfile.TemporaryDirectory() as tmp:
         settings = {
@@ -59,9 +69,11 @@ def measure(job: Path, repeats: int) -> dict[str, tuple[float, float, float]]:
             "rmp plan --no-plots": ["plan", str(job), "--out", f"{tmp}/b", "--quiet", "--no-plots"],
         }
         runs: dict[str, list[tuple[float, float, float]]] = {name: [] for name in settings}
+        for args in settings.values():  # warm-up: caches of the files, fonts and bytecode
+            run_once(args, bytecode)
         for _ in range(repeats):
             for name, args in settings.items():
-                runs[name].append(run_once(args))
+                runs[name].append(run_once(args, bytecode))
     return {
         name: tuple(statistics.median(r[i] for r in rs) for i in range(3))
         for name, rs in runs.items()
@@ -72,9 +84,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--job", default="paper_square")
+    ap.add_argument("--no-bytecode", action="store_true", help="compile rmp on every run")
     args = ap.parse_args()
     job = REPO / "jobs" / args.job / "job.aml"
-    res = measure(job, args.repeats)
+    res = measure(job, args.repeats, not args.no_bytecode)
     print(f"{args.job}, median of {args.repeats}, load average {os.getloadavg()[0]:.2f}")
     print(f"{'command':24s} {'wall s':>8s} {'CPU s':>8s} {'max RSS MiB':>12s}")
     for name, (wall, cpu, rss) in res.items():

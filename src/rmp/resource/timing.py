@@ -19,8 +19,33 @@ def angle_between(u, v) -> np.ndarray:
     return np.arctan2(cross, np.sum(u * v, axis=-1))
 
 
+def _cross(a, b) -> tuple:
+    """``a × b`` of vectors given as 3 component arrays (the operations of ``np.cross``)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _dot(a, b):
+    """``a · b`` of component vectors, summed in the order of ``np.sum(..., axis=-1)``."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _norm(a):
+    """``|a|`` of a component vector, as ``np.linalg.norm(..., axis=-1)`` computes it."""
+    return np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def _components(m: np.ndarray, column: int) -> tuple:
+    """Column ``column`` of matrices ``m (N, 3, >=3)`` as 3 contiguous component arrays (N,)."""
+    return tuple(np.ascontiguousarray(m[:, i, column]) for i in range(3))
+
+
 def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
     """Swivel (tool-axis direction change) and rotation about the tool axis between frames, rad.
+
+    Computed component by component, with the operations (and their order) of the vector
+    formulas: the shortest swivel turns z0 into z1 about ``z0 × z1`` (any perpendicular when
+    z0 ∥ z1 — the angle is 0 or π then); ``rotation`` is the turn of the x axis about the new
+    tool axis after that swivel (Rodrigues' formula for the turned x0).
 
     Parameters
     ----------
@@ -29,22 +54,29 @@ def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     swivel, rotation : ndarray, shape (N,)
-        ``rotation`` is the turn of the x axis about the new tool axis after the shortest swivel.
     """
-    z0, z1 = R0[..., :, 2], R1[..., :, 2]
-    x0, x1 = R0[..., :, 0], R1[..., :, 0]
-    swivel = angle_between(z0, z1)
-    axis = np.cross(z0, z1)
-    norm = np.linalg.norm(axis, axis=-1)
-    # axis of the shortest swivel (any perpendicular when z0 ∥ z1 — the angle is 0 or π then)
-    fallback = np.cross(z0, np.where(np.abs(z0[..., :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    axis = np.where(norm[..., None] > AXIS_NORMAL_MIN, axis, fallback)
-    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
-    c, s = np.cos(swivel)[..., None], np.sin(swivel)[..., None]
-    x0r = x0 * c + np.cross(axis, x0) * s + axis * np.sum(axis * x0, -1, keepdims=True) * (1 - c)
-    rotation = np.abs(
-        np.arctan2(np.sum(np.cross(x0r, x1) * z1, axis=-1), np.sum(x0r * x1, axis=-1))
-    )
+    R0, R1 = np.asarray(R0, float), np.asarray(R1, float)
+    z0, z1 = _components(R0, 2), _components(R1, 2)
+    x0, x1 = _components(R0, 0), _components(R1, 0)
+    axis = _cross(z0, z1)
+    norm = _norm(axis)
+    swivel = np.arctan2(norm, _dot(z0, z1))
+    bad = ~(norm > AXIS_NORMAL_MIN)
+    if bad.any():  # z0 ∥ z1: the axis is z0 × (x or y of the base frame)
+        zb = tuple(c[bad] for c in z0)
+        near_x = np.abs(zb[0]) < 0.9
+        e = (np.where(near_x, 1.0, 0.0), np.where(near_x, 0.0, 1.0), np.zeros(near_x.shape))
+        axis = tuple(c.copy() for c in axis)
+        for c, f in zip(axis, _cross(zb, e), strict=True):
+            c[bad] = f
+    length = _norm(axis)
+    axis = tuple(c / length for c in axis)
+    c, s = np.cos(swivel), np.sin(swivel)
+    turn = _cross(axis, x0)
+    along = _dot(axis, x0)
+    one_c = 1 - c
+    x0r = tuple(x * c + t * s + a * along * one_c for x, t, a in zip(x0, turn, axis, strict=True))
+    rotation = np.abs(np.arctan2(_dot(_cross(x0r, x1), z1), _dot(x0r, x1)))
     return swivel, rotation
 
 
@@ -67,7 +99,7 @@ def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray
     ndarray, shape (m, 6)
         |dq| / time (inf for a joint change in zero time).
     """
-    d = np.linalg.norm(T1[:, :3, 3] - T0[:, :3, 3], axis=-1)
+    d = _norm(tuple(T1[:, i, 3] - T0[:, i, 3] for i in range(3)))
     swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
     t = np.maximum.reduce(
         [d / vel_mm_s, np.degrees(swivel) / ori1_deg_s, np.degrees(rotation) / ori2_deg_s]
