@@ -304,10 +304,7 @@ class RowSampler(base.StateSampler):
     def __init__(self, space, model: MapModel, scale: float, box_share: float = 0.0):
         super().__init__(space)
         self._box_share = float(box_share)
-        self._k = list(model.k)
-        t, start, count = model.row_samples()
-        self._t = (t * scale).tolist()
-        self._start, self._count = start.tolist(), count.tolist()
+        self._k, self._t, self._start, self._count = model.sampler_tables(scale)
         self._box = base.RealVectorStateSampler(space)
         self._rng = util.RNG()
         self._last = len(self._k) - 1

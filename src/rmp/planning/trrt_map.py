@@ -39,6 +39,7 @@ class MapModel:
 
     def __init__(self, problem: Problem, offsets=None):
         self.problem = problem
+        self._sampler_cache: dict[float, tuple[list, list, list, list]] = {}
         self._grid(problem)
         self._validity_tables(problem)
         self._frames(problem, offsets)
@@ -265,6 +266,16 @@ class MapModel:
         count = valid.sum(axis=1)
         start = np.concatenate([[0], np.cumsum(count)[:-1]])
         return t, start.astype(np.int64), count.astype(np.int64)
+
+    def sampler_tables(self, scale: float) -> tuple[list, list, list, list]:
+        """:meth:`row_samples` as Python lists for a sampler, ``t`` times ``scale``: the row k,
+        ``t``, ``start`` and ``count``. Made once per scale: every search of a T-RRT run
+        allocates a sampler, and all of them read the same (read-only) tables."""
+        if scale not in self._sampler_cache:
+            t, start, count = self.row_samples()
+            lists = (list(self.k), (t * scale).tolist(), start.tolist(), count.tolist())
+            self._sampler_cache[scale] = lists
+        return self._sampler_cache[scale]
 
 
 def full_circle(problem: Problem) -> bool:
