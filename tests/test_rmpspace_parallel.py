@@ -84,3 +84,22 @@ def test_bad_thread_setting_exits_2(cli, monkeypatch, tmp_path):
     assert "RMP_THREADS must be a positive integer" in res.stderr
     assert "Traceback" not in res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_closing_early_drops_the_blocks_not_started(monkeypatch):
+    """A run stopped while the map is computed (Ctrl-C) waits only for the running blocks."""
+    import time
+    from contextlib import closing
+
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    started = []
+
+    def slow(i):
+        started.append(i)
+        time.sleep(0.05)
+        return i
+
+    with closing(parallel.map_threads(slow, range(40), parallel.PARALLEL_MIN_STATES)) as it:
+        assert next(it) == 0
+    assert len(started) <= 4  # the first ones; the other blocks never ran
+    assert not [t for t in threading.enumerate() if t.name.startswith("rmp-map")]

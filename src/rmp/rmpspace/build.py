@@ -13,6 +13,7 @@ than its limit (the timing model of :mod:`rmp.resource.timing`).
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass
 
 import numpy as np
@@ -267,10 +268,15 @@ def _evaluate_grid(
     def block(rows):
         return _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, *rows)
 
+    with closing(map_threads(block, blocks, n_k * n_a)) as results:
+        _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress)
+    return out
+
+
+def _gather_blocks(job, out: _MapLayers, blocks, results, ori_deg_s, n_k, on_progress) -> None:
+    """Copy the blocks' layers into ``out`` in order, with the row steps between blocks."""
     last = None  # (T, q) of the previous block's last row
-    for (r0, r1), (layers, too_fast, first, end) in zip(
-        blocks, map_threads(block, blocks, n_k * n_a), strict=True
-    ):
+    for (r0, r1), (layers, too_fast, first, end) in zip(blocks, results, strict=True):
         for dest, src in zip(
             (out.cost, out.dx, out.reach, out.limits, out.wrist), layers, strict=True
         ):
@@ -285,7 +291,6 @@ def _evaluate_grid(
         last = end
         if on_progress is not None:
             on_progress(r1, n_k)
-    return out
 
 
 def _corner_turns(

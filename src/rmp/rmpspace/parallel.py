@@ -45,11 +45,18 @@ def worker_threads() -> int:
 
 def map_threads(fn: Callable, items: Iterable, n_states: int) -> Iterator:
     """``fn(item)`` for every item, in order: on :func:`worker_threads` threads when the map has
-    at least :data:`PARALLEL_MIN_STATES` states, else one after the other on this thread."""
+    at least :data:`PARALLEL_MIN_STATES` states, else one after the other on this thread.
+
+    Close the iterator when stopping early (``contextlib.closing``): the items not yet started
+    are then dropped, and only those running are waited for (a Ctrl-C ends the run at once).
+    """
     items = list(items)
     threads = min(worker_threads(), len(items))
     if n_states < PARALLEL_MIN_STATES or threads < 2:
         yield from map(fn, items)
         return
-    with ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rmp-map") as pool:
+    pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rmp-map")
+    try:
         yield from pool.map(fn, items)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
