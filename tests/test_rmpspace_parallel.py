@@ -103,3 +103,14 @@ def test_closing_early_drops_the_blocks_not_started(monkeypatch):
         assert next(it) == 0
     assert len(started) <= 4  # the first ones; the other blocks never ran
     assert not [t for t in threading.enumerate() if t.name.startswith("rmp-map")]
+
+
+def test_results_held_are_bounded(monkeypatch):
+    """At most threads + 1 blocks are computed ahead of the one being consumed."""
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    started = []
+    it = parallel.map_threads(lambda i: started.append(i) or i, range(30), 10**7)
+    for n, value in enumerate(it):
+        assert value == n
+        assert len(started) <= n + 1 + 3
+    assert sorted(started) == list(range(30))

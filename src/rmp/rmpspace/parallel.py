@@ -10,8 +10,10 @@ block computed exactly as on one thread, so the map is the same bytes either way
 from __future__ import annotations
 
 import os
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
+from itertools import islice
 
 from rmp.errors import InputError
 
@@ -56,7 +58,15 @@ def map_threads(fn: Callable, items: Iterable, n_states: int) -> Iterator:
         yield from map(fn, items)
         return
     pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rmp-map")
+    todo = iter(items)
+    pending = deque(pool.submit(fn, item) for item in islice(todo, threads + 1))
     try:
-        yield from pool.map(fn, items)
+        while pending:  # at most threads + 1 results held: the memory stays bounded
+            result = pending.popleft().result()
+            for item in islice(todo, 1):
+                pending.append(pool.submit(fn, item))
+            yield result
     finally:
+        for future in pending:
+            future.cancel()
         pool.shutdown(wait=True, cancel_futures=True)
