@@ -3,8 +3,8 @@
     python benchmarks/bench_cold.py [--repeats 5] [--job paper_square]
 
 Each run is a fresh interpreter (``python -m rmp.cli``), so the figures include importing. Prints
-the median wall time, the median CPU time (user + system of the child, less sensitive to a busy
-machine) and the peak memory (max RSS) of
+the median wall time, the median CPU time (user + system of the run and of its plotting process,
+less sensitive to a busy machine) and the peak memory (max RSS of the run's own process) of
 
 - ``rmp --help`` (goal: no heavy import),
 - ``rmp plan job.aml`` with its plots (goal ≤ 1.0 s wall),
@@ -36,8 +36,9 @@ from rmp.cli import main
 try:
     code = main(sys.argv[1:])
 finally:
-    ru = resource.getrusage(resource.RUSAGE_SELF)
-    sys.stderr.write(f"\\nRUSAGE {ru.ru_utime + ru.ru_stime} {ru.ru_maxrss}\\n")
+    ru, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = ru.ru_utime + ru.ru_stime + ch.ru_utime + ch.ru_stime  # with the plotting process
+    sys.stderr.write(f"\\nRUSAGE {cpu} {ru.ru_maxrss}\\n")
 sys.exit(code)
 """
 

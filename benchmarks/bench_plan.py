@@ -124,7 +124,9 @@ def plan_generated(n_edges: int, tmp: Path) -> dict:
     helper = (
         "import resource, subprocess, sys, json; p = subprocess.run(sys.argv[1:], "
         "capture_output=True, text=True); print(json.dumps({'rc': p.returncode, 'out': p.stdout,"
-        " 'err': p.stderr, 'rss': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))"
+        " 'err': p.stderr, 'rss': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, 'cpu': "
+        "resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + "
+        "resource.getrusage(resource.RUSAGE_CHILDREN).ru_stime}))"
     )
     t = time.perf_counter()
     proc = subprocess.run([sys.executable, "-c", helper, *cmd], capture_output=True, text=True)
@@ -136,6 +138,7 @@ def plan_generated(n_edges: int, tmp: Path) -> dict:
     return {
         "edges": n_edges,
         "wall": wall,
+        "cpu": res["cpu"],
         "peak_mb": res["rss"] / 1024.0,
         "states": s["costmap"]["states"],
         "shape": (s["costmap"]["n_k"], s["costmap"]["n_alpha"]),
@@ -153,6 +156,7 @@ def big_job(n_edges: int) -> dict:
     print(f"{n_edges}-edge job: {n_k} x {n_a} = {r['states']} states")
     print(f"  rmp plan wall time      {r['wall']:8.2f} s   (goal <= {BIG_JOB_GOAL_S:g} s; "
           "incl. start-up, files)")  # fmt: skip
+    print(f"  CPU time (all threads)  {r['cpu']:8.2f} s")
     print(f"  cost map                {r['costmap_s']:8.2f} s")
     print(f"  T-RRT                   {r['trrt_s']:8.2f} s   gap {r['gap']:.2%}")
     print(f"  peak memory (max RSS)   {r['peak_mb']:8.0f} MB (goal <= {BIG_JOB_GOAL_MB:g} MB)")

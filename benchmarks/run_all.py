@@ -120,6 +120,7 @@ def long_jobs(table: Table, edges: list[int]) -> None:
                       f"{r['wall']:.2f} s", r["wall"] <= goal_s)  # fmt: skip
             table.add("  its peak memory", f"<= {goal_mb:g} MB", f"{r['peak_mb']:.0f} MB",
                       r["peak_mb"] <= goal_mb)  # fmt: skip
+            table.add("  its CPU time (all threads)", "info", f"{r['cpu']:.2f} s", None)
         table.add(f"{r['edges']}-edge job ({r['states'] / 1e6:.2f} M states), wall",
                   "info", f"{r['wall']:.2f} s = {us:.2f} us/state", None)  # fmt: skip
     big = [r for r in rows if r["edges"] >= 50]
