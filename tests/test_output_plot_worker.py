@@ -18,6 +18,12 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+@pytest.fixture(autouse=True)
+def _idle_machine(monkeypatch):
+    """The tests need the worker whatever the machine's load."""
+    monkeypatch.setattr(plot_worker, "idle_cores", lambda cores: float(cores))
+
+
 def _plan(cli, out, threads: str):
     os.environ[THREADS_ENV] = threads
     try:
@@ -36,6 +42,9 @@ def test_worker_is_used_only_with_two_threads_and_plots(monkeypatch):
     assert plot_worker.worker_wanted(True)
     assert not plot_worker.worker_wanted(False)
     monkeypatch.setenv(THREADS_ENV, "1")
+    assert not plot_worker.worker_wanted(True)
+    monkeypatch.setenv(THREADS_ENV, "2")
+    monkeypatch.setattr(plot_worker, "idle_cores", lambda cores: cores - 1.5)  # a busy machine
     assert not plot_worker.worker_wanted(True)
 
 

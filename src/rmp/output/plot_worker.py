@@ -1,9 +1,10 @@
 """Plots drawn beside the run: a child process imports matplotlib while the cost map and the
 plan are computed, then draws the PNGs while the run writes its other files.
 
-Started by :func:`plot_worker` where ``fork`` exists and the run may use two threads
-(:func:`rmp.rmpspace.parallel.worker_threads`) and is not a batch worker: otherwise the plots
-are drawn in this process. The PNGs are the same either way: the child runs the same drawing
+Started by :func:`plot_worker` where ``fork`` exists, the run may use two threads
+(:func:`rmp.rmpspace.parallel.worker_threads`), is not a batch worker and the machine has a
+core idle besides the run's own (:func:`worker_wanted`): otherwise the plots are drawn in this
+process. The PNGs are the same either way: the child runs the same drawing
 functions (:mod:`rmp.output.plots`) on the same data. A failure of the child (an exception, or
 the child dying) is raised by :meth:`PlotWorker.wait`, inside the run's atomic output folder,
 so no output is left behind.
@@ -21,6 +22,8 @@ from contextlib import contextmanager
 
 #: The drawing functions a worker may be asked to run (names in :mod:`rmp.output.plots`).
 PLOTS = ("plot_costmap", "plot_deviation")
+#: Idle cores (:func:`idle_cores`) the machine must have, besides this run, for a worker.
+IDLE_CORES_NEEDED = 1.0
 
 
 def _serve(conn, parent_end) -> None:
@@ -104,15 +107,27 @@ class PlotWorker:
         self._conn.close()
 
 
+def idle_cores(cores: int) -> float:
+    """Cores of ``cores`` the machine leaves idle: ``cores`` minus the 1-minute load average
+    (all of them where the load average is unknown)."""
+    try:
+        return cores - os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return float(cores)
+
+
 def worker_wanted(plots: bool) -> bool:
-    """True when a run with ``plots`` should draw them in a :class:`PlotWorker`."""
+    """True when a run with ``plots`` should draw them in a :class:`PlotWorker`: two threads
+    allowed, ``fork`` available, not a batch worker, and a core idle besides the run's own (on
+    a saturated machine a second process only adds its start-up)."""
     from rmp.rmpspace.parallel import worker_threads
 
     if not plots or "fork" not in multiprocessing.get_all_start_methods():
         return False
     if multiprocessing.current_process().daemon:  # a batch worker may not start processes
         return False
-    return worker_threads() >= 2
+    cores = worker_threads()
+    return cores >= 2 and idle_cores(cores) >= IDLE_CORES_NEEDED
 
 
 @contextmanager
