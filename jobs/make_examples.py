@@ -15,6 +15,9 @@ Parts (mm, in the part's own frame):
 * ``inclined_pocket/wedge.stl`` — 6061-T6 wedge 160 x 120, 40 mm high at x = −80 and 100 mm at
   x = +80 (top face inclined atan(60/160) = 20.56°), with an 80 x 60 mm, 1 mm deep pocket in
   the inclined face.
+* ``multipass_slot/bar.stl`` — C45 bar 120 x 60 x 30 with a straight slot 8 mm wide and 6 mm
+  deep along x through its whole length (floor at z = 24, walls at y = ±4), milled in three
+  passes of 2 mm by a D8 slot drill on the centre line y = 0.
 """
 
 from __future__ import annotations
@@ -150,6 +153,29 @@ def rectangle(sx: float, sy: float) -> np.ndarray:
     return np.array([[-sx / 2, -sy / 2], [sx / 2, -sy / 2], [sx / 2, sy / 2], [-sx / 2, sy / 2]])
 
 
+def through_slot(length: float, width: float, height: float, slot_w: float, slot_d: float):
+    """A bar ``length`` (x) × ``width`` (y) × ``height`` (z), centred on x = y = 0 with its
+    bottom at z = 0, with a slot ``slot_w`` wide and ``slot_d`` deep along x through it."""
+    w, sw, h, f = width / 2, slot_w / 2, height, height - slot_d
+    # cross-section in (y, z), counter-clockwise, and its triangulation (no T-junctions)
+    yz = np.array([[-w, 0], [w, 0], [w, h], [sw, h], [sw, f], [-sw, f], [-sw, h], [-w, h]])
+    cap = [(0, 1, 4), (1, 2, 3), (1, 3, 4), (0, 4, 5), (0, 5, 6), (0, 6, 7)]
+    n = len(yz)
+    x0, x1 = -length / 2, length / 2
+    verts = np.vstack([np.column_stack([np.full(n, x), yz]) for x in (x0, x1)])
+    faces = [(a, c, b) for a, b, c in cap]  # the x0 end faces -x
+    faces += [(n + a, n + b, n + c) for a, b, c in cap]  # the x1 end faces +x
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [(i, j, n + j), (i, n + j, n + i)]
+    mesh = trimesh.Trimesh(verts, np.array(faces), process=False)
+    expected = length * (width * height - slot_w * slot_d)
+    if not (mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+            and abs(mesh.volume - expected) < 1e-6 * expected):  # fmt: skip
+        raise RuntimeError("generated mesh is bad: not a closed, outward solid of its volume")
+    return mesh
+
+
 def parts() -> dict[str, trimesh.Trimesh]:
     """The example workpieces, keyed by their path relative to ``jobs/``."""
     return {
@@ -162,6 +188,7 @@ def parts() -> dict[str, trimesh.Trimesh]:
         "inclined_pocket/wedge.stl": prism_with_feature(
             rectangle(160, 120), 60.0 / 160.0, 70.0, rectangle(80, 60), -1.0
         ),
+        "multipass_slot/bar.stl": through_slot(120.0, 60.0, 30.0, 8.0, 6.0),
     }
 
 

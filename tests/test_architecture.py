@@ -31,7 +31,7 @@ LAYERS = [
     ("rmp.krl",),
     ("rmp.verify",),
     ("rmp.output",),
-    ("rmp.pipeline",),
+    ("rmp.pipeline", "rmp.pipeline_passes"),
     ("rmp.batch",),
     ("rmp.console",),
     ("rmp.commands",),

@@ -86,7 +86,7 @@ def test_worker_and_single_process_runs_give_identical_files(tmp_path):
         p = run_rmp("plan", JOBS / name / "job.aml", "--out", single, "--quiet", *seeds)
         assert p.returncode == 0, p.stderr
         ref = _compared_files(single)
-        assert len(ref) == 4
+        assert {"costmap.csv", "path.csv"} <= set(ref) and len(ref) >= 4  # + pass cost maps
         assert _compared_files(tmp_path / "w2" / name) == ref, name
         assert _compared_files(tmp_path / "w1" / name) == ref, name
 

@@ -20,6 +20,7 @@ from rmp.motion import CUTTING, build_motion, is_kind
 from rmp.motion import compensation as mc
 from rmp.motion.loads import process_forces
 from rmp.pipeline import Plans, write_outputs
+from rmp.pipeline_passes import join_motions, pass_job
 from rmp.resource import compensate, ik_for_status, loaded_tcp_pose, pose_error
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 from rmp.settings import PlanOptions, resolve_settings
@@ -28,15 +29,22 @@ from rmp.verify import verify_program
 
 @functools.cache
 def _plan(name: str):
+    """Plan every depth pass of a shipped job on a coarse grid; the first pass's map and plans."""
     job = load_job(JOBS / name / "job.aml")
-    space = RmpSpace.from_job(job)
-    l_units = job.settings["l"]
-    costmap = build_costmap(job, space, GridSpec(dk=l_units / 20, dalpha_step_deg=3.0))
-    common = dict(objective="work", rate_deg_per_mm=2.0)
-    planned = planning.plan(costmap, planner="grid", **common)
-    baseline = planning.plan(costmap, planner="none", **common)
     settings = resolve_settings(job, PlanOptions(planner="grid", compensate=True))
-    motion = build_motion(job, space, costmap, planned, settings)
+    common = dict(objective="work", rate_deg_per_mm=2.0)
+    motions, first = [], None
+    for i in range(job.process.n_passes):
+        job_i = pass_job(job, i)
+        space = RmpSpace.from_job(job_i)
+        l_units = job.settings["l"]
+        costmap = build_costmap(job_i, space, GridSpec(dk=l_units / 20, dalpha_step_deg=3.0))
+        planned = planning.plan(costmap, planner="grid", **common)
+        baseline = planning.plan(costmap, planner="none", **common)
+        motions.append(build_motion(job_i, space, costmap, planned, settings))
+        first = first or (space, costmap, planned, baseline)
+    space, costmap, planned, baseline = first
+    motion = join_motions(motions)
     return dict(
         job=job, space=space, costmap=costmap, settings=settings, motion=motion,
         plans=Plans(planned, planned, baseline),

@@ -27,6 +27,14 @@ PINS = {
         "path.csv": "fc696805a626d277d26c86152c67ac0355bfd93bc7155f5ec970b47cd78b1353",
         "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
+    "multipass_slot": {
+        "multipass_slot.src": "b84a0b713f69f681bf6f7b5747a43718797025a52f0cc18e31fe870f82b7cae2",
+        "multipass_slot.dat": "2038b74366384a5e8ad95ff3824d9c3e9a8402471b30de2a78e6725215f29b47",
+        "path.csv": "9dcd4e83daf01db2bbd451a2f4f1c5695d97868e9ca2f8f46c4f70e2c63d7991",
+        "costmap.csv": "232172a97db30bba8cba11b1d06a74dcac4a02654cdc833f382ebaa78ee59941",
+        "costmap_pass2.csv": "4fb9489f3bb230751a5d87084bf84748825de4563cab8b237f6e616d74d3f889",
+        "costmap_pass3.csv": "d2f9385151c6cb3e5626861863931b6f430c77172f53987fb5b151ffb66169ea",
+    },
     "paper_square": {
         "paper_square.src": "9427cb2d8dcf127e3a93c15bc47dc55d317f44d4d6d5a0b95736680a3e94f069",
         "paper_square.dat": "4e39152e7dbc25bdad0a69e90a8548b20f6bf4ef11542c63233ac837a8e559e9",

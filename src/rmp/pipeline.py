@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from rmp import __version__, planning
-from rmp.errors import InfeasibleTaskError, naming
+from rmp.errors import InfeasibleTaskError, InputError, naming
 from rmp.job import Job, load_job
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
 from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
@@ -31,6 +31,7 @@ from rmp.motion.compensation import (
     cutting_stats,
     force_error_residual,
 )
+from rmp.motion.entry import entry_refusals
 from rmp.output import (
     atomic_output_dir,
     build_summary,
@@ -38,6 +39,18 @@ from rmp.output import (
     write_costmap_csv,
     write_path_csv,
     write_summary,
+)
+from rmp.output.tables import path_csv_text
+from rmp.pipeline_passes import (
+    PASS_COSTMAP,
+    PASS_FILE_PATTERNS,
+    PassRun,
+    entry_block,
+    join_motions,
+    pass_index,
+    pass_job,
+    passes_block,
+    with_pass_columns,
 )
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
@@ -99,11 +112,36 @@ def plan_job(
     settings = resolve_settings(job, options)
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
-    space = RmpSpace.from_job(job)
     with naming(job.path), (progress or (lambda name: NoProgress()))(job.name) as reporter:
+        runs = run_passes(job, settings, reporter)
+        reporter.stage("writing program and files")
+        motion = join_motions([r.motion for r in runs])
+        compensated = compensate_motion(job, motion, settings) if settings.compensate else None
+        first = runs[0]
+        summary = write_outputs(
+            job, Path(out_dir), settings, first.costmap, first.costmap_seconds, first.plans,
+            motion, compensated=compensated, space=first.space,
+            passes=runs if job.process.entry.new_style else None,
+        )  # fmt: skip
+    return summary, Path(out_dir)
+
+
+def run_passes(job: Job, settings: Settings, reporter) -> list[PassRun]:
+    """Cost map, plans and motion of every depth pass in order (one pass for most jobs).
+
+    An entry or exit the job cannot have (``entry_refusals``) is refused before any map."""
+    refusals = entry_refusals(job)
+    if refusals:
+        raise InputError(refusals[0], job.process.path or job.path)
+    runs = []
+    for i in range(job.process.n_passes):
+        job_i = pass_job(job, i)
+        if job.process.n_passes > 1:
+            reporter.stage(f"pass {i + 1} of {job.process.n_passes}")
+        space = RmpSpace.from_job(job_i)
         t0 = time.perf_counter()
         costmap = build_costmap(
-            job,
+            job_i,
             space,
             GridSpec(
                 settings.dk,
@@ -116,15 +154,10 @@ def plan_job(
             status=settings.status,
         )
         costmap_seconds = time.perf_counter() - t0
-        plans = run_planners(job, costmap, settings, reporter)
-        reporter.stage("writing program and files")
-        motion = build_motion(job, space, costmap, plans.planned, settings)
-        compensated = compensate_motion(job, motion, settings) if settings.compensate else None
-        summary = write_outputs(
-            job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion,
-            compensated=compensated, space=space,
-        )  # fmt: skip
-    return summary, Path(out_dir)
+        plans = run_planners(job_i, costmap, settings, reporter)
+        motion = build_motion(job_i, space, costmap, plans.planned, settings)
+        runs.append(PassRun(i, job_i, space, costmap, costmap_seconds, plans, motion))
+    return runs
 
 
 def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) -> Plans:
@@ -195,12 +228,17 @@ def _warnings(job: Job, plans: Plans) -> list[str]:
     return out
 
 
-def _write_tables(tmp, costmap, program, loads, compensated) -> None:
+def _write_tables(tmp, costmap, program, loads, compensated, passes=None) -> list[str]:
+    """``costmap.csv`` (of pass 1), ``path.csv`` and, for a job of several passes, the other
+    passes' cost maps; ``passes`` (new-style jobs) adds the ``pass`` and ``kind`` columns."""
     cut = is_kind(program.kind, CUTTING)
     write_costmap_csv(tmp / "costmap.csv", costmap)
+    files = ["costmap.csv"]
+    for run in (passes or [])[1:]:
+        files.append(PASS_COSTMAP.format(run.index + 1))
+        write_costmap_csv(tmp / files[-1], run.costmap)
     nominal = program.T_base_tcp if compensated is None else compensated.T_nominal
-    write_path_csv(
-        tmp / "path.csv",
+    columns = dict(
         k=program.k[cut],
         dalpha_deg=program.dalpha_deg[cut],
         T_base_tcp=nominal[cut],
@@ -214,6 +252,13 @@ def _write_tables(tmp, costmap, program, loads, compensated) -> None:
         T_cmd=program.T_base_tcp[cut],
         residual_mm=None if compensated is None else compensated.residual_mm[cut],
     )
+    if passes is None:
+        write_path_csv(tmp / "path.csv", **columns)
+    else:
+        which = pass_index([r.motion for r in passes])
+        text = with_pass_columns(path_csv_text(**columns), which[cut], program.kind[cut])
+        (tmp / "path.csv").write_bytes(text.encode("ascii"))
+    return [*files, "path.csv"]
 
 
 def _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated) -> None:
@@ -324,10 +369,14 @@ def write_outputs(
     motion: Motion,
     compensated: CompensatedMotion | None = None,
     space: RmpSpace | None = None,
+    passes: list[PassRun] | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
     summary. With ``compensated`` the program holds its pre-deflected targets. The program's
-    header names the planner that made the path (the grid after a fallback)."""
+    header names the planner that made the path (the grid after a fallback). ``passes`` (a
+    job using the entry and pass parameters) adds the per-pass cost maps, the ``pass``/``kind``
+    columns of ``path.csv`` and the summary's ``entry`` and ``passes``; ``costmap``/``plans``
+    are then pass 1's."""
     run = motion if compensated is None else compensated.motion
     made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
     program = program_from_motion(
@@ -336,16 +385,18 @@ def write_outputs(
     before = path_loads(job, motion)
     loads = before if compensated is None else path_loads(job, run)
     extra = {"deviation": _deviation_block(job, program, loads)}
+    if passes is not None:
+        extra["entry"] = entry_block(job)
+        extra["passes"] = passes_block(passes)
     if compensated is not None:
         space = space or RmpSpace.from_job(job)
         extra["compensation"] = _compensation_block(
             job, space, costmap, plans, program, before, compensated
         )
-    patterns = [*krl_file_patterns(program.name), *FIXED_FILES]
+    patterns = [*krl_file_patterns(program.name), *FIXED_FILES, *PASS_FILE_PATTERNS]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
-        _write_tables(tmp, costmap, program, loads, compensated)
-        files += ["costmap.csv", "path.csv"]
+        files += _write_tables(tmp, costmap, program, loads, compensated, passes)
         if settings.plots:
             _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated)
             files += ["costmap.png", "deviation.png"]

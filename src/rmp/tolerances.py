@@ -128,3 +128,14 @@ ANOUT_STEP = 1e-6
 SPINDLE_CALL_STEP_RPM = 0.1
 #: Header load data equal the tool file's within this (kg, mm, deg, kg·m²): 4-5 decimals.
 HEADER_LOAD_TOL = 1e-3
+
+# ---------------------------------------------------------------- entry, exit and depth passes
+#: Largest chord error (mm) of the LINs of a lead-in/out arc and of the overlap's closing arc.
+ENTRY_CHORD_MM = 0.004
+#: A contour whose last edge ends within this (mm) of its first edge's start is closed.
+CLOSED_CONTOUR_MM = 1e-6
+#: A closing corner turning less than this (rad) needs no arc round the vertex.
+CORNER_ARC_MIN_RAD = 1e-9
+#: Resolution of the ``$VEL.CP`` the program writes (6 decimals, m/s): a speed read back matches
+#: the process within half of it.
+VEL_CP_STEP_M_S = 1e-6

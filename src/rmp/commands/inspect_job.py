@@ -97,7 +97,48 @@ def _process_doc(job: Job) -> dict:
         "dalpha_min_deg": _r(proc.dalpha_min_deg),
         "dalpha_max_deg": _r(proc.dalpha_max_deg),
         "material": _material_doc(proc.material),
+        "entry": _entry_doc(job),
+        "passes": _passes_doc(job),
     }
+
+
+def _entry_doc(job: Job) -> dict:
+    """Lead-in/out, their sizes and the overlap (docs/job-format.md "Entry, exit, passes")."""
+    from rmp.motion.entry import is_closed, ramp_length_mm
+
+    e = job.process.entry
+    return {
+        "lead_in": e.lead_in,
+        "lead_out": e.lead_out,
+        "lead_radius_mm": _r(e.lead_radius_mm),
+        "ramp_angle_deg": _r(e.ramp_angle_deg),
+        "ramp_length_mm": _r(ramp_length_mm(e)),
+        "overlap_mm": _r(e.overlap_mm if is_closed(job) else 0.0),
+        "closed_contour": is_closed(job),
+    }
+
+
+def _passes_doc(job: Job) -> list[dict]:
+    """Every depth pass: its depth below the first pass's top, a_p and force."""
+    e, proc = job.process.entry, job.process
+    return [
+        {"pass": i + 1, "depth_mm": _r((i + 1) * e.step_mm), "a_p_mm": _r(e.step_mm),
+         "force_N": _r(proc.force_N, 3)}
+        for i in range(e.n_passes)
+    ]  # fmt: skip
+
+
+def entry_warnings(job: Job) -> list[str]:
+    """What ``rmp plan`` would refuse about the entry and exit, and several passes plunging
+    straight into the material."""
+    from rmp.motion.entry import entry_refusals
+
+    out = [f"rmp plan would refuse: {r}" for r in entry_refusals(job)]
+    e = job.process.entry
+    if e.n_passes > 1 and e.lead_in == "none":
+        out.append(f"{e.n_passes} passes each plunge straight down into the material "
+                   "(LeadIn ramp or arc enters gently)")  # fmt: skip
+    return out
 
 
 def _load_doc(ee) -> dict:
@@ -171,7 +212,7 @@ def inspect_document(job: Job) -> dict:
             "path": str(job.path),
             "material": job.material,
             "settings": job.settings,
-            "warnings": list(job.all_warnings()),
+            "warnings": [*job.all_warnings(), *entry_warnings(job)],
         },
         "product": _product_doc(job),
         "process": _process_doc(job),
@@ -277,6 +318,28 @@ def _process_table(proc: dict) -> Table:
         ),
         ("free rotation δα", f"[{proc['dalpha_min_deg']:g}, {proc['dalpha_max_deg']:g}] deg"),
     ]
+    e = proc["entry"]
+    rows.append(
+        (
+            "lead-in / lead-out",
+            f"{e['lead_in']} / {e['lead_out']}"
+            + (
+                f", radius {e['lead_radius_mm']:g} mm"
+                if "arc" in (e["lead_in"], e["lead_out"])
+                else ""
+            )
+            + (
+                f", ramp {e['ramp_angle_deg']:g} deg over {e['ramp_length_mm']:.4g} mm"
+                if "ramp" in (e["lead_in"], e["lead_out"])
+                else ""
+            )
+            + (f", overlap {e['overlap_mm']:g} mm" if e["overlap_mm"] else ""),
+        )
+    )
+    passes = proc["passes"]
+    rows.append((f"depth passes ({len(passes)})", "; ".join(
+        f"{p['pass']}: to {p['depth_mm']:.4g} mm, a_p {p['a_p_mm']:.4g} mm, F {p['force_N']:.2f} N"
+        for p in passes)))  # fmt: skip
     if proc["material"]:
         m = proc["material"]
         rows.append(("material", f"{m['name']}: k_c1.1 {m['kc11_N_mm2']:g}, m_c {m['mc']:g}"))
@@ -346,7 +409,7 @@ def inspect(
     from rmp.job import load_job
 
     loaded = load_job(job, cells_dir=cells)
-    for w in loaded.all_warnings():
+    for w in [*loaded.all_warnings(), *entry_warnings(loaded)]:
         sys.stderr.write(f"warning: {w}\n")
     doc = inspect_document(loaded)
     if json_out:

@@ -33,12 +33,16 @@ APPROACH = "APPROACH"
 PLUNGE = "PLUNGE"
 RETRACT = "RETRACT"
 HOME = "HOME"
+LEADIN = "LEADIN"
+RAMP = "RAMP"
+OVERLAP = "OVERLAP"
+LEADOUT = "LEADOUT"
 EDGE = "EDGE"
 CORNER = "CORNER"
 #: Section kind of the motions along an edge (``EDGE n``) and of a corner turn (``CORNER m-n``).
 KIND_EDGE = "path"
 KIND_CORNER = "corner"
-_PLAIN = (APPROACH, PLUNGE, RETRACT, HOME)
+_PLAIN = (APPROACH, PLUNGE, RETRACT, HOME, LEADIN, RAMP, OVERLAP, LEADOUT)
 
 #: Header frame fields: the controller's tool, base and load tables, and the robot base.
 TOOL_DATA = "TOOL_DATA"
@@ -104,7 +108,8 @@ def corner_title(from_edge: int, to_edge: int) -> str:
 def parse_section(title: str | None) -> tuple[str | None, tuple[int, ...]]:
     """Kind and 0-based edges of a section title: ``"CORNER 1-2"`` → ``("corner", (0, 1))``.
 
-    Kinds: ``approach``, ``plunge``, ``retract``, ``home`` (no edges), :data:`KIND_EDGE`
+    Kinds: ``approach``, ``plunge``, ``leadin``, ``ramp``, ``overlap``, ``leadout``,
+    ``retract``, ``home`` (no edges), :data:`KIND_EDGE`
     (one edge), :data:`KIND_CORNER` (two); ``(None, ())`` for any other title.
     """
     if not title:

@@ -10,10 +10,14 @@ Program structure (every block is a ``;FOLD`` so the KUKA editor shows it folded
     ;FOLD HOME           PTP to the home E6AXIS
     ;FOLD APPROACH       PTP above the start (E6POS with Status and Turn)
     ;FOLD SPINDLE ON     the speed ($ANOUT[n]=rpm/max or NAME(rpm)), $OUT[n]=TRUE, WAIT SEC
-    ;FOLD PLUNGE         $VEL.CP = entering feed, LIN down to the start
+    ;FOLD PLUNGE         $VEL.CP = entering feed, LIN down to the start (of the lead-in)
+    ;FOLD LEADIN | RAMP  lead-in arc (LINs) or ramp at the entering feed (rmp.motion.entry)
     ;FOLD EDGE m (id)    $VEL.CP = feed, LIN ... C_DIS, last point of the edge without C_DIS
     ;FOLD CORNER m-m+1   $VEL.ORI1/2 set, LIN turning in place at the corner point (exact stop)
+    ;FOLD OVERLAP        past the start of a closed contour, at the feed
+    ;FOLD LEADOUT        lead-out arc (LINs) or ramp, at the feed
     ;FOLD RETRACT        LIN up at the entering (or retract) feed
+                         (several depth passes: APPROACH ... RETRACT once per pass)
     ;FOLD SPINDLE OFF    $OUT[n]=FALSE ($ANOUT[n]=0.0)
     ;FOLD HOME           PTP home
     END
@@ -159,8 +163,10 @@ def _motions(program: RobotProgram, edge_ids) -> list[_Motion]:
         kd = str(program.kind[i])
         if kd == "approach":
             out.append(_Motion("PTP", i, False, g.APPROACH, None, False))
-        elif kd == "plunge":
-            out.append(_Motion("LIN", i, False, g.PLUNGE, program.entering_feed_m_s, False))
+        elif kd in ("plunge", "leadin", "ramp"):
+            out.append(_Motion("LIN", i, False, kd.upper(), program.entering_feed_m_s, False))
+        elif kd in ("overlap", "leadout"):
+            out.append(_Motion("LIN", i, False, kd.upper(), program.feed_m_s, False))
         elif kd == "path":
             out.append(_edge_motion(program, i, edge_ids))
         elif kd == "corner":

@@ -15,6 +15,7 @@ import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.job.model import Job
+from rmp.motion.entry import pass_motion
 from rmp.motion.kinds import KIND_DTYPE, MotionKind
 from rmp.motion.timing import check_joint_speeds
 from rmp.planning import PlannedPath
@@ -191,7 +192,8 @@ def centre_wrist_turns(robot: Robot, q: np.ndarray, ks: np.ndarray, edges: np.nd
 def build_motion(
     job: Job, space: RmpSpace, costmap: CostMap, planned: PlannedPath, settings: Settings
 ) -> Motion:
-    """Solve the whole motion: approach, plunge, the planned path with corner turns, retract.
+    """Solve the whole motion of one pass: approach, plunge (or lead-in arc, ramp), the
+    planned path with corner turns, overlap, lead-out, retract (:mod:`rmp.motion.entry`).
 
     Raises
     ------
@@ -207,17 +209,15 @@ def build_motion(
     # carried round the vertex by the arc angle.
     T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
     R_feed = feed_frames_of(space, st, T_path, radius)
-    R_feed = np.concatenate([R_feed[:1], R_feed, R_feed[-1:]])
-    approach = job.cell.approach_mm
-    T_all = np.concatenate(
-        [lift(T_path[0], approach)[None], T_path, lift(T_path[-1], approach)[None]]
+    pm = pass_motion(job, space, T_path, R_feed, st)
+    T_all, R_feed, kinds, edges, ks, als = (
+        pm.T_base_tcp,
+        pm.R_base_feed,
+        pm.kind,
+        pm.edge,
+        pm.k,
+        pm.dalpha_deg,
     )
-    kinds = np.concatenate([[MotionKind.approach], st.kind, [MotionKind.retract]])
-    kinds = kinds.astype(KIND_DTYPE)
-    kinds[1] = MotionKind.plunge  # the first path point is reached by the plunge
-    edges = np.concatenate([[-1], st.edge, [-1]])
-    ks = np.concatenate([[np.nan], st.k, [np.nan]])
-    als = np.concatenate([[np.nan], st.dalpha_deg, [np.nan]])
 
     T_flange = T_all @ np.linalg.inv(ee.T_flange_tcp)
     q, ok = ik_for_status(robot, T_flange, costmap.status)

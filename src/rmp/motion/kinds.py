@@ -13,23 +13,34 @@ import numpy as np
 
 
 class MotionKind(StrEnum):
-    """Kind of a motion point, in program order: approach, plunge, path/corner, retract."""
+    """Kind of a motion point, in program order: approach, plunge, lead-in arc or ramp,
+    path/corner, overlap, lead-out, retract (:mod:`rmp.motion.entry`)."""
 
     approach = "approach"
     plunge = "plunge"
+    leadin = "leadin"
+    ramp = "ramp"
     path = "path"
     corner = "corner"
+    overlap = "overlap"
+    leadout = "leadout"
     retract = "retract"
 
 
 #: Every kind, in program order.
 KINDS = tuple(k.value for k in MotionKind)
 #: Points reached while the cutter is in the material (the process force acts).
-CUTTING = (MotionKind.plunge.value, MotionKind.path.value, MotionKind.corner.value)
+CUTTING = tuple(k.value for k in MotionKind if k not in (MotionKind.approach, MotionKind.retract))
 #: Points on the nominal path (a corner point may lie on an arc around the vertex).
 ON_PATH = (MotionKind.plunge.value, MotionKind.path.value)
 #: Points moved to at the entering feed rather than the cutting feed.
-ENTERING = (MotionKind.plunge.value, MotionKind.retract.value)
+ENTERING = tuple(
+    k.value for k in (MotionKind.plunge, MotionKind.leadin, MotionKind.ramp, MotionKind.retract)
+)
+#: Points of the entry and exit moves around the path (not on an edge section).
+ENTRY_EXIT = tuple(
+    k.value for k in (MotionKind.leadin, MotionKind.ramp, MotionKind.overlap, MotionKind.leadout)
+)
 #: Width of the kind strings in arrays.
 KIND_DTYPE = "<U8"
 

@@ -19,9 +19,17 @@ from rmp.process.listing import (
     read_process_xml,
 )
 from rmp.process.materials import Material, find_material, load_materials
-from rmp.process.model import ProcessModel, build_process_model, load_process
+from rmp.process.model import (
+    EntryPlan,
+    ProcessModel,
+    build_process_model,
+    load_process,
+    pass_process,
+)
 
 __all__ = [
+    "EntryPlan",
+    "pass_process",
     "GeoParameter",
     "Material",
     "Parameter",

@@ -10,6 +10,13 @@ Structure (exactly Listing 1, plus optional parameters in the same form)::
       <Parameter name="ToolDiameter" unit="mm" default="8"/>        optional (cell cutter)
       <Parameter name="RadialEngagement" unit="mm" default="8"/>    optional a_e (slot: a_e = d)
       <Parameter name="EnteringFeedRate" unit="mm/min" default="60"/>  optional (FeedRate)
+      <Parameter name="FeedPerTooth" unit="mm" default="0.05"/>     optional f_z (v_f = f_z·z·n)
+      <Parameter name="TotalDepth" unit="mm" default="6"/>          optional (DeepCut = max step)
+      <Parameter name="LeadIn" unit="" default="arc|ramp|none"/>    optional entry and exit:
+      <Parameter name="LeadOut" unit="" default="arc|ramp|none"/>   (docs/job-format.md)
+      <Parameter name="LeadRadius" unit="mm" default="4"/>          optional (tool radius)
+      <Parameter name="RampAngle" unit="degree" default="3"/>       optional
+      <Parameter name="Overlap" unit="mm" default="1"/>             optional (closed contours)
       <ProcessFrameConstraints>
         <GeoParameter name="X_FrameConstraint" unit="mm" type="Fixed" value="0"/>
         ... Y, Z (mm), A, B, C (degree); exactly one Range: A (δα bounds min, max)
@@ -38,12 +45,22 @@ from rmp.io.units import parse_number, unit_factor
 #: name -> (kind of quantity, required)
 PARAMETERS: dict[str, tuple[str, bool]] = {
     "SpindleSpeed": ("speed", True),
-    "FeedRate": ("feed", True),
+    "FeedRate": ("feed", False),  # FeedRate or FeedPerTooth
     "DeepCut": ("length", True),
     "NrToolTeeth": ("count", True),
     "ToolDiameter": ("length", False),
     "RadialEngagement": ("length", False),
     "EnteringFeedRate": ("feed", False),
+    "FeedPerTooth": ("length", False),
+    "TotalDepth": ("length", False),
+    "LeadRadius": ("length", False),
+    "RampAngle": ("angle", False),
+    "Overlap": ("length", False),
+}
+#: Parameters whose ``default`` is a word: name -> accepted words.
+CHOICES: dict[str, tuple[str, ...]] = {
+    "LeadIn": ("arc", "ramp", "none"),
+    "LeadOut": ("arc", "ramp", "none"),
 }
 #: Listing 1 gives these units; they are wrong, rmp warns and reads the value in the right unit
 LISTING1_WRONG_UNITS = {("DeepCut", "mm/min"): "mm", ("NrToolTeeth", "mm/min"): ""}
@@ -58,7 +75,15 @@ PARAMETER_RANGES: dict[str, tuple[float, float, str]] = {
     "DeepCut": (1e-3, 1e3, "mm"),
     "ToolDiameter": (1e-2, 1e3, "mm"),
     "RadialEngagement": (1e-3, 1e3, "mm"),
+    "FeedPerTooth": (1e-5, 10.0, "mm"),
+    "TotalDepth": (1e-3, 1e3, "mm"),
+    "LeadRadius": (1e-2, 1e3, "mm"),
+    "RampAngle": (0.1, 90.0, "deg"),
 }
+#: largest lead-in overlap on a closed contour (mm); 0 means none
+MAX_OVERLAP_MM = 1e3
+#: most depth passes a job may ask for (TotalDepth / DeepCut)
+MAX_PASSES = 100
 #: largest number of cutting teeth
 MAX_TEETH = 1000
 #: largest Fixed X, Y, Z offset of the process frame (mm) and largest |angle| of A, B, C (deg)
@@ -100,6 +125,11 @@ class ProcessDescription:
     frame: dict[str, GeoParameter]
     path: Path | None = None
     warnings: tuple[str, ...] = field(default=())
+    choices: dict[str, str] = field(default_factory=dict)
+
+    def choice(self, name: str, default: str | None = None) -> str | None:
+        """The word of a :data:`CHOICES` parameter (``LeadIn``/``LeadOut``), or ``default``."""
+        return self.choices.get(name, default)
 
     def value(self, name: str, default: float | None = None) -> float | None:
         p = self.parameters.get(name)
@@ -222,6 +252,7 @@ def read_process_xml(path: str | PathLike) -> ProcessDescription:
         raise InputError(f"process mode '{root.get('mode')}' must be climb or conventional", p)
     warnings: list[str] = []
     params: dict[str, Parameter] = {}
+    choices: dict[str, str] = {}
     frame: dict[str, GeoParameter] = {}
     n_constraints = 0
     for el in root:
@@ -230,6 +261,11 @@ def read_process_xml(path: str | PathLike) -> ProcessDescription:
             continue
         if tag == "Parameter":
             name = el.get("name") or ""
+            if name in CHOICES:
+                if name in choices:
+                    raise InputError(f"Parameter {name} is given twice", p)
+                choices[name] = _choice(el, name, p)
+                continue
             if name not in PARAMETERS:
                 warnings.append(f"unknown Parameter '{name}' ignored")
                 continue
@@ -254,6 +290,8 @@ def read_process_xml(path: str | PathLike) -> ProcessDescription:
     for name, (_kind, required) in PARAMETERS.items():
         if required and name not in params:
             raise InputError(f"Parameter {name} is missing", p)
+    if "FeedRate" not in params and "FeedPerTooth" not in params:
+        raise InputError("Parameter FeedRate is missing (or give FeedPerTooth)", p)
     if n_constraints == 0:
         raise InputError("ProcessFrameConstraints is missing", p)
     for axis in AXES:
@@ -264,8 +302,19 @@ def read_process_xml(path: str | PathLike) -> ProcessDescription:
         )
     _check_physics(params, p)
     return ProcessDescription(
-        root.get("name") or "Milling", typ, mode, params, frame, p, tuple(warnings)
+        root.get("name") or "Milling", typ, mode, params, frame, p, tuple(warnings), choices
     )
+
+
+def _choice(el, name: str, path) -> str:
+    """The word of a LeadIn/LeadOut parameter, checked against :data:`CHOICES`."""
+    word = (el.get("default") or "").strip().lower()
+    if word not in CHOICES[name]:
+        raise InputError(
+            f"Parameter {name}: '{el.get('default')}' must be one of {', '.join(CHOICES[name])}",
+            path,
+        )
+    return word
 
 
 def _check_physics(params: dict[str, Parameter], path) -> None:
@@ -281,6 +330,10 @@ def _check_physics(params: dict[str, Parameter], path) -> None:
     positive("ToolDiameter", "tool diameter")
     positive("RadialEngagement", "radial engagement")
     positive("EnteringFeedRate", "entering feed rate")
+    positive("FeedPerTooth", "feed per tooth")
+    positive("TotalDepth", "total depth")
+    positive("LeadRadius", "lead radius")
+    positive("RampAngle", "ramp angle")
     for name, (lo, hi, unit) in PARAMETER_RANGES.items():
         if name in params and not lo <= params[name].value <= hi:
             raise InputError(
@@ -288,8 +341,28 @@ def _check_physics(params: dict[str, Parameter], path) -> None:
                 f"[{lo:g}, {hi:g}] {unit}",
                 path,
             )
+    if "Overlap" in params and not 0.0 <= params["Overlap"].value <= MAX_OVERLAP_MM:
+        raise InputError(
+            f"Parameter Overlap: {params['Overlap'].value:g} mm outside [0, {MAX_OVERLAP_MM:g}] mm",
+            path,
+        )
+    _check_depths(params, path)
     teeth = params["NrToolTeeth"].value
     if teeth < 1 or not math.isclose(teeth, round(teeth)):
         raise InputError(f"Parameter NrToolTeeth: {teeth:g} is not a whole number >= 1", path)
     if teeth > MAX_TEETH:
         raise InputError(f"Parameter NrToolTeeth: {teeth:g} teeth, more than {MAX_TEETH}", path)
+
+
+def _check_depths(params: dict[str, Parameter], path) -> None:
+    """TotalDepth at least one DeepCut step and at most :data:`MAX_PASSES` of them."""
+    if "TotalDepth" not in params:
+        return
+    total, step = params["TotalDepth"].value, params["DeepCut"].value
+    n = math.ceil(total / step - 1e-9)
+    if n > MAX_PASSES:
+        raise InputError(
+            f"Parameter TotalDepth: {total:g} mm in steps of at most DeepCut = {step:g} mm needs "
+            f"{n} passes, more than {MAX_PASSES}",
+            path,
+        )

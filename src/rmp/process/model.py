@@ -7,7 +7,8 @@ values (α the nominal value of the A Range), δα ∈ [δα_min, δα_max] the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from os import PathLike
 from pathlib import Path
 
@@ -26,6 +27,82 @@ from rmp.process.force import (
 from rmp.process.listing import ProcessDescription, read_process_xml
 from rmp.process.materials import Material
 from rmp.resource.rotations import matrix_from_abc
+
+
+@dataclass(frozen=True)
+class EntryPlan:
+    """How the tool enters, leaves and steps down (docs/job-format.md "Entry, exit, passes").
+
+    ``lead_in``/``lead_out`` are ``arc``, ``ramp`` or ``none`` (``none`` in: today's straight
+    plunge onto the first path point; out: straight retract). ``n_passes`` passes of
+    ``step_mm`` = TotalDepth / n each; the job's contour is the last pass. ``overlap_mm`` is
+    milled again past the start of a closed contour. ``new_style``: the process XML gives any
+    of the entry/pass parameters (then the arc/ramp defaults apply).
+    """
+
+    lead_in: str = "none"
+    lead_out: str = "none"
+    lead_radius_mm: float = 0.0
+    ramp_angle_deg: float = 3.0
+    overlap_mm: float = 0.0
+    total_depth_mm: float = 0.0
+    step_mm: float = 0.0
+    n_passes: int = 1
+    new_style: bool = False
+
+    def pass_shift_mm(self, i: int) -> float:
+        """Shift of pass ``i`` (0-based) along the tool axis from the contour: −(n−1−i)·a_p."""
+        return -(self.n_passes - 1 - i) * self.step_mm
+
+
+#: Parameters that make a process XML use the entry, exit and pass model.
+ENTRY_PARAMETERS = ("TotalDepth", "LeadRadius", "RampAngle", "Overlap")
+#: Default ramp angle (deg) and overlap on closed contours (mm) of a new-style process.
+DEFAULT_RAMP_DEG = 3.0
+DEFAULT_OVERLAP_MM = 1.0
+
+
+def entry_plan(desc: ProcessDescription, d: float, a_e: float) -> EntryPlan:
+    """Entry, exit and passes of a process: defaults per docs/job-format.md.
+
+    Passes: n = ceil(TotalDepth / DeepCut) of a_p = TotalDepth / n. Lead defaults (new-style
+    process only): an arc in and out with a lateral tool offset (not a slot), a ramp in and a
+    straight retract for slots and contours without offset.
+    """
+    step = float(desc.value("DeepCut"))
+    total = float(desc.value("TotalDepth", step))
+    n = max(1, math.ceil(total / step - 1e-9))
+    new = any(k in desc.parameters for k in ENTRY_PARAMETERS) or bool(desc.choices)
+    off = desc.frame
+    lateral = math.hypot(off["X"].value, off["Y"].value) > 1e-9 and a_e < d - 1e-12
+    lead_in = desc.choice("LeadIn", ("arc" if lateral else "ramp") if new else "none")
+    lead_out = desc.choice("LeadOut", ("arc" if lateral else "none") if new else "none")
+    return EntryPlan(
+        lead_in=lead_in,
+        lead_out=lead_out,
+        lead_radius_mm=float(desc.value("LeadRadius", d / 2.0)),
+        ramp_angle_deg=float(desc.value("RampAngle", DEFAULT_RAMP_DEG)),
+        overlap_mm=float(desc.value("Overlap", DEFAULT_OVERLAP_MM if new else 0.0)),
+        total_depth_mm=total,
+        step_mm=total / n,
+        n_passes=n,
+        new_style=new,
+    )
+
+
+def feed_rate(desc: ProcessDescription, n: float, z: int) -> float:
+    """v_f in mm/min: FeedRate, or f_z·z·n from FeedPerTooth; both given must agree (1e-6)."""
+    vf, f_z = desc.value("FeedRate"), desc.value("FeedPerTooth")
+    if f_z is None:
+        return float(vf)
+    from_fz = float(f_z) * z * float(n)
+    if vf is not None and not math.isclose(vf, from_fz, rel_tol=1e-6):
+        raise InputError(
+            f"Parameter FeedRate {vf:g} mm/min disagrees with FeedPerTooth {f_z:g} mm x "
+            f"{z} teeth x {n:g} 1/min = {from_fz:g} mm/min (give one of them)",
+            desc.path,
+        )
+    return from_fz
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +141,12 @@ class ProcessModel:
     cutting_power_W: float = 0.0
     warnings: tuple[str, ...] = field(default=())
     path: Path | None = None  # the process XML, named in errors about the process
+    entry: EntryPlan = field(default_factory=lambda: EntryPlan())
+
+    @property
+    def n_passes(self) -> int:
+        """Number of depth passes (``entry.n_passes``)."""
+        return self.entry.n_passes
 
     def frames(self, dalpha_deg) -> np.ndarray:
         """``T_p^proc(δα)``: ``dalpha_deg`` array-like (...,) degrees -> (..., 4, 4)."""
@@ -109,9 +192,10 @@ def build_process_model(
             path,
         )
     n = desc.value("SpindleSpeed")
-    vf = desc.value("FeedRate")
-    a_p = desc.value("DeepCut")
     z = int(round(desc.value("NrToolTeeth")))
+    vf = feed_rate(desc, n, z)
+    entry = entry_plan(desc, d, a_e)
+    a_p = entry.step_mm
     v_enter = desc.value("EnteringFeedRate", vf)
 
     f_z = float(feed_per_tooth(vf, n, z))
@@ -168,7 +252,19 @@ def build_process_model(
         cutting_power_W=float(power),
         warnings=tuple(warnings),
         path=None if path is None else Path(path),
+        entry=entry,
     )
+
+
+def pass_process(process: ProcessModel, i: int) -> ProcessModel:
+    """The process of depth pass ``i`` (0-based): the offset shifted along the tool axis by
+    :meth:`EntryPlan.pass_shift_mm` (the force already uses the pass's a_p)."""
+    if process.n_passes == 1:
+        return process
+    offset = np.array(process.offset_mm, float)
+    offset[2] += process.entry.pass_shift_mm(i)
+    offset.setflags(write=False)
+    return replace(process, offset_mm=offset)
 
 
 def load_process(

@@ -44,6 +44,7 @@ from rmp.tolerances import (
     SPEED_RATIO_TOL,
     SPINDLE_CALL_STEP_RPM,
 )
+from rmp.verify.passes import entry_problems, pass_gaps, pass_of
 from rmp.verify.path import PathFit, PathGeometry, edge_gaps
 from rmp.verify.report import Check
 from rmp.verify.targets import Targets
@@ -437,6 +438,34 @@ def check_spindle_speed(ctx: VerifyContext) -> Check:
 
 
 #: The checks in report order.
+def check_passes(ctx: VerifyContext) -> Check:
+    """As many passes as the process asks for, each milling its contour at its depth end to end
+    (the targets on it: ``path position``)."""
+    entry = ctx.job.process.entry
+    step = entry.step_mm or ctx.job.process.depth_mm
+    n_prog = int(pass_of(ctx.motions).max()) if ctx.motions else 0
+    gaps = pass_gaps(ctx.job, ctx.motions, ctx.T_path, ctx.tol_mm)
+    worst = max(gaps) if gaps else 0.0
+    depths = ", ".join(f"{(i + 1) * step:.4g}" for i in range(entry.n_passes))
+    ok = n_prog == entry.n_passes and worst <= ctx.tol_mm
+    text = (
+        f"{n_prog} pass(es) in the program, {entry.n_passes} in the process (depths {depths} mm, "
+        f"a_p {step:.4g} mm); worst unmilled length of a pass {worst:.4f} mm"
+    )
+    return Check("passes", bool(ok), text, float(worst), "mm")
+
+
+def check_entries(ctx: VerifyContext) -> Check:
+    """Lead-in/out arcs tangent to the path on the side without material, the ramp at its
+    angle, the overlap at its length, every entry move at the entering feed."""
+    e = ctx.job.process.entry
+    problems = entry_problems(ctx.job, ctx.motions, ctx.T_path, ctx.tol_mm, ctx.tol_deg)
+    what = f"lead-in {e.lead_in}, lead-out {e.lead_out}, overlap {e.overlap_mm:g} mm"
+    if problems:
+        return Check("entries", False, f"{what}: {problems[0]}", None, "")
+    return Check("entries", True, f"{what}: as the process asks", None, "")
+
+
 CHECKS = (
     check_setup,
     check_base_frame,
@@ -447,6 +476,8 @@ CHECKS = (
     check_path_position,
     check_tool_axis,
     check_path_coverage,
+    check_passes,
+    check_entries,
     check_status,
     check_joint_speed,
     check_spindle,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.motion.kinds import CUTTING
+from rmp.motion.kinds import CUTTING, ENTRY_EXIT
 from rmp.process import feed_frame, force_in_base
 from rmp.resource import compensate, loaded_tcp_pose
 from rmp.tolerances import OFFSET_MIN_MM
@@ -35,7 +35,7 @@ def _feed_directions(job, motions, positions) -> np.ndarray:
     offset = np.asarray(job.process.offset_mm, float).copy()
     offset[2] = 0.0
     if float(np.linalg.norm(offset)) <= OFFSET_MIN_MM:
-        return x
+        return _entry_directions(motions, positions, x)
     z = R[edge, :, 2]
     u = positions - np.asarray(product.ends_mm, float)[edge]
     u -= np.sum(u * z, axis=-1, keepdims=True) * z
@@ -44,7 +44,20 @@ def _feed_directions(job, motions, positions) -> np.ndarray:
     t = sign * np.cross(z, u)
     norm = np.linalg.norm(t, axis=-1, keepdims=True)
     arc = np.array([m.kind == "corner" for m in motions], bool)[:, None] & (norm > OFFSET_MIN_MM)
-    return np.where(arc, t / np.where(norm > 0, norm, 1.0), x)
+    return _entry_directions(
+        motions, positions, np.where(arc, t / np.where(norm > 0, norm, 1.0), x)
+    )
+
+
+def _entry_directions(motions, positions, x) -> np.ndarray:
+    """``x (n, 3)`` with the entry and exit points' feed: the move arriving there
+    (:mod:`rmp.motion.entry`), except at the first path point (its edge's)."""
+    x = np.array(x, float)
+    for i in range(1, len(motions)):
+        nxt = motions[i + 1].kind if i + 1 < len(motions) else None
+        if motions[i].kind in ENTRY_EXIT and nxt not in ("path", "corner"):
+            x[i] = positions[i] - positions[i - 1]
+    return x
 
 
 def loaded_poses(job, motions, q, solved, T_tcp) -> np.ndarray:

@@ -216,7 +216,8 @@ class PathFit:
 
 
 def fit_path(geometry: PathGeometry, motions: list[KrlMotion], T_tcp: np.ndarray) -> PathFit:
-    """Measure the path and corner targets and the middle of every cutting LIN (no corner cut)."""
+    """Measure the path and corner targets and the middle of every cutting LIN into a path or
+    corner target (no corner cut; the entry and exit moves are :mod:`rmp.verify.passes`')."""
     every = tuple(range(geometry.n_edges))
     kinds = [m.kind for m in motions]
     idx = np.array([i for i, k in enumerate(kinds) if k in ("path", "corner")], int)
@@ -229,7 +230,7 @@ def fit_path(geometry: PathGeometry, motions: list[KrlMotion], T_tcp: np.ndarray
     d_t = path_distance(geometry, T_tcp[idx, :3, 3], edge_sets)
     seg = np.array(
         [i for i in range(1, len(motions)) if motions[i].command == "LIN"
-         and kinds[i] in CUTTING and kinds[i - 1] in CUTTING],
+         and kinds[i] in ("path", "corner") and kinds[i - 1] in CUTTING],
         int,
     )  # fmt: skip
     sets = [tuple(set(motions[i].edges or every) | set(motions[i - 1].edges or every)) for i in seg]

@@ -16,7 +16,8 @@ from rmp.job.model import Job
 from rmp.krl.reader import KrlProgram, read_krl
 from rmp.verify.checks import CHECKS, VerifyContext
 from rmp.verify.compensation import path_poses
-from rmp.verify.path import fit_path, path_geometry
+from rmp.verify.passes import fit_passes
+from rmp.verify.path import path_geometry
 from rmp.verify.report import Check, VerifyReport
 from rmp.verify.targets import select_turn, solve_targets
 
@@ -46,7 +47,7 @@ def verify_context(
     T_path = path_poses(
         program.compensated, job, program.motions, targets.q, targets.solved, targets.T_tcp
     )
-    fit = fit_path(geometry, program.motions, T_path)  # loaded TCP if compensated
+    fit = fit_passes(job, program.motions, T_path)  # loaded TCP if compensated
     return VerifyContext(job, program, targets, geometry, fit, tol_mm, tol_deg, T_path)
 
 
