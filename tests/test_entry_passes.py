@@ -244,3 +244,24 @@ def test_inspect_shows_passes_and_warns_what_plan_would_refuse(cli, tmp_path):
     assert "3 passes each plunge straight down into the material" in res.stderr
     assert cli("plan", tmp_path / "job" / "job.aml", "--out", tmp_path / "o").returncode == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_split_program_of_several_passes_verifies(tmp_path):
+    """Each pass sits in its own ``PASS i OF n`` fold, also when the program is split into
+    parts; the folds nest and rmp verify reads all passes back."""
+    out = tmp_path / "out"
+    job = JOBS / "multipass_slot" / "job.aml"
+    args = ("--planner", "grid", "--no-plots", "--quiet", "--max-lines", "100")
+    assert run_rmp("plan", job, "--out", out, *args).returncode == 0
+    sources = sorted(out.glob("*.src"))
+    assert len(sources) > 2
+    for src in sources:
+        depth = 0
+        for line in src.read_text().splitlines():
+            depth += line.startswith(";FOLD") - line.startswith(";ENDFOLD")
+            assert depth >= 0
+        assert depth == 0, src.name
+    main = (out / "multipass_slot.src").read_text()
+    assert ";FOLD PASS 1 OF 3" in main and ";FOLD PASS 3 OF 3" in main
+    res = run_rmp("verify", out / "multipass_slot.src", "--job", job)
+    assert res.returncode == 0, res.stdout

@@ -28,7 +28,7 @@ PINS = {
         "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
     },
     "multipass_slot": {
-        "multipass_slot.src": "b84a0b713f69f681bf6f7b5747a43718797025a52f0cc18e31fe870f82b7cae2",
+        "multipass_slot.src": "5be31526fc298157e945853b47604c468a4c703bfd08c8da1958488d5cb1916f",
         "multipass_slot.dat": "2038b74366384a5e8ad95ff3824d9c3e9a8402471b30de2a78e6725215f29b47",
         "path.csv": "9dcd4e83daf01db2bbd451a2f4f1c5695d97868e9ca2f8f46c4f70e2c63d7991",
         "costmap.csv": "232172a97db30bba8cba11b1d06a74dcac4a02654cdc833f382ebaa78ee59941",

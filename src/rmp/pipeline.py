@@ -382,6 +382,8 @@ def write_outputs(
     program = program_from_motion(
         job, run, made_by, plans.planned.seed, __version__, compensated=compensated is not None
     )
+    if passes is not None and len(passes) > 1:
+        program.passes = pass_index([r.motion for r in passes])
     before = path_loads(job, motion)
     loads = before if compensated is None else path_loads(job, run)
     extra = {"deviation": _deviation_block(job, program, loads)}

@@ -100,6 +100,12 @@ def edge_title(edge: int, edge_id: str | None = None) -> str:
     return title
 
 
+def pass_title(i: int, n: int) -> str:
+    """Title of the fold around depth pass ``i`` (1-based) of ``n``: ``PASS 2 OF 3`` (it holds
+    that pass's sections; no section itself)."""
+    return f"PASS {i} OF {n}"
+
+
 def corner_title(from_edge: int, to_edge: int) -> str:
     """Title of the in-place turn between 0-based edges: ``CORNER 1-2``."""
     return f"{CORNER} {from_edge + 1}-{to_edge + 1}"

@@ -165,6 +165,9 @@ class RobotProgram:
         0-based edge of path/corner points, −1 outside edges.
     k, dalpha_deg : ndarray, shape (N,)
         RMP state of each point (NaN where it has none).
+    passes : ndarray of int, shape (N,), or None
+        1-based depth pass of each point of a program of several passes (each in a
+        ``PASS i OF n`` fold); None: one pass, no such folds.
     """
 
     name: str
@@ -199,6 +202,7 @@ class RobotProgram:
     load: LoadData | None = None
     spindle_speed: SpindleCommand | None = None
     compensated: bool = False
+    passes: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not is_krl_name(self.name):
@@ -217,6 +221,10 @@ class RobotProgram:
         for attr in ("q", "status", "turn", "kind", "edge", "k", "dalpha_deg"):
             if getattr(self, attr).shape[0] != n:
                 raise ValueError(f"{attr} has {getattr(self, attr).shape[0]} rows, expected {n}")
+        if self.passes is not None:
+            self.passes = _array(self.passes, (), "passes", np.int64)
+            if self.passes.shape[0] != n or self.passes.min() < 1:
+                raise ValueError(f"passes must have {n} rows of 1-based pass numbers")
         bad = sorted(set(self.kind.tolist()) - set(KINDS))
         if bad:
             raise ValueError(f"unknown motion kinds {bad}; expected {KINDS}")

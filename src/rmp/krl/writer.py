@@ -17,7 +17,8 @@ Program structure (every block is a ``;FOLD`` so the KUKA editor shows it folded
     ;FOLD OVERLAP        past the start of a closed contour, at the feed
     ;FOLD LEADOUT        lead-out arc (LINs) or ramp, at the feed
     ;FOLD RETRACT        LIN up at the entering (or retract) feed
-                         (several depth passes: APPROACH ... RETRACT once per pass)
+                         (several depth passes: APPROACH ... RETRACT once per pass, each
+                         inside ;FOLD PASS i OF n)
     ;FOLD SPINDLE OFF    $OUT[n]=FALSE ($ANOUT[n]=0.0)
     ;FOLD HOME           PTP home
     END
@@ -35,7 +36,7 @@ and the output is byte-identical for identical input (no timestamps).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -129,6 +130,7 @@ class _Motion:
     section: str  # fold title
     vel_cp: float | None  # $VEL.CP of a LIN
     corner: bool  # restate $VEL.ORI1/2 before it
+    outer: str | None = None  # the fold of its depth pass (programs of several passes)
 
 
 def _retract_feed(program: RobotProgram) -> float:
@@ -156,7 +158,16 @@ def _corner_motion(program: RobotProgram, i: int, path_idx: np.ndarray) -> _Moti
 
 
 def _motions(program: RobotProgram, edge_ids) -> list[_Motion]:
-    """The motion statements in order: which command, blending, velocity and section per point."""
+    """The motion statements in order: which command, blending, velocity and section per point
+    (and the ``PASS n`` fold around its depth pass when the program has several)."""
+    out = _section_motions(program, edge_ids)
+    if program.passes is None:
+        return out
+    n = int(np.max(program.passes))
+    return [replace(m, outer=g.pass_title(int(program.passes[m.index]), n)) for m in out]
+
+
+def _section_motions(program: RobotProgram, edge_ids) -> list[_Motion]:
     path_idx = np.flatnonzero(program.kind == "path")
     out: list[_Motion] = []
     for i in range(program.n_points):
@@ -185,6 +196,7 @@ class _Module:
         self.points: list[int] = []
         self.home = False
         self.open_fold: str | None = None
+        self.outer: str | None = None
         self.vel_cp: float | None = None
 
     def add(self, line: str) -> None:
@@ -200,8 +212,21 @@ class _Module:
             self.lines.append(fold_open(title))
         self.open_fold = title
 
+    def close(self) -> None:
+        """Close the open section fold and the pass fold around it."""
+        self.fold(None)
+        if self.outer is not None:
+            self.lines.append(g.ENDFOLD)
+        self.outer = None
+
     def motion(self, m: _Motion, program: RobotProgram) -> None:
-        """Append motion ``m``: its fold, the speeds that change, the statement."""
+        """Append motion ``m``: its pass and section folds, the speeds that change, the
+        statement."""
+        if m.outer != self.outer:
+            self.close()
+            if m.outer is not None:
+                self.lines.append(fold_open(m.outer))
+            self.outer = m.outer
         entering = self.open_fold != m.section
         self.fold(m.section)
         if m.cmd == "LIN" and m.vel_cp is not None and m.vel_cp != self.vel_cp:
@@ -457,7 +482,7 @@ def _build_main(program, motions, part_names, cut_range=None) -> _Module:
                 _call_parts(main, part_names)
             continue
         main.motion(m, program)
-    main.fold(None)
+    main.close()
     if spindle_on:
         main.lines += _spindle_off_lines(program)
     main.lines += _home_lines()
@@ -488,7 +513,11 @@ def _motion_lines_max(program: RobotProgram) -> int:
     """Most lines one motion adds to a module: a fold change, ``$VEL.CP``, ``$VEL.ORI1/2``, LIN."""
     probe = _Module(program.name)
     probe.open_fold = g.PLUNGE
-    probe.motion(_Motion("LIN", 0, True, corner_title(0, 1), program.feed_m_s, True), program)
+    outer = None if program.passes is None else g.pass_title(1, 1)
+    probe.outer = None if outer is None else "?"  # a pass fold closes and one opens
+    probe.motion(
+        _Motion("LIN", 0, True, corner_title(0, 1), program.feed_m_s, True, outer), program
+    )
     return len(probe.lines)
 
 
@@ -513,13 +542,13 @@ def _build_parts(program, motions, max_lines: int) -> list[_Module]:
     cur: _Module | None = None
     for m in motions:
         if cur is not None and len(cur.lines) > room:
-            cur.fold(None)
+            cur.close()
             cur = None
         if cur is None:
             cur = _new_part(program, parts)
         cur.motion(m, program)
     if cur is not None:
-        cur.fold(None)
+        cur.close()
     for j, part in enumerate(parts):  # the number of parts fixes the digits of their names
         part.name = part_name(program.name, j + 1, len(parts))
     return parts
