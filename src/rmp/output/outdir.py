@@ -253,16 +253,20 @@ def atomic_output_dir(out_dir, replace_patterns: Iterable[str] = ()) -> Iterator
     remove_orphans(out.parent)
     if out.is_dir():
         remove_orphans(out)
-    tmp = _make_temp(out, "tmp", out_dir)
+    tmp: Path | None = None
     try:
+        with deferred():  # a signal right after the folder is made still removes it
+            tmp = _make_temp(out, "tmp", out_dir)
         _hold_if_asked()
         yield tmp
     except OSError as exc:
-        fault = _write_fault(exc, tmp, out_dir)
-        shutil.rmtree(tmp, ignore_errors=True)
+        fault = _write_fault(exc, tmp, out_dir) if tmp is not None else exc
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
         raise fault from None
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
         raise
     try:
         with output_dir_lock(out), deferred():
