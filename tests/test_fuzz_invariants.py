@@ -128,7 +128,8 @@ def job_variation(draw):
         "dy": draw(st.floats(-150, 150)),
         "rz": draw(st.sampled_from([0.0, 90.0, -90.0, 180.0])) + draw(st.floats(-20, 20)),
         "feed_scale": draw(st.floats(0.5, 2.0)),
-        "depth_scale": draw(st.floats(0.5, 2.0)),
+        # a_p below the shipped slots' depth leaves material beyond the strip: a gouge (exit 2)
+        "depth_scale": draw(st.floats(1.0, 2.0)),
         "a_min": -10.0 * draw(st.integers(3, 18)),
         "a_max": 10.0 * draw(st.integers(3, 18)),
         "dk": draw(st.sampled_from(["5", "10", "20"])),

@@ -5,7 +5,8 @@
 2. The deviation cost map on the (k, δα) grid (Eq. 7-11) with its validity layers.
 3. Start and goal (Eq. 15) and the planner: T-RRT (the paper), the exact grid optimum, or the
    non-optimised baseline; the optimum and the baseline are reported beside every plan.
-4. The motion that executes the plan (joint solutions, corner turns, approach and retract), the
+4. The motion that executes the plan (joint solutions, corner turns, approach and retract),
+   checked against the workpiece mesh for gouges (:mod:`rmp.motion.gouge`, exit 2), the
    joint torques and deflections along it, and the files: KRL, CSVs, summary.json, plots —
    written to a temporary folder and moved into place only when everything succeeded.
 """
@@ -31,6 +32,7 @@ from rmp.motion.compensation import (
     cutting_stats,
     force_error_residual,
 )
+from rmp.motion.gouge import check_gouges
 from rmp.output import (
     atomic_output_dir,
     build_summary,
@@ -119,6 +121,7 @@ def plan_job(
         plans = run_planners(job, costmap, settings, reporter)
         reporter.stage("writing program and files")
         motion = build_motion(job, space, costmap, plans.planned, settings)
+        check_gouges(job, motion)
         compensated = compensate_motion(job, motion, settings) if settings.compensate else None
         summary = write_outputs(
             job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion,

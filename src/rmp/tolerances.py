@@ -128,3 +128,12 @@ ANOUT_STEP = 1e-6
 SPINDLE_CALL_STEP_RPM = 0.1
 #: Header load data equal the tool file's within this (kg, mm, deg, kg·m²): 4-5 decimals.
 HEADER_LOAD_TOL = 1e-3
+
+
+# --- gouge check (cutter and shank against the workpiece mesh) -----------------------------
+#: Spacing (mm) of the points the gouge check samples on the workpiece surface near the tool,
+#: and the largest distance any point of the tool moves between two checked poses.
+GOUGE_SAMPLE_MM = 0.5
+#: Material within this (mm) of the cutter's surface or of the planned a_p × a_e strip is no
+#: gouge: the cutter touches the finished faces it runs along.
+GOUGE_TOL_MM = 0.05

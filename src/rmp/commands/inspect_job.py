@@ -145,6 +145,9 @@ def _resource_doc(job: Job) -> dict:
             "diameter_mm": cell.cutter.diameter_mm,
             "teeth": cell.cutter.teeth,
             "length_mm": cell.cutter.length_mm,
+            "flute_length_mm": cell.cutter.flute_length_mm,
+            "shank_diameter_mm": cell.cutter.shank_diameter_mm_or_default,
+            "shank_length_mm": cell.cutter.shank_length_mm_or_default,
         },
         "load": _load_doc(ee),
         "T_world_base": _r(cell.T_world_base),
@@ -344,11 +347,15 @@ def inspect(
     """Show the interpreted product, process and resource model of a job."""
     from rmp.console import write_stdout
     from rmp.job import load_job
+    from rmp.motion.gouge import nominal_gouge_warning
 
     loaded = load_job(job, cells_dir=cells)
-    for w in loaded.all_warnings():
+    gouge = nominal_gouge_warning(loaded)
+    for w in (*loaded.all_warnings(), *([gouge] if gouge else [])):
         sys.stderr.write(f"warning: {w}\n")
     doc = inspect_document(loaded)
+    if gouge:
+        doc["job"]["warnings"].append(gouge)
     if json_out:
         write_stdout(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     else:

@@ -13,7 +13,7 @@ Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource
   ``$ROBROOT``: the cell world is ``$WORLD``), an ``ExternalDataReference`` to the robot TOML,
   and below it an element with role ``Tool`` (the spindle end-effector) with an
   ``ExternalDataReference`` to the tool TOML and an optional ``Cutter`` attribute (Name,
-  Diameter, NrTeeth, Length; default the tool file's ``[cutter]``);
+  Diameter, NrTeeth, Length, ShankDiameter, ShankLength; default the tool file's ``[cutter]``);
 * an element with role ``RobotController``: ``ToolDataIndex``, ``LoadDataIndex``,
   ``BaseDataIndex`` (the base that holds the job's workpiece frame), ``SpindleOutput``,
   ``SpindleDwell`` (time), the spindle speed interface (``SpindleSpeedOutput`` with
@@ -26,7 +26,8 @@ Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource
   in the world and ``Size`` (x, y, z).
 
 Tool file: the end-effector TOML (:func:`rmp.resource.load_end_effector`) with optional
-``[cutter]`` (``name``, ``diameter_mm``, ``teeth``, ``length_mm``), ``tool_data_index`` and
+``[cutter]`` (``name``, ``diameter_mm``, ``teeth``, ``length_mm``, ``shank_diameter_mm``,
+``shank_length_mm``), ``tool_data_index`` and
 ``load_data_index``.
 """
 
@@ -112,6 +113,10 @@ def _cell_element(p: Path):
     return tops[0], tops[0].get("Name") or p.parent.name
 
 
+#: The lengths of a tool file's ``[cutter]`` (``diameter_mm`` required, the others optional).
+_CUTTER_LENGTHS = ("diameter_mm", "length_mm", "shank_diameter_mm", "shank_length_mm")
+
+
 def _cutter(tool_ie, path: Path) -> Cutter | None:
     """The ``Cutter`` attribute of the cell's Tool element (None if absent)."""
     cut = caex.attribute(tool_ie, "Cutter", path)
@@ -123,10 +128,20 @@ def _cutter(tool_ie, path: Path) -> Cutter | None:
     teeth = caex.attr_int(cut, "NrTeeth", path)
     if teeth is not None and teeth < 1:
         raise InputError(f"cutter NrTeeth must be >= 1 (got {teeth})", path)
-    length = caex.attr_quantity(cut, "Length", "length", path)
-    if length is not None and not length > 0:
-        raise InputError(f"cutter Length must be > 0 (got {length:g})", path)
-    return Cutter(caex.attr_str(cut, "Name", path, default="cutter"), dia, teeth, length)
+    lengths = {}
+    for attr in ("Length", "ShankDiameter", "ShankLength"):
+        value = caex.attr_quantity(cut, attr, "length", path)
+        if value is not None and not value > 0:
+            raise InputError(f"cutter {attr} must be > 0 (got {value:g})", path)
+        lengths[attr] = value
+    return Cutter(
+        caex.attr_str(cut, "Name", path, default="cutter"),
+        dia,
+        teeth,
+        lengths["Length"],
+        lengths["ShankDiameter"],
+        lengths["ShankLength"],
+    )
 
 
 def _gravity_base(cell_ie, p: Path, T_world_base: np.ndarray) -> np.ndarray:
@@ -207,11 +222,11 @@ def load_tool(path: str | PathLike) -> Tool:
         c = doc["cutter"]
         if not isinstance(c, dict):
             raise InputError("cutter: expected a table", p)
-        unknown = sorted(set(c) - {"name", "diameter_mm", "teeth", "length_mm"})
+        unknown = sorted(set(c) - {"name", "teeth", *_CUTTER_LENGTHS})
         if unknown:
             raise InputError(f"cutter.{unknown[0]}: unknown field", p)
         vals = {}
-        for key in ("diameter_mm", "length_mm"):
+        for key in _CUTTER_LENGTHS:
             v = c.get(key)
             number = not isinstance(v, bool) and isinstance(v, int | float)
             if (v is not None or key == "diameter_mm") and not (number and 0 < v < 1e6):
@@ -221,7 +236,7 @@ def load_tool(path: str | PathLike) -> Tool:
         name = c.get("name", "cutter")
         if not isinstance(name, str) or not name.strip():
             raise InputError(f"cutter.name: expected a non-empty string, got {name!r}", p)
-        cutter = Cutter(name.strip(), vals["diameter_mm"], teeth, vals["length_mm"])
+        cutter = Cutter(name.strip(), teeth=teeth, **vals)
     return Tool(
         end_effector=end_effector,
         path=p,

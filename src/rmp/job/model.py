@@ -33,12 +33,38 @@ CONTROLLER_COMPENSATION = ("none", "gravity")
 
 @dataclass(frozen=True)
 class Cutter:
-    """The cutter mounted in the spindle, as the cell describes it."""
+    """The cutter mounted in the spindle, as the cell describes it.
+
+    Its solid (the gouge check, :mod:`rmp.motion.gouge`): from the tip (the TCP) back along the
+    tool axis, the fluted part of ``diameter_mm`` over ``flute_length_mm``, then the shank of
+    ``shank_diameter_mm_or_default`` over ``shank_length_mm_or_default`` (its stick-out from the
+    holder). Unset lengths default to 3 × and 2 × the diameter, the shank diameter to the
+    cutter's.
+    """
 
     name: str
     diameter_mm: float
     teeth: int | None = None
     length_mm: float | None = None
+    shank_diameter_mm: float | None = None
+    shank_length_mm: float | None = None
+
+    @property
+    def flute_length_mm(self) -> float:
+        """The cutting length: ``length_mm``, default 3 × the diameter."""
+        return float(self.length_mm if self.length_mm is not None else 3.0 * self.diameter_mm)
+
+    @property
+    def shank_diameter_mm_or_default(self) -> float:
+        """The shank diameter, default the cutter's."""
+        d = self.shank_diameter_mm
+        return float(d if d is not None else self.diameter_mm)
+
+    @property
+    def shank_length_mm_or_default(self) -> float:
+        """The shank's stick-out above the flutes, default 2 × the diameter."""
+        s = self.shank_length_mm
+        return float(s if s is not None else 2.0 * self.diameter_mm)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,9 @@
   robot's maxima: time = max(distance / $VEL.CP, swivel / $VEL.ORI1, rotation / $VEL.ORI2);
 * spindle — the spindle output on for every cutting motion, with the dwell waited before;
 * spindle speed — the speed the program sets before cutting (``$ANOUT[n]`` × the spindle's
-  maximum, or the argument of the cell's subprogram) is the process XML's.
+  maximum, or the argument of the cell's subprogram) is the process XML's;
+* gouge — from the approach point to the retract point, the cutter and its shank meet the
+  workpiece mesh only within the planned a_p × a_e strip (:mod:`rmp.motion.gouge`).
 
 Approach, retract and home motions are exempt from the path checks, not from the others.
 """
@@ -32,7 +34,13 @@ import numpy as np
 from rmp.job.model import Job
 from rmp.krl import grammar
 from rmp.krl.reader import KrlMotion, KrlProgram
-from rmp.motion.kinds import CUTTING
+from rmp.motion.gouge import (
+    GougeCheckTooLarge,
+    feed_frames_along,
+    gouge_message,
+    motion_gouge,
+)
+from rmp.motion.kinds import CUTTING, KINDS
 from rmp.motion.timing import lin_joint_speeds
 from rmp.resource import abc_from_matrix, pose_from_xyzabc
 from rmp.tolerances import (
@@ -436,6 +444,29 @@ def check_spindle_speed(ctx: VerifyContext) -> Check:
     return Check("spindle speed", not bad, text, worst, "1/min")
 
 
+def check_gouge(ctx: VerifyContext) -> Check:
+    """Cutter and shank against the job's workpiece mesh from the approach to the retract."""
+    if ctx.job.mesh is None:
+        return Check("gouge", True, "the job has no workpiece mesh: nothing to check", None, "mm")
+    idx = np.array(
+        [i for i, m in enumerate(ctx.motions) if m.kind in KINDS and ctx.targets.solved[i]], int
+    )
+    if idx.size < 2:
+        return Check("gouge", False, f"{_NO_PATH}: nothing to check", None, "mm")
+    T = ctx.T_path[idx]
+    kinds = np.array([ctx.motions[i].kind for i in idx])
+    try:
+        g = motion_gouge(ctx.job, T, kinds, feed_frames_along(T))
+    except GougeCheckTooLarge as exc:
+        text = f"skipped: the motion would need samples {exc.spacing_mm:.3g} mm apart"
+        return Check("gouge", True, text, None, "mm")
+    if g is None:
+        text = f"cutter and shank within the planned strip along {idx.size} motions"
+        return Check("gouge", True, text, 0.0, "mm")
+    where = f"on the motion to {_where(ctx.motions[idx[g.seg + 1]])}"
+    return Check("gouge", False, gouge_message(ctx.job, g, where), g.depth_mm, "mm")
+
+
 #: The checks in report order.
 CHECKS = (
     check_setup,
@@ -451,4 +482,5 @@ CHECKS = (
     check_joint_speed,
     check_spindle,
     check_spindle_speed,
+    check_gouge,
 )

@@ -1,0 +1,493 @@
+"""Gouge check: the cutter and its shank against the workpiece mesh along the whole motion.
+
+The tool solid (:class:`ToolSolid`) runs from the tip (the TCP) back along the tool axis (TCP
+−z): the fluted cutter of radius r over its flute length, then the shank. The planned
+engagement (:class:`Strip`) is the a_p × a_e strip in the feed frame of a cutting pose (x the
+feed, z the tool axis into the work, y = z × x): height above the tip h ∈ [0, a_p] and lateral
+position v in the engaged band — the whole diameter for a slot, [r − a_e, r] in climb milling
+(the material on +y, :mod:`rmp.process.force`), [−r, −r + a_e] in conventional milling. Material
+inside the tool but outside that strip is a gouge: the shank anywhere, the cutter above or
+beside the strip, the tool during the approach. A plunge is judged against the strip of the
+path point it plunges to, a retract against the one it leaves.
+
+The test runs from the mesh's side (:func:`find_gouge`): the motion is sampled so that no point
+of the tool moves more than ``GOUGE_SAMPLE_MM`` between two poses (:func:`sweep`), the workpiece
+surface near the swept tool is sampled at that spacing (:class:`SurfaceSamples`), and a surface
+point inside a pose's tool but outside its strip is a gouge. Material inside the tool crosses
+the surface there, unless the tool starts buried whole: the top of the shank at the first pose
+inside the part (trimesh's ray containment test).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import trimesh
+
+from rmp.errors import InputError
+from rmp.job.model import Cutter, Job
+from rmp.motion.build import RmpStates, corner_steps, feed_frames_of, lift
+from rmp.motion.kinds import CUTTING, KIND_DTYPE, MotionKind, is_kind
+from rmp.process import feed_frame
+from rmp.rmpspace import RmpSpace
+from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM, OFFSET_MIN_MM
+
+#: Poses tested together against the surface points in their common bounding box.
+CHUNK_POSES = 8
+#: The surface near the tool is cut into triangles of at most this many sample spacings.
+COARSE_STEPS = 8
+#: At most this many checked poses and surface samples: a longer motion or a larger surface
+#: near it (a part drawn in metres read as mm, say) is checked at a coarser spacing.
+MAX_POSES = 50_000
+MAX_SAMPLES = 3_000_000
+
+
+class GougeCheckTooLarge(Exception):
+    """The motion or the surface near it is too large to check at a spacing finer than the
+    cutter radius; ``spacing_mm`` is the spacing it would need."""
+
+    def __init__(self, spacing_mm: float):
+        super().__init__(f"{spacing_mm:.3g} mm")
+        self.spacing_mm = spacing_mm
+
+
+@dataclass(frozen=True)
+class ToolSolid:
+    """The cutter as a solid: radius and flute length, then shank radius and stick-out (mm)."""
+
+    radius_mm: float
+    flute_mm: float
+    shank_radius_mm: float
+    shank_mm: float
+
+    @classmethod
+    def of_job(cls, job: Job) -> ToolSolid:
+        """The cell's cutter (a cutter of the process's diameter when the cell names none)."""
+        c = job.cell.cutter or Cutter("cutter", job.process.tool_diameter_mm)
+        return cls(
+            0.5 * float(c.diameter_mm),
+            c.flute_length_mm,
+            0.5 * c.shank_diameter_mm_or_default,
+            c.shank_length_mm_or_default,
+        )
+
+    @property
+    def length_mm(self) -> float:
+        return self.flute_mm + self.shank_mm
+
+    @property
+    def reach_mm(self) -> float:
+        """The largest radius of the solid."""
+        return max(self.radius_mm, self.shank_radius_mm)
+
+    def radius_at(self, h_mm: np.ndarray) -> np.ndarray:
+        """Radius at heights ``h_mm (...)`` above the tip."""
+        return np.where(h_mm <= self.flute_mm, self.radius_mm, self.shank_radius_mm)
+
+
+@dataclass(frozen=True)
+class Strip:
+    """The planned engagement in the feed frame: h ∈ [0, depth], v ∈ [v_lo, v_hi] (mm)."""
+
+    depth_mm: float
+    v_lo_mm: float
+    v_hi_mm: float
+
+    @classmethod
+    def of_job(cls, job: Job) -> Strip:
+        """a_p and the engaged band of the process (slot, climb or conventional)."""
+        proc = job.process
+        r, a_e = 0.5 * proc.tool_diameter_mm, proc.radial_engagement_mm
+        if proc.mode == "climb":
+            return cls(proc.depth_mm, r - a_e, r)
+        if proc.mode == "conventional":
+            return cls(proc.depth_mm, -r, -r + a_e)
+        return cls(proc.depth_mm, -r, r)
+
+
+@dataclass(frozen=True)
+class Swept:
+    """M poses of the tool sampled along a motion of N points, in the part frame.
+
+    ``tip (M, 3)`` and unit ``axis (M, 3)`` (into the work) place the solid; ``ref_tip (M, 3)``
+    and ``ref_R (M, 3, 3)`` (the feed frame) the strip, which holds only where ``cutting (M,)``;
+    the pose lies on the move from motion point ``seg (M,)`` to ``seg + 1`` at fraction ``t``;
+    no point of the tool moves more than ``step_mm`` from one pose to the next.
+    """
+
+    tip: np.ndarray
+    axis: np.ndarray
+    ref_tip: np.ndarray
+    ref_R: np.ndarray
+    cutting: np.ndarray
+    seg: np.ndarray
+    t: np.ndarray
+    step_mm: float = GOUGE_SAMPLE_MM
+
+
+@dataclass(frozen=True)
+class Gouge:
+    """The first gouge of a motion: the move (``seg`` → ``seg + 1`` at ``t``), which part of the
+    tool, how deep the material reaches into it beyond the strip (NaN: the tool is buried), and
+    the surface point (part frame, mm)."""
+
+    seg: int
+    t: float
+    part: str
+    depth_mm: float
+    point_mm: np.ndarray
+
+
+def _segments(tip: np.ndarray, axis: np.ndarray, length_mm: float, step_mm: float):
+    """Sample index and fraction of every move so that no tool point moves more than a step."""
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", axis[:-1], axis[1:]), -1.0, 1.0))
+    move = np.linalg.norm(np.diff(tip, axis=0), axis=1) + length_mm * turn
+    n = np.maximum(1, np.ceil(move / step_mm - 1e-9)).astype(int)
+    seg = np.repeat(np.arange(n.size), n)
+    first = np.repeat(np.cumsum(n) - n, n)
+    t = (np.arange(seg.size) - first) / np.repeat(n, n)
+    return np.append(seg, n.size - 1), np.append(t, 1.0)
+
+
+def sweep(T_part_tcp, kind, R_part_feed, solid: ToolSolid, step_mm: float = GOUGE_SAMPLE_MM):
+    """The tool poses along a motion (:class:`Swept`): TCP frames ``T_part_tcp (N, 4, 4)``,
+    kinds ``(N,)`` and feed frames ``R_part_feed (N, 3, 3)``; the moves are straight (LIN),
+    the tool axis turning linearly between its ends (at most ``MAX_POSES``)."""
+    T, R_feed = np.asarray(T_part_tcp, float), np.asarray(R_part_feed, float)
+    kind = np.asarray(kind)
+    tip, axis = T[:, :3, 3], T[:, :3, 2]
+    seg, t = _segments(tip, axis, solid.length_mm, step_mm)
+    if seg.size > MAX_POSES:
+        step_mm *= seg.size / MAX_POSES
+        seg, t = _segments(tip, axis, solid.length_mm, step_mm)
+    a, b = seg, seg + 1
+    pos = tip[a] + t[:, None] * (tip[b] - tip[a])
+    ax = axis[a] + t[:, None] * (axis[b] - axis[a])
+    ax /= np.linalg.norm(ax, axis=1, keepdims=True)
+    plunge, retract = kind[b] == MotionKind.plunge.value, kind[b] == MotionKind.retract.value
+    cut = is_kind(kind, CUTTING)
+    ref = np.where(plunge, b, np.where(retract, a, np.where(t < 0.5, a, b)))
+    ref_tip = np.where((plunge | retract)[:, None], tip[ref], pos)
+    cutting = plunge | retract | (cut[a] & cut[b])
+    return Swept(pos, ax, ref_tip, R_feed[ref], cutting, seg, t, step_mm)
+
+
+def _boxes(sw: Swept, solid: ToolSolid, tol_mm: float):
+    """Bounding boxes (lo, hi), each (n_chunks, 3), of the tool (its tip end raised by
+    ``tol_mm``) over chunks of ``CHUNK_POSES`` poses."""
+    low = sw.tip - tol_mm * sw.axis
+    top = sw.tip - solid.length_mm * sw.axis
+    rim = solid.reach_mm * np.sqrt(np.maximum(1.0 - sw.axis**2, 0.0))
+    lo, hi = np.minimum(low, top) - rim, np.maximum(low, top) + rim
+    starts = np.arange(0, sw.tip.shape[0], CHUNK_POSES)
+    return np.minimum.reduceat(lo, starts), np.maximum.reduceat(hi, starts)
+
+
+def _grid(tri: np.ndarray, n: int) -> np.ndarray:
+    """Points on triangles ``(F, 3, 3)`` at barycentric steps 1/n (edges included): (F, G, 3)."""
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    keep = i + j <= n
+    u, w = i[keep] / n, j[keep] / n
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    return tri[:, None, 0] + u[None, :, None] * e1[:, None] + w[None, :, None] * e2[:, None]
+
+
+def _clip(vertices, faces, lo: np.ndarray, hi: np.ndarray):
+    """The triangles ``faces`` clipped to the box ``lo, hi (3,)``: (vertices, faces)."""
+    v, f = np.asarray(vertices, float), np.asarray(faces, int)
+    for i in range(3):
+        for sign, at in ((1.0, lo), (-1.0, hi)):
+            if len(f) == 0:
+                return v, f
+            normal = np.zeros(3)
+            normal[i] = sign
+            v, f = trimesh.intersections.slice_faces_plane(v, f, normal, at)[:2]
+    return v, f
+
+
+def _near_triangles(mesh: trimesh.Trimesh, lo, hi, step_mm: float):
+    """The surface near the boxes ``lo, hi (B, 3)`` as small triangles (F, 3, 3) and the
+    sample spacing (``step_mm``, or coarser so that at most ``MAX_SAMPLES`` are taken).
+
+    The triangles overlapping a box (trimesh's triangle tree), clipped to the boxes' common
+    bounding box (trimesh's plane slicing) and subdivided (trimesh) to edges of at most
+    ``COARSE_STEPS`` spacings.
+    """
+    tree = mesh.triangles_tree
+    near = sorted({int(i) for a, b in zip(lo, hi, strict=True)
+                   for i in tree.intersection((*a, *b))})  # fmt: skip
+    v, f = _clip(mesh.vertices, mesh.faces[near], lo.min(axis=0), hi.max(axis=0))
+    if len(f) == 0:
+        return np.zeros((0, 3, 3)), step_mm
+    # halving the edges down to c = COARSE_STEPS·step makes at most 4·(ℓ/c)² triangles of a
+    # triangle of longest edge ℓ, each with a grid of (n + 1)(n + 2)/2 samples (n = COARSE_STEPS)
+    tri = v[f]
+    longest2 = (np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2) ** 2).max(axis=1).sum()
+    grid = (COARSE_STEPS + 1) * (COARSE_STEPS + 2) / 2
+    bound = np.sqrt(4.0 * grid * longest2 / (COARSE_STEPS**2 * MAX_SAMPLES))
+    step_mm = max(step_mm, float(bound))
+    v, f = trimesh.remesh.subdivide_to_size(v, f, max_edge=COARSE_STEPS * step_mm, max_iter=60)
+    return np.asarray(v, float)[f], step_mm
+
+
+class SurfaceSamples:
+    """The workpiece surface near the boxes ``lo, hi (B, 3)`` of a swept tool: the small
+    triangles ``(F, 3, 3)`` of :func:`_near_triangles` (edges ≤ ``COARSE_STEPS`` × ``step_mm``)
+    sampled on a barycentric grid every ``step_mm``, hashed by their centroid's cell so that
+    :meth:`points_in` finds the samples in a box.
+    """
+
+    def __init__(self, small: np.ndarray, step_mm: float, lo, hi):
+        self.step_mm, self.coarse_mm = step_mm, COARSE_STEPS * step_mm
+        self.points, self.order = np.zeros((0, 1, 3)), None
+        if small.shape[0] == 0:
+            return
+        self.origin = small.reshape(-1, 3).min(axis=0)
+        self.shape = np.floor((small.reshape(-1, 3).max(axis=0) - self.origin) / self.cell) + 1
+        keys = self._key(np.floor((small.mean(axis=1) - self.origin) / self.cell))
+        boxes = zip(lo, hi, strict=True)
+        used = np.isin(keys, np.concatenate([self._cells(a, b) for a, b in boxes]))
+        small, keys = small[used], keys[used]
+        self.points = _grid(small, COARSE_STEPS)  # edges ≤ COARSE_STEPS spacings
+        self.order = np.argsort(keys, kind="stable")
+        self.keys = keys[self.order]
+
+    @property
+    def cell(self) -> float:
+        return 2.0 * self.coarse_mm
+
+    def _key(self, cells: np.ndarray) -> np.ndarray:
+        nx, ny, _ = self.shape.astype(np.int64)
+        c = cells.astype(np.int64)
+        return (c[..., 2] * ny + c[..., 1]) * nx + c[..., 0]
+
+    def _cells(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Keys of the cells holding the centroids of triangles that may overlap a box."""
+        a = np.clip(np.floor((lo - self.coarse_mm - self.origin) / self.cell), 0, self.shape - 1)
+        b = np.clip(np.floor((hi + self.coarse_mm - self.origin) / self.cell), 0, self.shape - 1)
+        axes = [np.arange(a[i], b[i] + 1) for i in range(3)]
+        return self._key(np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3))
+
+    def points_in(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The sample points in the box ``lo, hi (3,)``: (n, 3)."""
+        if self.order is None:
+            return np.zeros((0, 3))
+        keys = self._cells(lo, hi)
+        left = np.searchsorted(self.keys, keys, "left")
+        right = np.searchsorted(self.keys, keys, "right")
+        tri = [self.order[i:j] for i, j in zip(left, right, strict=True) if j > i]
+        if not tri:
+            return np.zeros((0, 3))
+        P = self.points[np.concatenate(tri)].reshape(-1, 3)
+        x, y, z = P.T
+        keep = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
+        return P[keep & (z >= lo[2]) & (z <= hi[2])]
+
+
+def _penetration(sw: Swept, j, P, solid: ToolSolid, strip: Strip, tol: float):
+    """Where the points ``P (n, 3)`` lie inside the tool of the poses ``j (C,)`` beyond the
+    strip: pose index, point index, depth (mm) and height above the tip of the pose and of
+    the strip's pose, of each such pair.
+
+    The depth is how far the point lies inside the tool surface or outside the strip, the
+    smaller (for a pose that cuts nothing, inside the tool).
+    """
+    tip, axis, R = sw.tip[j], sw.axis[j], sw.ref_R[j]
+    ref = sw.ref_tip[j]
+    h = np.einsum("ck,ck->c", tip, axis)[:, None] - axis @ P.T
+    d2 = (P * P).sum(axis=1)[None] - 2.0 * tip @ P.T + (tip * tip).sum(axis=1)[:, None]
+    inside = solid.radius_at(h) - np.sqrt(np.maximum(d2 - h * h, 0.0))
+    h_ref = np.einsum("ck,ck->c", ref, R[:, :, 2])[:, None] - R[:, :, 2] @ P.T
+    v = R[:, :, 1] @ P.T - np.einsum("ck,ck->c", ref, R[:, :, 1])[:, None]
+    above = np.maximum(h_ref - strip.depth_mm, 0.0)
+    beside = np.maximum(np.maximum(strip.v_lo_mm - v, v - strip.v_hi_mm), 0.0)
+    outside = np.where(sw.cutting[j][:, None], np.hypot(above, beside), np.inf)
+    c, n = np.nonzero((h > tol) & (h < solid.length_mm) & (inside > tol) & (outside > tol))
+    depth = np.minimum(inside[c, n], outside[c, n])
+    return j[c], n, depth, h[c, n], h_ref[c, n]
+
+
+def _buried(mesh: trimesh.Trimesh, sw: Swept, solid: ToolSolid) -> bool:
+    """The tool starts inside the workpiece: the top of its shank at the first pose (trimesh's
+    containment test). Later poses cannot get there unnoticed: the surface they cross on the
+    way lies inside the shank of a pose, sampled no more than a spacing apart."""
+    top = sw.tip[:1] - solid.length_mm * sw.axis[:1]
+    lo, hi = mesh.bounds
+    return bool(np.all((top >= lo) & (top <= hi)) and mesh.contains(top)[0])
+
+
+def find_gouge(
+    mesh: trimesh.Trimesh,
+    sw: Swept,
+    solid: ToolSolid,
+    strip: Strip,
+    step_mm: float = GOUGE_SAMPLE_MM,
+    tol_mm: float = GOUGE_TOL_MM,
+) -> Gouge | None:
+    """The first gouge of the swept tool ``sw`` in the workpiece ``mesh`` (None: no gouge).
+
+    Raises GougeCheckTooLarge when the motion or the surface near it needs a spacing coarser
+    than the cutter radius (``MAX_POSES``, ``MAX_SAMPLES``).
+
+    Only the flutes cut: the strip ends at the flute length when a_p is deeper, and material
+    of the strip above the flutes is the shank's gouge.
+    """
+    a_p = strip.depth_mm
+    strip = replace(strip, depth_mm=min(a_p, solid.flute_mm))
+    lo, hi = _boxes(sw, solid, tol_mm)
+    small, surface_step = _near_triangles(mesh, lo, hi, step_mm)
+    if max(surface_step, sw.step_mm) > solid.radius_mm:
+        raise GougeCheckTooLarge(max(surface_step, sw.step_mm))
+    surface = SurfaceSamples(small, surface_step, lo, hi)
+    if _buried(mesh, sw, solid):
+        top = sw.tip[0] - solid.length_mm * sw.axis[0]
+        return Gouge(int(sw.seg[0]), float(sw.t[0]), "shank", np.nan, top)
+    for b in range(lo.shape[0]):
+        P = surface.points_in(lo[b], hi[b])
+        if P.size == 0:
+            continue
+        j = np.arange(b * CHUNK_POSES, min((b + 1) * CHUNK_POSES, sw.tip.shape[0]))
+        pose, n, depth, h, h_ref = _penetration(sw, j, P, solid, strip, tol_mm)
+        if pose.size:
+            at = pose == pose.min()
+            w = int(np.argmax(np.where(at, depth, -np.inf)))
+            short = sw.cutting[pose[w]] and solid.flute_mm < h_ref[w] <= a_p + tol_mm
+            part = "shank" if h[w] > solid.flute_mm or short else "cutter"
+            at = int(pose[w])
+            return Gouge(int(sw.seg[at]), float(sw.t[at]), part, float(depth[w]), P[n[w]])
+    return None
+
+
+def motion_gouge(job: Job, T_base_tcp, kind, R_base_feed) -> Gouge | None:
+    """The first gouge of a motion of the job (frames in the robot base, (N, 4, 4) and
+    (N, 3, 3); kinds (N,)) in the job's workpiece mesh; None without a mesh or a gouge."""
+    if job.mesh is None:
+        return None
+    T_part_base = np.linalg.inv(job.T_base_part)
+    T = T_part_base @ np.asarray(T_base_tcp, float)
+    R = T_part_base[:3, :3] @ np.asarray(R_base_feed, float)
+    solid = ToolSolid.of_job(job)
+    return find_gouge(job.mesh, sweep(T, kind, R, solid), solid, Strip.of_job(job))
+
+
+def _where(job: Job, g: Gouge, kind, edge, k) -> str:
+    """``during the plunge to edge 1 ('AB'), k 0`` for the move of a gouge."""
+    a, b = g.seg, g.seg + 1
+    near = b if (g.t >= 0.5 or edge[a] < 0) and edge[b] >= 0 else a
+    what = str(kind[b])
+    if edge[near] < 0:
+        return f"during the {what}"
+    m = int(edge[near])
+    ids = job.product.labels or job.product.edge_ids
+    label = f" ({ids[m]!r})" if m < len(ids) else ""
+    k_at = float(k[a] + g.t * (k[b] - k[a])) if np.isfinite(k[a] + k[b]) else float(k[near])
+    return f"at edge {m + 1}{label}, k {round(k_at, 1):g} ({what})"
+
+
+def gouge_message(job: Job, g: Gouge, where: str) -> str:
+    """The one-line report of a gouge with what to do about it."""
+    solid, strip = ToolSolid.of_job(job), Strip.of_job(job)
+    deep = "buried in it" if not np.isfinite(g.depth_mm) else f"{g.depth_mm:.2g} mm deep"
+    text = f"gouge: the {g.part} enters the workpiece {where} ({deep}); "
+    if g.part == "shank":
+        return text + (
+            f"the shank (diameter {2 * solid.shank_radius_mm:g} mm above the {solid.flute_mm:g} "
+            "mm of flutes) reaches the part: use a cutter with longer flutes or a slimmer shank "
+            "(tool file [cutter] length_mm, shank_diameter_mm; cell Cutter Length, ShankDiameter)"
+        )
+    return text + (
+        f"the cutter meets material outside the planned strip (a_p {strip.depth_mm:g} mm, band "
+        f"{strip.v_lo_mm:g} … {strip.v_hi_mm:g} mm beside the tool centre): check the process "
+        "frame's X/Y/Z offsets against the part, DeepCut and RadialEngagement"
+    )
+
+
+def check_gouges(job: Job, motion) -> None:
+    """Raise InputError (exit 2) naming the edge and k of the first gouge of ``motion``
+    (a :class:`~rmp.motion.build.Motion`). A motion too large to check (tens of metres of path,
+    see :class:`GougeCheckTooLarge`; ``rmp inspect`` warns of it) passes unchecked."""
+    try:
+        g = motion_gouge(job, motion.T_base_tcp, motion.kind, motion.R_base_feed)
+    except GougeCheckTooLarge:
+        return
+    if g is not None:
+        where = _where(job, g, motion.kind, motion.edge, motion.k)
+        raise InputError(gouge_message(job, g, where), job.path)
+
+
+def nominal_motion(job: Job, space: RmpSpace, dk: float = 1.0):
+    """The motion at δα = 0 without planning (``rmp inspect``): frames (N, 4, 4), kinds (N,),
+    edges (N,), k (N,) and feed frames (N, 3, 3), in the robot base frame.
+
+    The path every ``dk`` and at the edge ends (Eq. 7), the arcs around outside corners with
+    a lateral offset (:func:`~rmp.motion.build.corner_steps`), and the approach, plunge and
+    retract moves; the tool rotation does not change the cutter's solid.
+    """
+    prod = space.product
+    radius = float(np.linalg.norm(np.asarray(space.process.offset_mm, float)[:2]))
+    R = np.asarray(prod.rotations, float)
+    ks, arcs, kinds, edges = [], [], [], []
+    for m in range(prod.n_edges):
+        k = np.linspace(m * prod.l, (m + 1) * prod.l, int(np.ceil(prod.l / dk)) + 1)
+        k = k if m == 0 else k[1:]
+        ks.append(k)
+        arcs.append(np.zeros(k.size))
+        kinds += [MotionKind.path.value] * k.size
+        edges.append(np.full(k.size, m))
+        if m + 1 < prod.n_edges and radius > OFFSET_MIN_MM:
+            M = R[m].T @ R[m + 1]
+            shift = float(np.degrees(np.arctan2(M[1, 0], M[0, 0])))
+            n = corner_steps(0.0, shift, radius)
+            ks.append(np.full(n, (m + 1) * prod.l))
+            arcs.append(shift * np.arange(1, n + 1) / max(n, 1))
+            kinds += [MotionKind.corner.value] * n
+            edges.append(np.full(n, m))
+    k, arc = np.concatenate(ks), np.concatenate(arcs)
+    st = RmpStates(k, np.zeros(k.size), arc, np.array(kinds, KIND_DTYPE), np.concatenate(edges))
+    T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
+    R_feed = feed_frames_of(space, st, T_path, radius)
+    up = job.cell.approach_mm
+    T = np.concatenate([lift(T_path[0], up)[None], T_path, lift(T_path[-1], up)[None]])
+    kind = np.concatenate([[MotionKind.approach.value], st.kind, [MotionKind.retract.value]])
+    kind = kind.astype(KIND_DTYPE)
+    kind[1] = MotionKind.plunge.value
+    R_feed = np.concatenate([R_feed[:1], R_feed, R_feed[-1:]])
+    edge = np.concatenate([[-1], st.edge, [-1]])
+    return T, kind, edge, np.concatenate([[np.nan], st.k, [np.nan]]), R_feed
+
+
+def nominal_gouge_warning(job: Job) -> str | None:
+    """The gouge of the job's nominal motion (:func:`nominal_motion`) as a warning text, or
+    None (``rmp inspect``: a cheap look before planning)."""
+    T, kind, edge, k, R_feed = nominal_motion(job, RmpSpace.from_job(job))
+    try:
+        g = motion_gouge(job, T, kind, R_feed)
+    except GougeCheckTooLarge as exc:
+        return (
+            f"gouge check skipped: the motion or the part near it would need samples "
+            f"{exc.spacing_mm:.3g} mm apart, more than the cutter radius (is the unit right?)"
+        )
+    if g is None:
+        return None
+    where = _where(job, g, kind, edge, k)
+    return gouge_message(job, g, where) + " (δα = 0, before planning)"
+
+
+def feed_frames_along(T_tcp: np.ndarray) -> np.ndarray:
+    """Feed frames (N, 3, 3) of a sequence of TCP frames ``T_tcp (N, 4, 4)`` read from the
+    motion itself (``rmp verify``): x the direction to the next point made orthogonal to the
+    tool axis; a point that moves along the axis only or not at all (a plunge, a turn in place)
+    keeps the feed of the move before it (the first ones take the first real feed)."""
+    T = np.asarray(T_tcp, float)
+    z = T[:, :3, 2]
+    d = np.diff(T[:, :3, 3], axis=0)
+    d = np.concatenate([d, d[-1:]]) if d.size else np.zeros_like(z)
+    x = d - np.einsum("ij,ij->i", d, z)[:, None] * z
+    moves = np.linalg.norm(x, axis=1) > 1e-6
+    if not moves.any():
+        x = np.cross(z, np.where(np.abs(z[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
+        return feed_frame(x, z)
+    last = np.maximum.accumulate(np.where(moves, np.arange(moves.size), -1))
+    last = np.where(last < 0, np.flatnonzero(moves)[0], last)
+    return feed_frame(x[last], z)
