@@ -11,6 +11,7 @@ volume tested with trimesh's containment) and against a motion with many more po
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 import shutil
 from pathlib import Path
@@ -346,3 +347,21 @@ def test_cell_cutter_shank_attributes(tmp_path):
     job = _make_job(tmp_path, "paper_square", [_cutter_edit(ShankDiameter=0)])
     with pytest.raises(InputError, match="cutter ShankDiameter must be > 0"):
         load_job(job)
+
+
+def test_verify_gouge_check(cli, tmp_path):
+    """A program of the shipped slot passes ``rmp verify``'s gouge check; checked against the
+    same job with flutes shorter than a_p, only the gouge check fails, naming the shank."""
+    out = tmp_path / "out"
+    res = cli("plan", JOBS / "paper_square" / "job.aml", "--out", out, "--planner", "grid",
+              "--no-plots", "-q")  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    src = next(out.glob("*.src"))
+    res = cli("verify", src, "--job", JOBS / "paper_square" / "job.aml", "--json")
+    assert res.returncode == 0, res.stdout
+    short = _make_job(tmp_path / "short", "paper_square", [_cutter_edit(Length=0.6)])
+    res = cli("verify", src, "--job", short, "--json")
+    assert res.returncode != 0
+    failed = [c for c in json.loads(res.stdout)["checks"] if not c["ok"]]
+    assert [c["name"] for c in failed] == ["gouge"], failed
+    assert failed[0]["text"].startswith("gouge: the shank enters the workpiece on the motion to")
