@@ -175,7 +175,7 @@ def test_pristine_program_passes(program, square_job, tmp_path):
     assert names == ["setup", "base frame", "load data", "reachable", "turn", "joint limits",
                      "path position", "tool axis", "path coverage", "passes", "entries",
                      "status", "joint speed",
-                     "spindle", "spindle speed"]  # fmt: skip
+                     "spindle", "spindle speed", "gouge"]  # fmt: skip
     assert report.check("path position").worst < 1e-3  # formatting precision only
     assert report.check("tool axis").worst < 1e-4
     # the read-back joints equal the planned ones (Turn resolved to the executed values)

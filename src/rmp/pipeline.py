@@ -5,7 +5,8 @@
 2. The deviation cost map on the (k, δα) grid (Eq. 7-11) with its validity layers.
 3. Start and goal (Eq. 15) and the planner: T-RRT (the paper), the exact grid optimum, or the
    non-optimised baseline; the optimum and the baseline are reported beside every plan.
-4. The motion that executes the plan (joint solutions, corner turns, approach and retract), the
+4. The motion that executes the plan (joint solutions, corner turns, approach and retract),
+   checked against the workpiece mesh for gouges (:mod:`rmp.motion.gouge`, exit 2), the
    joint torques and deflections along it, and the files: KRL, CSVs, summary.json, plots —
    written to a temporary folder and moved into place only when everything succeeded.
 """
@@ -32,6 +33,7 @@ from rmp.motion.compensation import (
     force_error_residual,
 )
 from rmp.motion.entry import entry_refusals
+from rmp.motion.gouge import check_gouges
 from rmp.output import (
     atomic_output_dir,
     build_summary,
@@ -158,6 +160,7 @@ def run_passes(job: Job, settings: Settings, reporter) -> list[PassRun]:
         costmap_seconds = time.perf_counter() - t0
         plans = run_planners(job_i, costmap, settings, reporter)
         motion = build_motion(job_i, space, costmap, plans.planned, settings)
+        check_gouges(job_i, motion)
         runs.append(PassRun(i, job_i, space, costmap, costmap_seconds, plans, motion))
     return runs
 

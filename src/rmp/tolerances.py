@@ -139,3 +139,11 @@ CORNER_ARC_MIN_RAD = 1e-9
 #: Resolution of the ``$VEL.CP`` the program writes (6 decimals, m/s): a speed read back matches
 #: the process within half of it.
 VEL_CP_STEP_M_S = 1e-6
+
+# --- gouge check (cutter and shank against the workpiece mesh) -----------------------------
+#: Spacing (mm) of the points the gouge check samples on the workpiece surface near the tool,
+#: and the largest distance any point of the tool moves between two checked poses.
+GOUGE_SAMPLE_MM = 0.5
+#: Material within this (mm) of the cutter's surface or of the planned a_p × a_e strip is no
+#: gouge: the cutter touches the finished faces it runs along.
+GOUGE_TOL_MM = 0.05
