@@ -25,6 +25,7 @@ from rmp.errors import InfeasibleTaskError, naming
 from rmp.job import Job, load_job
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
 from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
+from rmp.motion.collisions import check_motion_collisions
 from rmp.motion.compensation import (
     CompensatedMotion,
     compensate_motion,
@@ -110,6 +111,7 @@ def plan_job(
                 settings.dalpha_step_deg,
                 settings.wrist_margin_deg,
                 settings.corner_speed_deg_s,
+                clearance_mm=settings.collision_clearance_mm,
             ),
             on_progress=reporter.costmap,
             grid_source=settings.grid_source,
@@ -119,6 +121,7 @@ def plan_job(
         plans = run_planners(job, costmap, settings, reporter)
         reporter.stage("writing program and files")
         motion = build_motion(job, space, costmap, plans.planned, settings)
+        check_motion_collisions(job, motion, settings.collision_clearance_mm)
         compensated = compensate_motion(job, motion, settings) if settings.compensate else None
         summary = write_outputs(
             job, Path(out_dir), settings, costmap, costmap_seconds, plans, motion,

@@ -101,6 +101,7 @@ class Settings:
     messages; None when they came from the job or the defaults). ``planner`` is the planner that
     runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
     ``compensate``: write pre-deflected targets (``--compensate`` or the job's ``Compensate``).
+    ``collision_clearance_mm``: the job's ``CollisionClearance``, else the cell's.
     """
 
     planner: Planner
@@ -121,6 +122,7 @@ class Settings:
     max_lines: int
     grid_source: str | None = None
     compensate: bool = False
+    collision_clearance_mm: float = 5.0
 
 
 def _pick(option: float | None, job_value, default: float) -> float:
@@ -164,4 +166,5 @@ def resolve_settings(job: Job, options: PlanOptions) -> Settings:
         compensate=bool(
             options.compensate if options.compensate is not None else js.get("compensate")
         ),
+        collision_clearance_mm=_pick(None, js.get("collision_clearance_mm"), job.cell.clearance_mm),
     )

@@ -22,12 +22,16 @@ Cell file (CAEX 3.0): one top-level ``InternalElement`` (the cell, role Resource
   ``ControllerType``, ``DeflectionCompensation`` (``none``, the default, or ``gravity``: the
   controller compensates the deflection under the robot's own weight and the programmed load
   data);
-* optionally an element with role ``StaticObject`` (the table): ``Frame`` of the top-face centre
-  in the world and ``Size`` (x, y, z).
+* optionally elements with role ``StaticObject``: the table (named ``Table``, else the first:
+  ``Frame`` of the top-face centre in the world and ``Size`` (x, y, z)) and fixtures (boxes or
+  STL meshes, :mod:`rmp.job.fixtures`);
+* ``CollisionClearance`` (length, default 5 mm): the least distance of the robot's envelopes
+  and the tool's solids to every obstacle.
 
 Tool file: the end-effector TOML (:func:`rmp.resource.load_end_effector`) with optional
-``[cutter]`` (``name``, ``diameter_mm``, ``teeth``, ``length_mm``), ``tool_data_index`` and
-``load_data_index``.
+``[cutter]`` (``name``, ``diameter_mm``, ``teeth``, ``length_mm``), ``tool_data_index``,
+``load_data_index`` and ``[[solids]]`` (collision geometry in $FLANGE,
+:func:`rmp.resource.solids.read_solids`).
 """
 
 from __future__ import annotations
@@ -42,10 +46,12 @@ from rmp.errors import InputError
 from rmp.io import caex
 from rmp.io.krlnames import KRL_NAME_MAX, is_krl_name
 from rmp.io.safexml import read_xml, resolve_ref
+from rmp.job.fixtures import read_static_objects
 from rmp.job.frames import frame_pose
 from rmp.job.model import CONTROLLER_COMPENSATION, Cell, Cutter, SpindleSpeed, Table, Tool
 from rmp.resource import load_end_effector, load_robot
 from rmp.resource.files import read_toml
+from rmp.resource.solids import read_solids
 from rmp.tolerances import HOME_LIMIT_TOL_RAD
 
 TOML_MIMES = ("application/toml", "text/toml", "text/x-toml")
@@ -228,6 +234,7 @@ def load_tool(path: str | PathLike) -> Tool:
         cutter=cutter,
         tool_number=_tool_int(doc, "tool_data_index", p, *TOOL_DATA_RANGE),
         load_number=_tool_int(doc, "load_data_index", p, *LOAD_DATA_RANGE),
+        solids=read_solids(doc, "solids", p, links=False),
     )
 
 
@@ -243,6 +250,7 @@ def with_tool(cell: Cell, tool: Tool) -> Cell:
         cutter=tool.cutter,
         tool_number=tool.tool_number or cell.tool_number,
         load_number=tool.load_number or cell.load_number,
+        tool_solids=tool.solids,
     )
 
 
@@ -291,23 +299,26 @@ def _deflection_compensation(ctrl, p: Path) -> str:
     return compensation
 
 
-def _table(cell_ie, p: Path) -> Table | None:
-    """The cell's optional table (role StaticObject): top-face frame and positive size."""
-    tables = caex.descendants_with_role(cell_ie, "StaticObject")
-    if len(tables) > 1:
-        raise InputError("a cell may have one table (role StaticObject)", p)
-    if not tables:
-        return None
-    t = tables[0]
-    T_table = frame_pose(t, p)
-    size = caex.vector_attr(t, "Size", "length", p)
-    if size is not None and np.any(size <= 0):
-        raise InputError("table Size must be positive", p)
-    return Table(
-        t.get("Name") or "table",
-        np.eye(4) if T_table is None else T_table,
-        np.zeros(3) if size is None else size,
-    )
+def _table_and_fixtures(cell_ie, p: Path, root: Path) -> tuple[Table | None, tuple]:
+    """The cell's static objects: the table (the one named ``Table``, else the first) and the
+    fixtures (the others), see :mod:`rmp.job.fixtures`."""
+    objects = read_static_objects(cell_ie, p, root)
+    if not objects:
+        return None, ()
+    named = [i for i, o in enumerate(objects) if o.name.lower() == "table"]
+    i = named[0] if named else 0
+    t = objects[i]
+    if t.size_mm is None:
+        raise InputError(f"the table '{t.name}' must be a box (Frame and Size)", p)
+    return Table(t.name, t.T_world_object, t.size_mm), objects[:i] + objects[i + 1 :]
+
+
+def _clearance(cell_ie, p: Path) -> float:
+    """``CollisionClearance`` (length, default 5 mm) of the cell element."""
+    c = caex.attr_quantity(cell_ie, "CollisionClearance", "length", p, default=5.0)
+    if not 0.0 <= c <= 500.0:
+        raise InputError(f"CollisionClearance {c:g} mm outside [0, 500] mm", p)
+    return float(c)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -339,7 +350,7 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
     cutter = _cutter(tool_ie, p) or tool.cutter
     gravity_base = _gravity_base(cell_ie, p, T_world_base)
     controller = _controller(cell_ie, p, name, robot)
-    table = _table(cell_ie, p)
+    table, fixtures = _table_and_fixtures(cell_ie, p, root_dir)
     cell = Cell(
         name=name,
         path=p,
@@ -351,6 +362,9 @@ def load_cell(path: str | PathLike, cells_root: str | PathLike) -> Cell:
         robot_path=robot_path,
         end_effector_path=tool.path,
         table=table,
+        fixtures=fixtures,
+        robot_envelopes=read_solids(read_toml(robot_path), "envelopes", robot_path, links=True),
+        clearance_mm=_clearance(cell_ie, p),
         **controller,
     )
     # the tool file's own TOOL_DATA/LOAD_DATA numbers, if it gives them, win over the cell's

@@ -36,6 +36,7 @@ from rmp.io import caex
 from rmp.io.safexml import read_xml, resolve_ref
 from rmp.io.units import unit_factor
 from rmp.job.cells import TOML_MIMES, find_cells_dir, load_cell, load_tool, with_tool
+from rmp.job.fixtures import placed, read_static_objects
 from rmp.job.frames import frame_pose
 from rmp.job.model import Cell, Job
 from rmp.job.sanity import check_part_size, check_path_size
@@ -67,6 +68,7 @@ SETTINGS = {
     "CornerSpeed": ("corner_speed_deg_s", "angular_speed", 0.1, 500.0),
     "BlendDistance": ("blend_mm", "length", 0.0, 10.0),
     "Compensate": ("compensate", "bool", None, None),
+    "CollisionClearance": ("collision_clearance_mm", "length", 0.0, 500.0),
 }
 
 
@@ -284,6 +286,12 @@ def _check_table(cell: Cell, mesh, T_base_part: np.ndarray, warnings: list[str])
         )
 
 
+def _job_fixtures(job_ie, p: Path, job_dir: Path, T_world_part: np.ndarray) -> tuple:
+    """The job's own static objects (clamps), their frames given in the workpiece frame."""
+    objects = read_static_objects(job_ie, p, job_dir)
+    return tuple(placed(o, T_world_part) for o in objects)
+
+
 def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
     """Read and interpret an AutomationML job (all poses in the robot base frame).
 
@@ -324,6 +332,7 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         mesh, model_unit, selected, process.tool_diameter_mm, cell, stl_path, p
     )
     _check_table(cell, mesh, T_base_part, warnings)
+    fixtures = _job_fixtures(job_ie, p, job_dir, cell.T_world_base @ T_base_part)
 
     T_base_part = np.array(T_base_part)
     T_base_part.setflags(write=False)
@@ -347,4 +356,5 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         mesh=mesh,
         warnings=tuple(warnings),
         tool_path=tool_path,
+        fixtures=fixtures,
     )

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rmp.resource import EndEffector
+from rmp.resource.solids import Solid
 
 if TYPE_CHECKING:  # pragma: no cover - types only
     import trimesh
@@ -71,6 +72,7 @@ class Tool:
     cutter: Cutter | None = None
     tool_number: int | None = None
     load_number: int | None = None
+    solids: tuple[Solid, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +86,19 @@ class Table:
     @property
     def top_z_world_mm(self) -> float:
         return float(self.T_world_table[2, 3])
+
+
+@dataclass(frozen=True, eq=False)
+class StaticObject:
+    """A fixed obstacle of the cell or the job (role ``StaticObject``): the table, a fixture, a
+    clamp. A box of ``size_mm`` (x, y, z) hanging below ``T_world_object`` (the centre of its top
+    face), or a mesh (``vertices (V, 3)``, ``faces (F, 3)`` in the frame ``T_world_object``)."""
+
+    name: str
+    T_world_object: np.ndarray
+    size_mm: np.ndarray | None = None
+    vertices: np.ndarray | None = field(default=None, repr=False)
+    faces: np.ndarray | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,6 +130,12 @@ class Cell:
         The tool file (a job's own tool replaces the cell's, :func:`rmp.job.cells.with_tool`).
     deflection_compensation : str
         One of :data:`CONTROLLER_COMPENSATION`: what the controller already compensates.
+    fixtures : tuple of StaticObject
+        The cell's static objects besides the table.
+    robot_envelopes, tool_solids : tuple of Solid
+        Collision geometry: the robot file's ``[[envelopes]]`` and the tool file's ``[[solids]]``.
+    clearance_mm : float
+        ``CollisionClearance``: the least distance of robot and tool to every obstacle.
     """
 
     name: str
@@ -137,6 +158,10 @@ class Cell:
     end_effector_path: Path | None = None
     table: Table | None = None
     deflection_compensation: str = "none"
+    fixtures: tuple[StaticObject, ...] = ()
+    robot_envelopes: tuple[Solid, ...] = ()
+    tool_solids: tuple[Solid, ...] = ()
+    clearance_mm: float = 5.0
 
     @property
     def controller_gravity(self) -> bool:
@@ -154,7 +179,8 @@ class Job:
     (:func:`rmp.settings.resolve_settings`; ``l`` is always set, default 100).
     ``warnings`` are the job's own (cell, material, table, settings); the process XML's are in
     ``process.warnings``; :meth:`all_warnings` gives both. ``tool_path`` is the job's own tool
-    file (None: the cell's tool); ``cell`` already carries it.
+    file (None: the cell's tool); ``cell`` already carries it. ``fixtures`` are the job's own
+    static objects (clamps), placed in the world.
     """
 
     name: str
@@ -176,6 +202,7 @@ class Job:
     mesh: trimesh.Trimesh | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
     tool_path: Path | None = None
+    fixtures: tuple[StaticObject, ...] = ()
 
     @property
     def T_world_part(self) -> np.ndarray:

@@ -43,7 +43,24 @@ class Blocking:
 
 def _blocking(cm: CostMap, first: int, last: int, reason: str) -> Blocking:
     k = np.asarray(cm.k, dtype=float)
+    note = None if "collides" in reason else collision_note(cm, first, last)
+    if note is not None:
+        reason = f"{reason}: {note}"
     return Blocking(first, last, float(k[first]), float(k[last]), int(cm.edge[first]), reason)
+
+
+def collision_note(cm: CostMap, first: int, last: int) -> str | None:
+    """``'<body> vs <obstacle> collides'`` for the pair that takes out most states of rows
+    ``first..last`` (None when no collision does)."""
+    pairs = getattr(cm, "collision_pair", None)
+    if pairs is None:
+        return None
+    band = np.asarray(pairs)[first : last + 1]
+    band = band[band >= 0]
+    if band.size == 0:
+        return None
+    values, counts = np.unique(band, return_counts=True)
+    return f"{cm.collision_label(int(values[np.argmax(counts)]))} collides"
 
 
 def blocking_of(
@@ -69,16 +86,26 @@ def blocking_of(
             last += 1
         return _blocking(cm, dead, last, "no valid tool rotation")
     if dead >= 1 and problem.junction_at[dead - 1] >= 0:
-        return _blocking(
-            cm,
-            dead,
-            dead,
-            f"no valid corner turn from {edge_label(cm, dead - 1)} reaches a valid rotation",
-        )
+        reason = f"no valid corner turn from {edge_label(cm, dead - 1)} reaches a valid rotation"
+        turn = _corner_collision_note(cm, int(problem.junction_at[dead - 1]))
+        return _blocking(cm, dead, dead, reason if turn is None else f"{reason}: {turn}")
     reason = f"valid rotations not reachable within {problem.rate_deg_per_mm:g} deg/mm"
     if rotation_limit_deg is not None:
         reason += f" and ±{rotation_limit_deg:g} deg accumulated rotation"
     return _blocking(cm, dead, dead, reason)
+
+
+def _corner_collision_note(cm: CostMap, junction: int) -> str | None:
+    """The pair that takes out most turn states of corner ``junction`` (None: no collision)."""
+    pairs = getattr(cm, "corner_collision_pair", None)
+    if pairs is None or junction >= len(pairs):
+        return None
+    hits = np.asarray(pairs)[junction]
+    hits = hits[hits >= 0]
+    if hits.size == 0:
+        return None
+    values, counts = np.unique(hits, return_counts=True)
+    return f"{cm.collision_label(int(values[np.argmax(counts)]))} collides in the turn"
 
 
 def find_blocking(

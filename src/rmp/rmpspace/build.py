@@ -7,7 +7,8 @@ end-effector weights and the process force (in the feed frame of the path, the s
 deviation δx = FK(q + δq) − FK(q) (Eq. 9) and its norm (Eq. 10). Validity layers: IK reachable,
 joint limits, wrist-singularity margin |A5| ≥ margin, and joint speed: the LIN from a state to
 the same tool rotation on the next row (δα held), at the programmed feed, turns no axis faster
-than its limit (the timing model of :mod:`rmp.resource.timing`).
+than its limit (the timing model of :mod:`rmp.resource.timing`); and collisions of the robot
+and the tool with the table, the fixtures and the workpiece (:mod:`rmp.rmpspace.collision`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.job.model import Job
+from rmp.job.scene import collision_scene
 from rmp.process import feed_frame, force_in_base
 from rmp.resource import (
     evaluate_tcp_poses,
@@ -28,6 +30,7 @@ from rmp.resource import (
     wrap_angle,
 )
 from rmp.resource.timing import lin_joint_speeds
+from rmp.rmpspace.collision import GridCollisions, collision_fields, corner_collisions
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.space import RmpSpace
 from rmp.settings import DEFAULT_CORNER_SPEED_DEG_S
@@ -46,12 +49,15 @@ WRIST_TURNS = [3, 5]
 @dataclass(frozen=True)
 class GridSpec:
     """Grid steps of the cost map: ``dk`` path units and ``dalpha_step_deg`` degrees; the wrist
-    margin and the orientation speed (``$VEL.ORI1/2``) of the joint-speed layer."""
+    margin and the orientation speed (``$VEL.ORI1/2``) of the joint-speed layer; the collision
+    layer (``collisions``) with ``clearance_mm`` (None: the cell's ``CollisionClearance``)."""
 
     dk: float = 1.0
     dalpha_step_deg: float = 1.0
     wrist_margin_deg: float = 5.0
     corner_speed_deg_s: float = DEFAULT_CORNER_SPEED_DEG_S
+    collisions: bool = True
+    clearance_mm: float | None = None
 
 
 def grid_axes(space: RmpSpace, grid: GridSpec, path=None) -> tuple[np.ndarray, np.ndarray]:
@@ -227,9 +233,12 @@ def _evaluate_grid(
     margin: float,
     ori_deg_s: float,
     on_progress: Callable[[int, int], None] | None = None,
+    on_block: Callable[..., None] | None = None,
 ) -> _MapLayers:
     """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a few rows at a time, and the
-    speed of the same-column steps between rows (the last row of a block is kept for the next)."""
+    speed of the same-column steps between rows (the last row of a block is kept for the next).
+    ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4) and joint
+    values (r1 - r0, n_a, 6) of every block."""
     n_k, n_a = len(k), len(dalpha)
     out = _MapLayers(
         np.empty((n_k, n_a)),
@@ -258,6 +267,8 @@ def _evaluate_grid(
         out.reach[r0:r1] = re.reshape(r1 - r0, n_a)
         out.limits[r0:r1] = li.reshape(r1 - r0, n_a)
         out.wrist[r0:r1] = wr.reshape(r1 - r0, n_a)
+        if on_block is not None:
+            on_block(r0, r1, T, q, out.limits[r0:r1])
         if on_progress is not None:
             on_progress(r1, n_k)
     return out
@@ -351,8 +362,10 @@ def build_costmap(
     k, dalpha = grid_axes(space, grid, grid_source or job.path)
     status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
+    scene = collision_scene(job, grid.clearance_mm) if grid.collisions else None
+    rows = GridCollisions(scene, (len(k), len(dalpha)), job.cell.end_effector.T_flange_tcp)
     layers = _evaluate_grid(
-        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress
+        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows
     )
 
     edge = np.asarray(space.product.edge_of(k), int)
@@ -362,11 +375,16 @@ def build_costmap(
     corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
         job, space, k, edge, junction_rows, grid.dalpha_step_deg, status, margin
     )
+    T_flange_tcp = job.cell.end_effector.T_flange_tcp
+    corner_pair = corner_collisions(
+        scene, space, T_flange_tcp, k[junction_rows], corner_alpha, status, corner_valid
+    )
+    collision_ok = rows.pair < 0
     return CostMap(
         k=k,
         dalpha_deg=dalpha,
         cost_mm=layers.cost,
-        valid=layers.limits & layers.wrist & speed_ok,
+        valid=layers.limits & layers.wrist & speed_ok & collision_ok,
         dx_mm=layers.dx,
         edge=edge,
         mm_per_k=lengths[edge] / float(space.product.l),
@@ -374,12 +392,14 @@ def build_costmap(
         corner_shift_deg=corner_shift,
         corner_alpha_deg=corner_alpha,
         corner_cost_mm=corner_cost,
-        corner_valid=corner_valid,
+        corner_valid=corner_valid & (corner_pair < 0),
         layers={
             "reachable": layers.reach,
             "joint_limits": layers.limits,
             "wrist": layers.wrist,
             "joint_speed": speed_ok,
+            **({} if scene is None else {"collision": layers.reach & collision_ok}),
         },
         status=status,
+        **collision_fields(scene, rows.pair, corner_pair),
     )

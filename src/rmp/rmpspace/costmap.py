@@ -46,6 +46,11 @@ class CostMap:
         The individual validity layers (``reachable``, ``joint_limits``, ``wrist``, ...).
     status : int
         The KUKA Status (arm configuration) the map was computed for.
+    collision_pair : ndarray of int, shape (n_k, n_a), optional
+        The first colliding pair of every state (-1: none); ``collision_labels[pair]`` names it
+        (``'spindle body vs fixture 'clamp_2''``). None when no collision layer was computed.
+    corner_collision_pair : ndarray of int, shape (n_j, n_c), optional
+        The same for the corner turns.
     """
 
     k: np.ndarray
@@ -62,6 +67,13 @@ class CostMap:
     corner_valid: np.ndarray
     layers: dict[str, np.ndarray] = field(default_factory=dict)
     status: int = 2
+    collision_pair: np.ndarray | None = None
+    corner_collision_pair: np.ndarray | None = None
+    collision_labels: tuple[str, ...] = ()
+
+    def collision_label(self, pair: int) -> str:
+        """The name of a colliding pair of :attr:`collision_pair`."""
+        return self.collision_labels[int(pair)]
 
     @property
     def n_k(self) -> int:

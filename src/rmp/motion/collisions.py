@@ -1,0 +1,150 @@
+"""Collisions along the whole motion: home → approach (PTP), every LIN of the program (plunge,
+path, corner turns, retract) and back home (PTP).
+
+Each move is sampled finely enough that no body point moves more than the clearance between
+two samples (at least :data:`MIN_STEP_MM`): a PTP is interpolated in joint space, as the
+controller does, with a step bounded by Σ ρ_i |Δq_i| (:func:`rmp.resource.collision.joint_reach`);
+a LIN in Cartesian space (position linear, orientation along the shortest rotation), solved by
+IK in the target's Status and then subdivided in joint space where the joints still move
+further than one step. The samples go through the collision test of the map
+(:func:`rmp.resource.collision.first_hits`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.errors import InfeasibleTaskError
+from rmp.job.model import Job
+from rmp.job.scene import collision_scene
+from rmp.resource import ik_for_status, invert_pose, status_turn
+from rmp.resource.collision import CollisionScene, first_hits, joint_reach
+from rmp.resource.rotations import rot_axis
+
+#: Smallest sampling step, mm (a zero clearance still samples the moves).
+MIN_STEP_MM = 1.0
+#: Most samples of one move.
+MAX_SAMPLES = 20_000
+
+
+@dataclass(frozen=True)
+class MoveHit:
+    """The first collision of a motion: ``move`` (index of the target moved to; -1 the move
+    home at the end), the colliding ``pair`` label and the ``fraction`` of the move."""
+
+    move: int
+    pair: str
+    fraction: float
+
+
+def _rotation_between(Ra: np.ndarray, Rb: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Rotations (S, 3, 3) a fraction ``s (S,)`` along the shortest rotation Ra → Rb."""
+    M = Ra.T @ Rb
+    angle = np.arccos(np.clip((np.trace(M) - 1.0) / 2.0, -1.0, 1.0))
+    axis = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
+    if angle < 1e-12 or np.linalg.norm(axis) < 1e-12:
+        return np.broadcast_to(Ra, (len(s), 3, 3)).copy()
+    return Ra @ rot_axis(axis / np.linalg.norm(axis), angle * s)
+
+
+def _joint_samples(qa, qb, rho, step) -> np.ndarray:
+    """Joint-space samples (S, 6) after ``qa`` up to and including ``qb``."""
+    n = int(np.clip(np.ceil(np.abs(qb - qa) @ rho / step), 1, MAX_SAMPLES))
+    s = np.arange(1, n + 1)[:, None] / n
+    return qa + s * (qb - qa)
+
+
+def _lin_samples(scene, T_tcp_flange, qa, qb, Ta, Tb, rho, step) -> np.ndarray:
+    """Samples (S, 6) of a LIN Ta → Tb (TCP frames) ending in joints ``qb``."""
+    reach = float(np.max(np.linalg.norm(scene.half, axis=1))) + 1000.0
+    turn = np.arccos(np.clip((np.trace(Ta[:3, :3].T @ Tb[:3, :3]) - 1.0) / 2.0, -1.0, 1.0))
+    cart = np.linalg.norm(Tb[:3, 3] - Ta[:3, 3]) + turn * reach
+    n = int(np.clip(np.ceil(max(cart, np.abs(qb - qa) @ rho) / step), 1, MAX_SAMPLES))
+    s = np.arange(1, n + 1) / n
+    T = np.zeros((n, 4, 4))
+    T[:, :3, :3] = _rotation_between(Ta[:3, :3], Tb[:3, :3], s)
+    T[:, :3, 3] = Ta[:3, 3] + s[:, None] * (Tb[:3, 3] - Ta[:3, 3])
+    T[:, 3, 3] = 1.0
+    status, _ = status_turn(scene.robot, qb)
+    q, ok = ik_for_status(scene.robot, T @ T_tcp_flange, int(status))
+    if not np.all(ok):
+        return _joint_samples(qa, qb, rho, step)
+    q = qa + s[:, None] * (qb - qa) + _wrap(q - (qa + s[:, None] * (qb - qa)))
+    chain = np.concatenate([qa[None], q])
+    parts = [_joint_samples(chain[i], chain[i + 1], rho, step) for i in range(n)]
+    return np.concatenate(parts)
+
+
+def _wrap(dq: np.ndarray) -> np.ndarray:
+    return (dq + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def move_samples(scene, T_flange_tcp, q_home, q, T_tcp, commands):
+    """Joint samples of home → targets → home: (S, 6) and the move of each sample (S,) (the
+    target index; ``len(q)`` for the move home at the end); ``commands (N,)`` "PTP"/"LIN"."""
+    rho = joint_reach(scene)
+    step = max(scene.clearance_mm, MIN_STEP_MM)
+    T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
+    out, moves = [], []
+    prev_q, prev_T = np.asarray(q_home, float), None
+    for i in range(len(q)):
+        if commands[i] == "LIN" and prev_T is not None:
+            part = _lin_samples(scene, T_tcp_flange, prev_q, q[i], prev_T, T_tcp[i], rho, step)
+        else:
+            part = _joint_samples(prev_q, q[i], rho, step)
+        out.append(part)
+        moves.append(np.full(len(part), i))
+        prev_q, prev_T = q[i], T_tcp[i]
+    home = _joint_samples(prev_q, np.asarray(q_home, float), rho, step)
+    out.append(home)
+    moves.append(np.full(len(home), len(q)))
+    return np.concatenate(out), np.concatenate(moves)
+
+
+def first_move_hit(scene: CollisionScene, T_flange_tcp, q_home, q, T_tcp, commands):
+    """The first collision along the moves (:class:`MoveHit`), None when all are clear."""
+    if scene.empty:
+        return None
+    samples, moves = move_samples(scene, T_flange_tcp, q_home, q, T_tcp, commands)
+    hits = first_hits(scene, samples)
+    bad = np.flatnonzero(hits >= 0)
+    if bad.size == 0:
+        return None
+    j = int(bad[0])
+    move = int(moves[j])
+    in_move = np.flatnonzero(moves == move)
+    fraction = (j - in_move[0] + 1) / len(in_move)
+    return MoveHit(move if move < len(q) else -1, scene.pair_label(hits[j]), float(fraction))
+
+
+def _where(motion, hit: MoveHit) -> str:
+    if hit.move < 0:
+        return "in the PTP move home at the end"
+    i = hit.move
+    kind = str(motion.kind[i])
+    if i == 0:
+        return f"in the PTP move from home to the first {kind} point"
+    where = f"in the {kind} move to point {i + 1}"
+    if np.isfinite(motion.k[i]):
+        where += f" (k {motion.k[i]:g}, edge {int(motion.edge[i]) + 1})"
+    return where
+
+
+def check_motion_collisions(job: Job, motion, clearance_mm: float | None = None) -> None:
+    """Raise InfeasibleTaskError naming the colliding pair, the move and where, when any move
+    of ``motion`` (a :class:`~rmp.motion.build.Motion`) from home and back collides."""
+    scene = collision_scene(job, clearance_mm)
+    kinds = np.asarray(motion.kind).astype(str)
+    commands = np.where(kinds == "approach", "PTP", "LIN")
+    T_flange_tcp = job.cell.end_effector.T_flange_tcp
+    hit = first_move_hit(
+        scene, T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
+    )
+    if hit is not None:
+        raise InfeasibleTaskError(
+            f"collision: {hit.pair} {_where(motion, hit)}; the cost map avoids collisions only "
+            "at its states (move the fixture, the home position or the approach height)",
+            job.path,
+        )

@@ -1,0 +1,251 @@
+"""The ``collision`` validity layer of the cost map: robot, spindle and holder against the
+table, the fixtures and the workpiece, coarse to fine over the (k, δα) grid.
+
+A state is tested only where it matters (reachable within the joint limits).
+
+* The tool's solids of revolution about the tool axis (spindle body, holder, cutter) stay where
+  they are when the tool turns about its axis: one exact test per row decides them.
+* The other bodies (robot envelopes, the bracket) need the link frames, taken first only at the
+  coarse states (every :data:`COARSE` -th row and column): there their AABBs keep a gap g to
+  every obstacle, and a state whose joints differ from its coarse anchor's by Δq moves no point
+  of them by more than Σ ρ_i |Δq_i| (:func:`rmp.resource.collision.joint_reach`), so it is
+  clear when that stays below g. The others go through the broad phase (exact AABBs,
+  :func:`rmp.resource.collision.broad_phase`): a state whose bounds meet no obstacle's is
+  clear. Among the rest the exact FCL test runs first on the coarse states; a fine state takes
+  the verdict of its coarse cell when all four corners were decided and agree, and is tested
+  itself otherwise. Then every state whose verdict differs from a neighbour's (the boundaries)
+  is tested, until no taken verdict borders a different one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rmp.resource import ik_for_status
+from rmp.resource.collision import (
+    CollisionScene,
+    aabb_gaps,
+    body_aabbs,
+    broad_phase,
+    joint_reach,
+    narrow_phase,
+    parent_frames,
+)
+from rmp.resource.rotations import invert_pose
+
+#: Stride of the coarse sub-grid (rows and columns).
+COARSE = 4
+#: No pair (a clear state).
+CLEAR = -1
+
+
+@dataclass(frozen=True)
+class CollisionLayer:
+    """``pair (n_k, n_a)``: the first colliding pair of every state (-1 clear or untested);
+    ``tested``: the number of exact tests run; ``labels`` name the pairs
+    (:meth:`CollisionScene.pair_label`)."""
+
+    pair: np.ndarray
+    tested: int
+    near: int = 0
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.pair < 0
+
+
+def _exact(scene, parents, cand, idx: np.ndarray) -> np.ndarray:
+    """Exact verdicts (pair or -1) of the near states ``idx``."""
+    return narrow_phase(scene, parents[idx], cand[idx])
+
+
+def _coarse_mask(shape, row_stride: int) -> np.ndarray:
+    n_r, n_c = shape
+    rows = np.zeros(n_r, bool)
+    rows[::row_stride] = True
+    rows[-1] = True
+    cols = np.zeros(n_c, bool)
+    cols[::COARSE] = True
+    cols[-1] = True
+    return rows[:, None] & cols[None, :]
+
+
+def _corner_indices(n: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """The coarse index below and above every fine index 0..n-1 (the last index is coarse)."""
+    i = np.arange(n)
+    lo = (i // stride) * stride
+    hi = np.minimum(lo + stride, n - 1)
+    return lo, hi
+
+
+def _inherit(pair, tested, shape, row_stride):
+    """Verdicts of untested states whose four coarse corners were tested and agree."""
+    r_lo, r_hi = _corner_indices(shape[0], row_stride)
+    c_lo, c_hi = _corner_indices(shape[1], COARSE)
+    corners = [pair[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
+    done = [tested[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
+    hit = [p >= 0 for p in corners]
+    agree = np.all(done, axis=0) & (np.all(hit, axis=0) | ~np.any(hit, axis=0))
+    return agree, corners[0]
+
+
+def _borders(hit: np.ndarray) -> np.ndarray:
+    """States whose verdict differs from a 4-neighbour's."""
+    out = np.zeros_like(hit)
+    dr = hit[1:] != hit[:-1]
+    dc = hit[:, 1:] != hit[:, :-1]
+    out[1:] |= dr
+    out[:-1] |= dr
+    out[:, 1:] |= dc
+    out[:, :-1] |= dc
+    return out
+
+
+def _anchors(shape, row_stride: int):
+    """The coarse anchor row (n_r,) and column (n_c,) of every state and the coarse mask."""
+    ar = (np.arange(shape[0]) // row_stride) * row_stride
+    ac = (np.arange(shape[1]) // COARSE) * COARSE
+    coarse = np.zeros(shape, bool)
+    coarse[np.ix_(np.unique(ar), np.unique(ac))] = True
+    return ar, ac, coarse
+
+
+def _anchored_clear(scene, q, check, row_stride, sel) -> np.ndarray:
+    """States whose bodies ``sel`` are clear by the anchor gap bound (module docstring)."""
+    if sel.size == 0:
+        return np.ones(check.shape, bool)
+    ar, ac, coarse = _anchors(check.shape, row_stride)
+    coarse &= check
+    parents = parent_frames(scene.robot, q[coarse])[:, scene.links[sel]]
+    gap = np.full(check.shape, -np.inf)
+    gap[coarse] = aabb_gaps(scene, *body_aabbs(scene, parents, sel), sel)
+    moved = np.abs(q - q[np.ix_(ar, ac)]) @ joint_reach(scene, sel)
+    with np.errstate(invalid="ignore"):
+        return check[np.ix_(ar, ac)] & (moved < gap[np.ix_(ar, ac)])
+
+
+def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
+    """The first colliding pair (n_r,) of the tool's solids of revolution ``sel`` on every row:
+    turning δα about the tool axis leaves them in place, so one exact test per row decides."""
+    out = np.full(check.shape[0], CLEAR, np.int64)
+    rows = np.flatnonzero(check.any(axis=1))
+    if sel.size == 0 or rows.size == 0:
+        return out
+    cols = np.argmax(check[rows], axis=1)
+    parents = np.zeros((rows.size, 8, 4, 4))
+    parents[:, 7] = np.asarray(T_flange, float)[rows, cols]
+    out[rows] = narrow_phase(scene, parents, broad_phase(scene, parents, sel))
+    return out
+
+
+def collision_layer(
+    scene: CollisionScene,
+    q: np.ndarray,
+    T_flange: np.ndarray,
+    check: np.ndarray,
+    row_stride: int = COARSE,
+) -> CollisionLayer:
+    """The first colliding pair of every state of a grid of joint values ``q (n_r, n_c, 6)``
+    with flange frames ``T_flange (n_r, n_c, 4, 4)``.
+
+    Only states with ``check (n_r, n_c)`` are judged (the others are returned clear);
+    ``row_stride`` is the coarse row step (1: rows are unrelated, e.g. separate corners).
+    """
+    shape = check.shape
+    pair = np.full(shape, CLEAR, np.int64)
+    if scene.empty or not check.any():
+        return CollisionLayer(pair, 0)
+    row_pair = _coaxial_pairs(scene, T_flange, check, np.flatnonzero(scene.coaxial))
+    others = np.flatnonzero(~scene.coaxial)
+    check = check & (row_pair < 0)[:, None]
+    layer = _other_pairs(scene, q, T_flange, check, row_stride, others)
+    pair = np.where((row_pair >= 0)[:, None], row_pair[:, None], layer.pair)
+    pair[~(check | (row_pair >= 0)[:, None])] = CLEAR
+    return CollisionLayer(pair, layer.tested + int(np.count_nonzero(row_pair >= 0)), layer.near)
+
+
+def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
+    """The layer of the bodies ``sel`` that turn with δα (robot envelopes, bracket): anchored
+    cull, broad phase, then the exact test coarse to fine (module docstring)."""
+    shape = check.shape
+    pair = np.full(shape, CLEAR, np.int64)
+    if sel.size == 0 or not check.any():
+        return CollisionLayer(pair, 0)
+    flat = np.flatnonzero(check & ~_anchored_clear(scene, q, check, row_stride, sel))
+    if flat.size == 0:
+        return CollisionLayer(pair, 0)
+    parents = parent_frames(scene.robot, q.reshape(-1, 6)[flat])
+    parents[:, 7] = np.asarray(T_flange, float).reshape(-1, 4, 4)[flat]
+    cand_flat = broad_phase(scene, parents, sel)
+    near = np.zeros(shape, bool)
+    near.flat[flat] = cand_flat.any(axis=(1, 2))
+    if not near.any():
+        return CollisionLayer(pair, 0, flat.size)
+    pos = np.full(shape[0] * shape[1], -1, np.int64)
+    pos[flat] = np.arange(flat.size)
+    tested = ~near  # far from every obstacle: clear for certain
+
+    def test(mask):
+        idx = np.flatnonzero(mask & ~tested)
+        pair.flat[idx] = _exact(scene, parents, cand_flat, pos[idx])
+        tested.flat[idx] = True
+        return idx.size
+
+    n = test(near & _coarse_mask(shape, row_stride))
+    agree, verdict = _inherit(pair, tested, shape, row_stride)
+    taken = near & ~tested & agree
+    pair[taken] = verdict[taken]
+    n += test(near & ~tested & ~taken)
+    while True:
+        todo = taken & _borders(pair >= 0)
+        if not todo.any():
+            break
+        taken &= ~todo
+        tested &= ~todo
+        n += test(todo)
+    return CollisionLayer(pair, n, flat.size)
+
+
+class GridCollisions:
+    """The collision layer of a cost map, filled block by block as the map's rows are solved
+    (the ``on_block`` callback of the map builder): ``pair (n_k, n_a)``, -1 clear."""
+
+    def __init__(self, scene: CollisionScene | None, shape: tuple[int, int], T_flange_tcp):
+        self.scene = scene
+        self.pair = np.full(shape, CLEAR, np.int64)
+        self.tested = 0
+        self.T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
+
+    def __call__(self, r0: int, r1: int, T: np.ndarray, q: np.ndarray, in_limits) -> None:
+        """Judge map rows r0..r1: TCP frames ``T (r, n_a, 4, 4)``, joints ``q (r, n_a, 6)``."""
+        if self.scene is None:
+            return
+        T_flange = T @ self.T_tcp_flange
+        layer = collision_layer(self.scene, q, T_flange, np.asarray(in_limits, bool))
+        self.pair[r0:r1] = layer.pair
+        self.tested += layer.tested
+
+
+def corner_collisions(
+    scene: CollisionScene | None, space, T_flange_tcp, k_junction, corner_alpha, status, check
+) -> np.ndarray:
+    """First colliding pair (n_j, n_c) of the in-place corner turns at ``k_junction (n_j,)``
+    and tool rotations ``corner_alpha (n_c,)`` (frame of the ending edge), for the states with
+    ``check (n_j, n_c)``; the joint values are the Status ``status`` IK solution."""
+    check = np.asarray(check, bool)
+    if scene is None or not check.any():
+        return np.full(check.shape, CLEAR, np.int64)
+    T = space.grid_transform(np.asarray(k_junction, float), np.asarray(corner_alpha, float))
+    T_flange = T @ invert_pose(np.asarray(T_flange_tcp, float))
+    q, ok = ik_for_status(scene.robot, T_flange, status)
+    return collision_layer(scene, np.nan_to_num(q), T_flange, check & ok, row_stride=1).pair
+
+
+def collision_fields(scene: CollisionScene | None, pair, corner_pair) -> dict:
+    """The collision entries of a :class:`CostMap` (none without a scene)."""
+    if scene is None:
+        return {}
+    labels = tuple(scene.pair_label(i) for i in range(scene.allowed.size))
+    return dict(collision_pair=pair, corner_collision_pair=corner_pair, collision_labels=labels)
