@@ -15,6 +15,9 @@ Parts (mm, in the part's own frame):
 * ``inclined_pocket/wedge.stl`` — 6061-T6 wedge 160 x 120, 40 mm high at x = −80 and 100 mm at
   x = +80 (top face inclined atan(60/160) = 20.56°), with an 80 x 60 mm, 1 mm deep pocket in
   the inclined face.
+* ``clamped_plate/plate.stl`` — aluminium plate 220 x 180 x 20 with a 100 x 60 mm, 1 mm deep
+  rectangular pocket; the job clamps it with a strap clamp beside the pocket (a box fixture of
+  the job, not part of the mesh).
 """
 
 from __future__ import annotations
@@ -161,6 +164,9 @@ def parts() -> dict[str, trimesh.Trimesh]:
         ),
         "inclined_pocket/wedge.stl": prism_with_feature(
             rectangle(160, 120), 60.0 / 160.0, 70.0, rectangle(80, 60), -1.0
+        ),
+        "clamped_plate/plate.stl": prism_with_feature(
+            rectangle(220, 180), 0.0, 20.0, rectangle(100, 60), -1.0
         ),
     }
 

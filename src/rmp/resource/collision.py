@@ -191,13 +191,13 @@ def body_aabbs(scene: CollisionScene, parents: np.ndarray, sel) -> tuple[np.ndar
 
 
 def aabb_gaps(scene: CollisionScene, lo: np.ndarray, hi: np.ndarray, sel) -> np.ndarray:
-    """Least distance (N,) between the AABBs ``lo, hi (N, B', 3)`` of bodies ``sel`` and the
-    obstacles' AABBs over the tested pairs (0 where they overlap), mm."""
+    """Least distance (N, B') between the AABBs ``lo, hi (N, B', 3)`` of bodies ``sel`` and
+    the obstacles' AABBs they are tested against (0 where they overlap), mm."""
     d = np.maximum(scene.lo[None, None] - hi[:, :, None], lo[:, :, None] - scene.hi[None, None])
     d = np.maximum(d, 0.0)  # (N, B', M, 3)
     gap = np.sqrt(np.sum(d * d, axis=-1))
     allowed = scene.allowed[np.asarray(sel, int)][None]
-    return np.min(np.where(allowed, gap, np.inf), axis=(1, 2), initial=np.inf)
+    return np.min(np.where(allowed, gap, np.inf), axis=2, initial=np.inf)
 
 
 def broad_phase(scene: CollisionScene, parents: np.ndarray, sel=None) -> np.ndarray:

@@ -56,11 +56,6 @@ class CollisionLayer:
         return self.pair < 0
 
 
-def _exact(scene, parents, cand, idx: np.ndarray) -> np.ndarray:
-    """Exact verdicts (pair or -1) of the near states ``idx``."""
-    return narrow_phase(scene, parents[idx], cand[idx])
-
-
 def _coarse_mask(shape, row_stride: int) -> np.ndarray:
     n_r, n_c = shape
     rows = np.zeros(n_r, bool)
@@ -112,18 +107,20 @@ def _anchors(shape, row_stride: int):
     return ar, ac, coarse
 
 
-def _anchored_clear(scene, q, check, row_stride, sel) -> np.ndarray:
-    """States whose bodies ``sel`` are clear by the anchor gap bound (module docstring)."""
-    if sel.size == 0:
-        return np.ones(check.shape, bool)
+def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
+    """(n_r, n_c, B') bool: body ``sel[b]`` may be near an obstacle at the state (the anchor
+    gap bound of the module docstring cannot clear it)."""
     ar, ac, coarse = _anchors(check.shape, row_stride)
     coarse &= check
-    parents = parent_frames(scene.robot, q[coarse])[:, scene.links[sel]]
-    gap = np.full(check.shape, -np.inf)
-    gap[coarse] = aabb_gaps(scene, *body_aabbs(scene, parents, sel), sel)
-    moved = np.abs(q - q[np.ix_(ar, ac)]) @ joint_reach(scene, sel)
+    parents = parent_frames(scene.robot, q[coarse])
+    parents[:, 7] = np.asarray(T_flange, float)[coarse]
+    gap = np.full(check.shape + (sel.size,), -np.inf)
+    gap[coarse] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
+    rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
+    moved = np.abs(q - q[np.ix_(ar, ac)]) @ rho.T  # (n_r, n_c, B')
     with np.errstate(invalid="ignore"):
-        return check[np.ix_(ar, ac)] & (moved < gap[np.ix_(ar, ac)])
+        clear = check[np.ix_(ar, ac)][..., None] & (moved < gap[np.ix_(ar, ac)])
+    return check[..., None] & ~clear
 
 
 def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
@@ -168,28 +165,28 @@ def collision_layer(
 
 def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
     """The layer of the bodies ``sel`` that turn with δα (robot envelopes, bracket): anchored
-    cull, broad phase, then the exact test coarse to fine (module docstring)."""
+    cull, then the exact test coarse to fine (module docstring)."""
     shape = check.shape
     pair = np.full(shape, CLEAR, np.int64)
     if sel.size == 0 or not check.any():
         return CollisionLayer(pair, 0)
-    flat = np.flatnonzero(check & ~_anchored_clear(scene, q, check, row_stride, sel))
-    if flat.size == 0:
-        return CollisionLayer(pair, 0)
-    parents = parent_frames(scene.robot, q.reshape(-1, 6)[flat])
-    parents[:, 7] = np.asarray(T_flange, float).reshape(-1, 4, 4)[flat]
-    cand_flat = broad_phase(scene, parents, sel)
-    near = np.zeros(shape, bool)
-    near.flat[flat] = cand_flat.any(axis=(1, 2))
+    body_near = _anchored_near(scene, q, T_flange, check, row_stride, sel)
+    near = body_near.any(axis=-1)
     if not near.any():
-        return CollisionLayer(pair, 0, flat.size)
-    pos = np.full(shape[0] * shape[1], -1, np.int64)
-    pos[flat] = np.arange(flat.size)
+        return CollisionLayer(pair, 0)
     tested = ~near  # far from every obstacle: clear for certain
+    q_flat = q.reshape(-1, 6)
+    T_flat = np.asarray(T_flange, float).reshape(-1, 4, 4)
 
     def test(mask):
         idx = np.flatnonzero(mask & ~tested)
-        pair.flat[idx] = _exact(scene, parents, cand_flat, pos[idx])
+        if idx.size:
+            parents = parent_frames(scene.robot, q_flat[idx])
+            parents[:, 7] = T_flat[idx]
+            cand = np.zeros((idx.size, len(scene.bodies), len(scene.obstacles)), bool)
+            cand[:, sel] = body_near.reshape(-1, sel.size)[idx][..., None]
+            cand &= broad_phase(scene, parents, sel) & scene.allowed[None]
+            pair.flat[idx] = narrow_phase(scene, parents, cand)
         tested.flat[idx] = True
         return idx.size
 
@@ -205,7 +202,7 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
         taken &= ~todo
         tested &= ~todo
         n += test(todo)
-    return CollisionLayer(pair, n, flat.size)
+    return CollisionLayer(pair, n, int(near.sum()))
 
 
 class GridCollisions:
