@@ -15,6 +15,12 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 
 #: job -> file -> SHA-256 of the bytes ``rmp plan jobs/<job>/job.aml --no-plots`` writes.
 PINS = {
+    "clamped_plate": {
+        "clamped_plate.src": "3753c276a3c08cc4b9184002e4b7cf468b14c129651796dbbecec1991169bf06",
+        "clamped_plate.dat": "9a868961c919ed0dac47afa06cfd4758b48f2ea1e370cbc45b5ba7ab6af01077",
+        "path.csv": "4dd4fc67ab53aa2f53cad7345339517218a86c6e07262be53ee58b88b52b33d7",
+        "costmap.csv": "7a1c1092619013569fbde3460fc50a0555f368b3f13d48587d56b7d871db5ae9",
+    },
     "hex_boss": {
         "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
         "hex_boss.dat": "a1c9a6e6400a4de73a0768aeb0ce37ce30ac115c9e490075510866e8195f6f79",

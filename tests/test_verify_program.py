@@ -173,7 +173,7 @@ def test_pristine_program_passes(program, square_job, tmp_path):
     names = [c.name for c in report.checks]
     assert names == ["setup", "base frame", "load data", "reachable", "turn", "joint limits",
                      "path position", "tool axis", "path coverage", "status", "joint speed",
-                     "spindle", "spindle speed"]  # fmt: skip
+                     "spindle", "spindle speed", "collisions"]  # fmt: skip
     assert report.check("path position").worst < 1e-3  # formatting precision only
     assert report.check("tool axis").worst < 1e-4
     # the read-back joints equal the planned ones (Turn resolved to the executed values)
@@ -358,7 +358,7 @@ def test_cli_exit_codes(program, square_job, tmp_path, monkeypatch, capsys):
     src = _write(program, tmp_path)
     assert main(["verify", str(src), "--job", "square.aml"]) == 0
     out = capsys.readouterr().out
-    assert "verify: all 13 checks passed" in out
+    assert "verify: all 14 checks passed" in out
     _edit_point(src.with_suffix(".dat"), _mid_edge_point(program),
                 lambda c: c.update(Z=f"{float(c['Z']) + 0.05:.4f}"))  # fmt: skip
     assert main(["verify", str(src), "--job", "square.aml"]) == 3

@@ -23,6 +23,7 @@ import numpy as np
 from rmp import __version__, planning
 from rmp.errors import InfeasibleTaskError, naming
 from rmp.job import Job, load_job
+from rmp.job.scene import collision_scene
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
 from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
 from rmp.motion.collisions import check_motion_collisions
@@ -45,7 +46,11 @@ from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 
 #: The files every run writes besides the KRL program (for removing outputs of earlier runs).
-FIXED_FILES = ("costmap.csv", "path.csv", "summary.json", "costmap.png", "deviation.png")
+FIXED_FILES = (
+    "costmap.csv", "path.csv", "summary.json", "costmap.png", "deviation.png", "scene.glb",
+)  # fmt: skip
+#: Most motion points whose clearance the scene measures to find the closest pose.
+SCENE_CLEARANCE_SAMPLES = 60
 
 
 class NoProgress:
@@ -239,6 +244,29 @@ def _write_plots(tmp, job, settings, costmap, plans, program, loads, before, com
     )  # fmt: skip
 
 
+def _write_scene(tmp, job, settings, program, before) -> None:
+    """``scene.glb``: the cell, the path by deviation and the bodies at start, middle, end and
+    the pose of least clearance."""
+    from rmp.output.scene import build_scene, write_scene
+    from rmp.resource.collision import clearances
+
+    collision = collision_scene(job, settings.collision_clearance_mm)
+    cut = np.flatnonzero(is_kind(program.kind, CUTTING))
+    on_path = is_kind(program.kind, ON_PATH)
+    q = np.asarray(program.q, float)
+    poses = {
+        "robot@start": q[cut[0]],
+        "robot@middle": q[cut[len(cut) // 2]],
+        "robot@end": q[cut[-1]],
+    }
+    every = np.unique(np.linspace(0, len(q) - 1, min(len(q), SCENE_CLEARANCE_SAMPLES)).astype(int))
+    poses["robot@closest"] = q[every[int(np.argmin(clearances(collision, q[every])))]]
+    path = np.asarray(program.T_base_tcp, float)[on_path, :3, 3]
+    deviation = np.linalg.norm(np.asarray(before.dx_mm, float)[on_path], axis=1)
+    scene = build_scene(collision, job.cell.T_world_base, poses, path, deviation)
+    write_scene(tmp / "scene.glb", scene)
+
+
 def _deviation_block(job: Job, program: RobotProgram, loads: PathLoads) -> dict:
     """The deviation along the program's cutting points split by cause (summary ``deviation``)."""
 
@@ -351,7 +379,8 @@ def write_outputs(
         files += ["costmap.csv", "path.csv"]
         if settings.plots:
             _write_plots(tmp, job, settings, costmap, plans, program, loads, before, compensated)
-            files += ["costmap.png", "deviation.png"]
+            _write_scene(tmp, job, settings, program, before)
+            files += ["costmap.png", "deviation.png", "scene.glb"]
         files.append("summary.json")
         summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)
         write_summary(tmp / "summary.json", summary)

@@ -128,3 +128,12 @@ ANOUT_STEP = 1e-6
 SPINDLE_CALL_STEP_RPM = 0.1
 #: Header load data equal the tool file's within this (kg, mm, deg, kg·m²): 4-5 decimals.
 HEADER_LOAD_TOL = 1e-3
+
+# --- Collisions (rmp.resource.collision, rmp.motion.collisions) -------------------------------
+#: A tool solid is a solid of revolution about the tool axis (δα does not move it) when its axis
+#: is parallel to the tool axis within this (1 − |cos|) and its centre on it within
+#: COAXIAL_OFFSET_TOL_MM.
+COAXIAL_COS_TOL = 1e-9
+COAXIAL_OFFSET_TOL_MM = 1e-6
+#: A rotation smaller than this (rad) between two LIN targets is none (no axis to slerp about).
+ZERO_ROTATION_RAD = 1e-12

@@ -22,6 +22,7 @@ from rmp.job.scene import collision_scene
 from rmp.resource import ik_for_status, invert_pose, status_turn
 from rmp.resource.collision import CollisionScene, first_hits, joint_reach
 from rmp.resource.rotations import rot_axis
+from rmp.tolerances import ZERO_ROTATION_RAD
 
 #: Smallest sampling step, mm (a zero clearance still samples the moves).
 MIN_STEP_MM = 1.0
@@ -44,7 +45,7 @@ def _rotation_between(Ra: np.ndarray, Rb: np.ndarray, s: np.ndarray) -> np.ndarr
     M = Ra.T @ Rb
     angle = np.arccos(np.clip((np.trace(M) - 1.0) / 2.0, -1.0, 1.0))
     axis = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-    if angle < 1e-12 or np.linalg.norm(axis) < 1e-12:
+    if angle < ZERO_ROTATION_RAD or np.linalg.norm(axis) < ZERO_ROTATION_RAD:
         return np.broadcast_to(Ra, (len(s), 3, 3)).copy()
     return Ra @ rot_axis(axis / np.linalg.norm(axis), angle * s)
 

@@ -147,6 +147,14 @@ def _save(fig, path) -> Path:
     return out
 
 
+def _collision_states(costmap) -> np.ndarray:
+    """States (n_k, n_a) the robot reaches that a collision makes invalid."""
+    layers = getattr(costmap, "layers", {}) or {}
+    if "collision" not in layers:
+        return np.zeros(np.shape(costmap.valid), bool)
+    return np.asarray(layers["reachable"], bool) & ~np.asarray(layers["collision"], bool)
+
+
 def costmap_figure(
     costmap,
     plan_k,
@@ -158,7 +166,8 @@ def costmap_figure(
 ) -> Path:
     """The figure of ``costmap.png``: the state cost over k × δα, planned and baseline paths.
 
-    Invalid states (unreachable, joint limits, wrist ...) are grey and hatched; the edge junctions
+    Invalid states (unreachable, joint limits, wrist ...) are grey and hatched (``///``; cross-
+    hatched ``xx`` where a collision takes them out); the edge junctions
     are dashed vertical lines with the edge names above; the colour bar is the TCP deviation in
     mm (Eq. 10). δα of each path point is in the frame of its own edge, as on the map.
 
@@ -189,11 +198,13 @@ def costmap_figure(
         masked.T, origin="lower", extent=extent, aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
         interpolation="nearest", zorder=1,
     )  # fmt: skip
-    if np.any(~valid):
-        ax.contourf(
-            k, a, (~valid).T.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"],
-            zorder=2,
-        )  # fmt: skip
+    collides = _collision_states(costmap)
+    for mask, hatch in ((~valid & ~collides, "///"), (collides, "xx")):
+        if np.any(mask):
+            ax.contourf(
+                k, a, mask.T.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch],
+                zorder=2,
+            )  # fmt: skip
     breaks = _junction_k(costmap)
     handles = []
     outline = [patheffects.withStroke(linewidth=4.0, foreground="black")]
@@ -210,8 +221,10 @@ def costmap_figure(
         path_effects=[patheffects.withStroke(linewidth=4.2, foreground="white")],
     )  # fmt: skip
     handles.append(hp)
-    if np.any(~valid):
+    if np.any(~valid & ~collides):
         handles.append(Patch(facecolor="#c8c8c8", hatch="///", edgecolor="0.3", label="invalid"))
+    if np.any(collides):
+        handles.append(Patch(facecolor="#c8c8c8", hatch="xx", edgecolor="0.3", label="collision"))
     labels = _edge_decorations(ax, costmap, edge_labels)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])

@@ -12,7 +12,7 @@ import numpy as np
 
 from rmp.errors import InfeasibleTaskError
 from rmp.planning.grid import DPSpec, run_dp
-from rmp.planning.problem import Problem, edge_label, prepare, start_goal
+from rmp.planning.problem import Problem, collision_note, edge_label, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
 
 
@@ -47,20 +47,6 @@ def _blocking(cm: CostMap, first: int, last: int, reason: str) -> Blocking:
     if note is not None:
         reason = f"{reason}: {note}"
     return Blocking(first, last, float(k[first]), float(k[last]), int(cm.edge[first]), reason)
-
-
-def collision_note(cm: CostMap, first: int, last: int) -> str | None:
-    """``'<body> vs <obstacle> collides'`` for the pair that takes out most states of rows
-    ``first..last`` (None when no collision does)."""
-    pairs = getattr(cm, "collision_pair", None)
-    if pairs is None:
-        return None
-    band = np.asarray(pairs)[first : last + 1]
-    band = band[band >= 0]
-    if band.size == 0:
-        return None
-    values, counts = np.unique(band, return_counts=True)
-    return f"{cm.collision_label(int(values[np.argmax(counts)]))} collides"
 
 
 def blocking_of(

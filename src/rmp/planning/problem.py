@@ -282,6 +282,32 @@ def edge_label(costmap: CostMap, row: int) -> str:
     return f"edge {int(np.asarray(costmap.edge)[row]) + 1}"
 
 
+def collision_note(cm: CostMap, first: int, last: int, extent: bool = False) -> str | None:
+    """``'<body> vs <obstacle> collides'`` for the pair that takes out most states of rows
+    ``first..last`` (None when no collision does); with ``extent`` also the k range of the
+    rows around them that pair hits."""
+    pairs = getattr(cm, "collision_pair", None)
+    if pairs is None:
+        return None
+    pairs = np.asarray(pairs)
+    band = pairs[first : last + 1]
+    band = band[band >= 0]
+    if band.size == 0:
+        return None
+    values, counts = np.unique(band, return_counts=True)
+    pair = int(values[np.argmax(counts)])
+    note = f"{cm.collision_label(pair)} collides"
+    if extent:
+        rows = np.any(pairs == pair, axis=1)
+        lo, hi = first, last
+        while lo > 0 and rows[lo - 1]:
+            lo -= 1
+        while hi + 1 < len(rows) and rows[hi + 1]:
+            hi += 1
+        note += f" at k {float(cm.k[lo]):g}-{float(cm.k[hi]):g}"
+    return note
+
+
 def start_goal(costmap: CostMap) -> tuple[int, int]:
     """Columns of RMP_ini and RMP_goal, Eq. 15: the valid minimum-cost δα at k = 0 and k = k_max.
 
@@ -293,9 +319,10 @@ def start_goal(costmap: CostMap) -> tuple[int, int]:
     for row, name in ((0, "start"), (costmap.n_k - 1, "goal")):
         ok = valid[row]
         if not ok.any():
+            note = collision_note(costmap, row, row, extent=True)
             raise InfeasibleTaskError(
                 f"no valid tool rotation at the {name} (k {float(costmap.k[row]):g}, "
-                f"{edge_label(costmap, row)})"
+                f"{edge_label(costmap, row)})" + ("" if note is None else f": {note}")
             )
         out.append(int(np.argmin(np.where(ok, cost[row], np.inf))))
     return out[0], out[1]

@@ -20,6 +20,7 @@ import numpy as np
 from rmp.resource.chain import link_frames
 from rmp.resource.robot import Robot
 from rmp.resource.solids import Solid, world_aabbs
+from rmp.tolerances import COAXIAL_COS_TOL, COAXIAL_OFFSET_TOL_MM
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,7 +111,8 @@ class CollisionScene:
         axis, origin = self.T_flange_tcp[:3, 2], self.T_flange_tcp[:3, 3]
         offset = b.T_parent_solid[:3, 3] - origin
         off_axis = np.linalg.norm(offset - (offset @ axis) * axis)
-        return bool(abs(b.T_parent_solid[:3, 2] @ axis) > 1 - 1e-9 and off_axis < 1e-6)
+        parallel = abs(b.T_parent_solid[:3, 2] @ axis) > 1.0 - COAXIAL_COS_TOL
+        return bool(parallel and off_axis < COAXIAL_OFFSET_TOL_MM)
 
     @property
     def links(self) -> np.ndarray:
@@ -246,3 +248,24 @@ def first_hits(scene: CollisionScene, q: np.ndarray, T_base_flange=None) -> np.n
     if T_base_flange is not None:
         parents[:, 7] = T_base_flange
     return narrow_phase(scene, parents, broad_phase(scene, parents))
+
+
+def clearances(scene: CollisionScene, q: np.ndarray) -> np.ndarray:
+    """The least distance (N,) of the (not grown) bodies to the obstacles over the tested pairs
+    at joint values ``q (N, 6)``, mm (FCL distance; 0 where they touch or overlap)."""
+    import fcl
+
+    out = np.full(len(q), np.inf)
+    if scene.empty:
+        return out
+    parents = parent_frames(scene.robot, q)
+    obst = [_fcl_object(o.solid, o.solid.T_parent_solid) for o in scene.obstacles]
+    for b, body in enumerate(scene.bodies):
+        obj = _fcl_object(body, np.eye(4))
+        for n in range(len(q)):
+            T = parents[n, body.link] @ body.T_parent_solid
+            obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+            for m in np.flatnonzero(scene.allowed[b]):
+                d = fcl.distance(obj, obst[m], fcl.DistanceRequest(), fcl.DistanceResult())
+                out[n] = min(out[n], max(float(d), 0.0))
+    return out

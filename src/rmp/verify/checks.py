@@ -18,7 +18,10 @@
   robot's maxima: time = max(distance / $VEL.CP, swivel / $VEL.ORI1, rotation / $VEL.ORI2);
 * spindle — the spindle output on for every cutting motion, with the dwell waited before;
 * spindle speed — the speed the program sets before cutting (``$ANOUT[n]`` × the spindle's
-  maximum, or the argument of the cell's subprogram) is the process XML's.
+  maximum, or the argument of the cell's subprogram) is the process XML's;
+* collisions — no robot envelope, tool solid or the cutter comes closer than the clearance to
+  the table, a fixture or (except the cutter) the workpiece along any motion, PTPs sampled in
+  joint space and LINs in Cartesian space (:mod:`rmp.motion.collisions`).
 
 Approach, retract and home motions are exempt from the path checks, not from the others.
 """
@@ -30,8 +33,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.job.model import Job
+from rmp.job.scene import collision_scene
 from rmp.krl import grammar
 from rmp.krl.reader import KrlMotion, KrlProgram
+from rmp.motion.collisions import first_move_hit
 from rmp.motion.kinds import CUTTING
 from rmp.motion.timing import lin_joint_speeds
 from rmp.resource import abc_from_matrix, pose_from_xyzabc
@@ -436,6 +441,29 @@ def check_spindle_speed(ctx: VerifyContext) -> Check:
     return Check("spindle speed", not bad, text, worst, "1/min")
 
 
+def check_collisions(ctx: VerifyContext) -> Check:
+    """No collision along the motions, in execution order from the first target."""
+    job, t = ctx.job, ctx.targets
+    solved = np.flatnonzero(t.solved)
+    clearance = job.settings.get("collision_clearance_mm")
+    clearance = job.cell.clearance_mm if clearance is None else float(clearance)
+    scene = collision_scene(job, clearance)
+    if solved.size == 0:
+        return Check("collisions", False, "no solved targets", None, "")
+    commands = np.array([ctx.motions[i].command for i in solved])
+    q, T = t.q[solved], t.T_tcp[solved]
+    T_flange_tcp = job.cell.end_effector.T_flange_tcp
+    hit = first_move_hit(scene, T_flange_tcp, q[0], q[1:], T[1:], commands[1:])
+    if hit is None:
+        names = ", ".join(o.label for o in scene.obstacles) or "no obstacles"
+        return Check(
+            "collisions", True, f"every motion clear by {clearance:g} mm of {names}", 0.0, ""
+        )
+    i = solved[hit.move + 1] if hit.move >= 0 else solved[0]
+    where = _where(ctx.motions[i]) if hit.move >= 0 else "the return to the first target"
+    return Check("collisions", False, f"{hit.pair} in the motion to {where}", 1.0, "")
+
+
 #: The checks in report order.
 CHECKS = (
     check_setup,
@@ -451,4 +479,5 @@ CHECKS = (
     check_joint_speed,
     check_spindle,
     check_spindle_speed,
+    check_collisions,
 )
