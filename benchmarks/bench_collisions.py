@@ -34,13 +34,16 @@ def _grid(job) -> GridSpec:
     )
 
 
-def _median_seconds(job, space, grid, status, repeat: int) -> float:
-    times = []
+def _median_seconds(job, space, grid, status, repeat: int) -> tuple[float, float]:
+    """Median seconds of the map without and with the layer, the runs interleaved (so a busy
+    machine slows both alike)."""
+    times = {False: [], True: []}
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        build_costmap(job, space, grid, status=status)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        for on in (False, True):
+            t0 = time.perf_counter()
+            build_costmap(job, space, replace(grid, collisions=on), status=status)
+            times[on].append(time.perf_counter() - t0)
+    return statistics.median(times[False]), statistics.median(times[True])
 
 
 def _counts(job, space, grid, status) -> tuple[int, int, int]:
@@ -77,8 +80,7 @@ def main() -> None:
         space = RmpSpace.from_job(job)
         grid = _grid(job)
         status = build_costmap(job, space, grid).status  # warm-up, and fixes the Status
-        off = _median_seconds(job, space, replace(grid, collisions=False), status, args.repeat)
-        on = _median_seconds(job, space, grid, status, args.repeat)
+        off, on = _median_seconds(job, space, grid, status, args.repeat)
         judged, tested, colliding = _counts(job, space, grid, status)
         states = int(np.prod(build_costmap(job, space, grid, status=status).cost_mm.shape))
         print(
