@@ -41,7 +41,7 @@ def test_outputs_are_complete_consistent_and_verify(planned_job, tmp_path):
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted(summary["files"]) == sorted([
         "paper_square.src", "paper_square.dat", "costmap.csv", "path.csv", "summary.json",
-        "costmap.png", "deviation.png",
+        "costmap.png", "deviation.png", "scene.glb",
     ])  # fmt: skip
     doc = json.loads((out / "summary.json").read_text())
     assert doc == summary and validate_summary(doc) == []

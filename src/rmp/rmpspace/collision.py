@@ -155,12 +155,12 @@ def collision_layer(
     if scene.empty or not check.any():
         return CollisionLayer(pair, 0)
     row_pair = _coaxial_pairs(scene, T_flange, check, np.flatnonzero(scene.coaxial))
+    row_hit = (row_pair >= 0)[:, None]
     others = np.flatnonzero(~scene.coaxial)
-    check = check & (row_pair < 0)[:, None]
-    layer = _other_pairs(scene, q, T_flange, check, row_stride, others)
-    pair = np.where((row_pair >= 0)[:, None], row_pair[:, None], layer.pair)
-    pair[~(check | (row_pair >= 0)[:, None])] = CLEAR
-    return CollisionLayer(pair, layer.tested + int(np.count_nonzero(row_pair >= 0)), layer.near)
+    layer = _other_pairs(scene, q, T_flange, check & ~row_hit, row_stride, others)
+    pair = np.where(row_hit, row_pair[:, None], layer.pair)
+    pair[~check] = CLEAR
+    return CollisionLayer(pair, layer.tested + int(np.count_nonzero(row_hit)), layer.near)
 
 
 def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
