@@ -18,6 +18,9 @@ Parts (mm, in the part's own frame):
 * ``multipass_slot/bar.stl`` — C45 bar 120 x 60 x 30 with a straight slot 8 mm wide and 6 mm
   deep along x through its whole length (floor at z = 24, walls at y = ±4), milled in three
   passes of 2 mm by a D8 slot drill on the centre line y = 0.
+* ``clamped_plate/plate.stl`` — aluminium plate 220 x 180 x 20 with a 100 x 60 mm, 1 mm deep
+  rectangular pocket; the job clamps it with a strap clamp beside the pocket (a box fixture of
+  the job, not part of the mesh).
 """
 
 from __future__ import annotations
@@ -189,6 +192,9 @@ def parts() -> dict[str, trimesh.Trimesh]:
             rectangle(160, 120), 60.0 / 160.0, 70.0, rectangle(80, 60), -1.0
         ),
         "multipass_slot/bar.stl": through_slot(120.0, 60.0, 30.0, 8.0, 6.0),
+        "clamped_plate/plate.stl": prism_with_feature(
+            rectangle(220, 180), 0.0, 20.0, rectangle(100, 60), -1.0
+        ),
     }
 
 

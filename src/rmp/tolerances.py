@@ -147,3 +147,12 @@ GOUGE_SAMPLE_MM = 0.5
 #: Material within this (mm) of the cutter's surface or of the planned a_p × a_e strip is no
 #: gouge: the cutter touches the finished faces it runs along.
 GOUGE_TOL_MM = 0.05
+
+# --- Collisions (rmp.resource.collision, rmp.motion.collisions) -------------------------------
+#: A tool solid is a solid of revolution about the tool axis (δα does not move it) when its axis
+#: is parallel to the tool axis within this (1 − |cos|) and its centre on it within
+#: COAXIAL_OFFSET_TOL_MM.
+COAXIAL_COS_TOL = 1e-9
+COAXIAL_OFFSET_TOL_MM = 1e-6
+#: A rotation smaller than this (rad) between two LIN targets is none (no axis to slerp about).
+ZERO_ROTATION_RAD = 1e-12
