@@ -118,11 +118,12 @@ def test_flutes_shorter_than_a_p_make_the_shank_cut(cli, tmp_path):
 
 
 def _deep_pocket_job(tmp_path: Path, **cutter) -> Path:
-    """A 30 mm deep 86 × 86 mm pocket (floor z 59) whose wall AB is finished by a contour pass
+    """A 20 mm deep 86 × 86 mm pocket (floor z 59; the tool holder, 26 mm above the tip, stays
+    6 mm above it, clear by more than the cell's collision clearance) whose wall AB is finished by a contour pass
     (hex_boss's process: a_p 5, a_e 0.5, centre 4 mm off the wall) along 78 mm of its floor
     edge, with the cell's cutter given the lengths ``cutter``."""
     ex = _make_examples()
-    block = ex.prism_with_feature(ex.rectangle(160, 160), 0.0, 89.0, ex.rectangle(86, 86), -30.0)
+    block = ex.prism_with_feature(ex.rectangle(160, 160), 0.0, 79.0, ex.rectangle(86, 86), -20.0)
     edits = [_cutter_edit(**cutter)] if cutter else []
     job = _make_job(tmp_path, "paper_square", edits)
     text = job.read_text()
@@ -138,7 +139,7 @@ def _deep_pocket_job(tmp_path: Path, **cutter) -> Path:
 
 
 def test_deep_pocket_wall_with_a_wide_shank_is_a_gouge(cli, tmp_path):
-    """Flutes 10 mm, shank 10 mm wide: the shank meets the 30 mm pocket wall 1 mm deep."""
+    """Flutes 10 mm, shank 10 mm wide: the shank meets the 20 mm pocket wall 1 mm deep."""
     job = _deep_pocket_job(tmp_path, Length=10, ShankDiameter=10)
     loaded = load_job(job)
     assert loaded.product.n_edges == 1 and loaded.cell.cutter.shank_diameter_mm == 10
