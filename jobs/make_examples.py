@@ -15,8 +15,18 @@ Parts (mm, in the part's own frame):
 * ``inclined_pocket/wedge.stl`` — 6061-T6 wedge 160 x 120, 40 mm high at x = −80 and 100 mm at
   x = +80 (top face inclined atan(60/160) = 20.56°), with an 80 x 60 mm, 1 mm deep pocket in
   the inclined face.
+* ``pocket_wall/block.stl`` — block 160 x 160 x 60 with a 100 x 80 mm, 5 mm deep pocket whose
+  vertical corners are fillets of 10 mm radius in 5° facets; the wall is finished with a D12
+  cutter (tool-centre path: 88 x 68 with 4 mm corner arcs).
+* ``tessellated_arcs/plate.stl`` — plate 200 x 160 x 25 with a 120 x 80 mm, 5 mm high boss whose
+  corners are rounded with 20 mm radius in 2° facets; contour-milled outside with the D8 cutter
+  (tool-centre path: 128 x 88 with 24 mm corner arcs).
+
+The jobs ``pocket_wall`` and ``tessellated_arcs`` select their many facet edges by Start and End;
+their ``job.aml`` is written here too (:func:`write_facet_job`).
 """
 
+# ruff: noqa: E501 - the job template below is AutomationML written out as it is shipped
 from __future__ import annotations
 
 from pathlib import Path
@@ -150,6 +160,157 @@ def rectangle(sx: float, sy: float) -> np.ndarray:
     return np.array([[-sx / 2, -sy / 2], [sx / 2, -sy / 2], [sx / 2, sy / 2], [-sx / 2, sy / 2]])
 
 
+def rounded_rectangle(sx: float, sy: float, r: float, step_deg: float) -> np.ndarray:
+    """CCW rectangle ``sx`` x ``sy`` centred at 0 with corner arcs of radius ``r`` tessellated in
+    ``step_deg`` facets (vertices on the arcs, the tangent points included), shape (m, 2)."""
+    centres = [(sx / 2 - r, sy / 2 - r), (r - sx / 2, sy / 2 - r), (r - sx / 2, r - sy / 2),
+               (sx / 2 - r, r - sy / 2)]  # fmt: skip
+    n = int(round(90.0 / step_deg))
+    out = []
+    for q, (cx, cy) in enumerate(centres):
+        a = np.radians(90.0 * q + step_deg * np.arange(n + 1))
+        out.append(np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)]))
+    return np.vstack(out)
+
+
+#: The facet jobs: part, contour (CCW, STL x/y), contour height z, traversal, job text fields.
+FACET_JOBS = {
+    "pocket_wall": dict(
+        stl="block.stl", z=55.0, reverse=False,
+        contour=lambda: rounded_rectangle(100, 80, 10, 5),
+        title="Finish the wall of a filleted pocket (R10 corners) with a D12 cutter",
+        comment="Wall finishing of a 100 x 80 mm, 5 mm deep pocket with vertical corner fillets of "
+        "10 mm radius (5 deg facets) in a 6061-T6 block, with the D12 tool of the library: the "
+        "path is the pocket's floor edges, counter-clockwise seen from above; the process frame "
+        "puts the cutter centre 6 mm inside the pocket (its radius), so the tool-centre path has "
+        "4 mm arcs in the corners.",
+        frame=(2300, 1500, 700), material="6061-T6", tool="tools/milling_spindle_offaxis_d12.toml",
+    ),
+    "tessellated_arcs": dict(
+        stl="plate.stl", z=20.0, reverse=True,
+        contour=lambda: rounded_rectangle(120, 80, 20, 2),
+        title="Contour of a boss with tessellated 20 mm corner arcs",
+        comment="Contour finishing of a 120 x 80 mm boss, 5 mm high, with corners rounded to "
+        "20 mm radius in 2 deg facets, on a C45 plate, with the cell's D8 cutter: the path is the "
+        "boss's base edges, clockwise seen from above, the cutter centre 4 mm outside them.",
+        frame=(2200, 1850, 700), material="C45 annealed", tool=None,
+    ),
+}  # fmt: skip
+
+_JOB_HEAD = """<?xml version="1.0" encoding="UTF-8"?>
+<!-- {comment} Written by jobs/make_examples.py. Format: docs/job-format.md. -->
+<CAEXFile xmlns="http://www.dke.de/CAEX" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+          SchemaVersion="3.0" FileName="job.aml"
+          xsi:schemaLocation="http://www.dke.de/CAEX CAEX_ClassModel_V.3.0.xsd">
+  <SuperiorStandardVersion>AutomationML 2.10</SuperiorStandardVersion>
+  <SourceDocumentInformation OriginName="rmp" OriginID="rmp" OriginVersion="0.1.0"
+                             LastWritingDateTime="2025-01-15T00:00:00"
+                             OriginProjectTitle="{title}"/>
+  <InstanceHierarchy Name="Jobs">
+    <InternalElement ID="job" Name="{name}">
+      <Description>{title}</Description>
+      <Attribute Name="PlanningSettings">
+        <Attribute Name="l" AttributeDataType="xs:int"><Value>100</Value></Attribute>
+        <Attribute Name="DalphaStep" Unit="deg" AttributeDataType="xs:double"><Value>1</Value></Attribute>
+        <Attribute Name="MaxRotationRate" Unit="deg/mm" AttributeDataType="xs:double"><Value>2</Value></Attribute>
+        <Attribute Name="SmoothAngle" Unit="deg" AttributeDataType="xs:double"><Value>10</Value></Attribute>
+        <Attribute Name="ChordTolerance" Unit="mm" AttributeDataType="xs:double"><Value>0.01</Value></Attribute>
+      </Attribute>
+      <InternalElement ID="cell" Name="Cell">
+        <ExternalInterface Name="CellModel" ID="cell_ref"
+            RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/ExternalDataConnector/ExternalDataReference">
+          <Attribute Name="refURI" AttributeDataType="xs:anyURI"><Value>kr270_milling/cell.aml</Value></Attribute>
+          <Attribute Name="MIMEType" AttributeDataType="xs:string"><Value>model/vnd.automationml+xml</Value></Attribute>
+        </ExternalInterface>
+        <ExternalInterface Name="PPR" ID="cell_ppr" RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/PPRConnector"/>
+{tool}        <RoleRequirements RefBaseRoleClassPath="AutomationMLBaseRoleClassLib/AutomationMLBaseRole/Resource"/>
+      </InternalElement>
+      <InternalElement ID="workpiece" Name="Workpiece">
+        <Attribute Name="Frame" RefAttributeType="AutomationMLBaseAttributeTypeLib/Frame">
+          <Attribute Name="x" Unit="mm" AttributeDataType="xs:double"><Value>{fx:g}</Value></Attribute>
+          <Attribute Name="y" Unit="mm" AttributeDataType="xs:double"><Value>{fy:g}</Value></Attribute>
+          <Attribute Name="z" Unit="mm" AttributeDataType="xs:double"><Value>{fz:g}</Value></Attribute>
+          <Attribute Name="rx" Unit="deg" AttributeDataType="xs:double"><Value>0</Value></Attribute>
+          <Attribute Name="ry" Unit="deg" AttributeDataType="xs:double"><Value>0</Value></Attribute>
+          <Attribute Name="rz" Unit="deg" AttributeDataType="xs:double"><Value>0</Value></Attribute>
+        </Attribute>
+        <Attribute Name="FrameReference" AttributeDataType="xs:string"><Value>world</Value></Attribute>
+        <Attribute Name="Material" AttributeDataType="xs:string"><Value>{material}</Value></Attribute>
+        <Attribute Name="ModelUnit" AttributeDataType="xs:string"><Value>mm</Value></Attribute>
+        <ExternalInterface Name="Geometry" ID="workpiece_stl"
+            RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/ExternalDataConnector/ExternalDataReference">
+          <Attribute Name="refURI" AttributeDataType="xs:anyURI"><Value>{stl}</Value></Attribute>
+          <Attribute Name="MIMEType" AttributeDataType="xs:string"><Value>model/stl</Value></Attribute>
+        </ExternalInterface>
+        <ExternalInterface Name="PPR" ID="workpiece_ppr" RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/PPRConnector"/>
+        <InternalElement ID="path" Name="MachiningPath">
+          <Attribute Name="FeatureAngle" Unit="deg" AttributeDataType="xs:double"><Value>30</Value></Attribute>
+          <Attribute Name="SnapTolerance" Unit="mm" AttributeDataType="xs:double"><Value>0.01</Value></Attribute>
+"""
+_JOB_TAIL = """        </InternalElement>
+        <RoleRequirements RefBaseRoleClassPath="AutomationMLBaseRoleClassLib/AutomationMLBaseRole/Product"/>
+      </InternalElement>
+      <InternalElement ID="process" Name="Milling">
+        <ExternalInterface Name="ProcessDescription" ID="process_xml"
+            RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/ExternalDataConnector/ExternalDataReference">
+          <Attribute Name="refURI" AttributeDataType="xs:anyURI"><Value>process.xml</Value></Attribute>
+          <Attribute Name="MIMEType" AttributeDataType="xs:string"><Value>application/xml</Value></Attribute>
+        </ExternalInterface>
+        <ExternalInterface Name="PPR" ID="process_ppr" RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/PPRConnector"/>
+        <RoleRequirements RefBaseRoleClassPath="AutomationMLBaseRoleClassLib/AutomationMLBaseRole/Process"/>
+      </InternalElement>
+      <InternalLink Name="process_product" RefPartnerSideA="process:PPR" RefPartnerSideB="workpiece:PPR"/>
+      <InternalLink Name="process_resource" RefPartnerSideA="process:PPR" RefPartnerSideB="cell:PPR"/>
+    </InternalElement>
+  </InstanceHierarchy>
+</CAEXFile>
+"""
+_TOOL = """        <InternalElement ID="job_tool" Name="Tool">
+          <ExternalInterface Name="ToolModel" ID="job_tool_ref"
+              RefBaseClassPath="AutomationMLInterfaceClassLib/AutomationMLBaseInterface/ExternalDataConnector/ExternalDataReference">
+            <Attribute Name="refURI" AttributeDataType="xs:anyURI"><Value>{tool}</Value></Attribute>
+            <Attribute Name="MIMEType" AttributeDataType="xs:string"><Value>application/toml</Value></Attribute>
+          </ExternalInterface>
+          <RoleRequirements RefBaseRoleClassPath="AutomationMLDMIRoleClassLib/DiscManufacturingEquipment/Tool"/>
+        </InternalElement>
+"""
+
+
+def _point(name: str, p) -> str:
+    rows = "".join(
+        f'              <Attribute Name="{c}" Unit="mm" AttributeDataType="xs:double">'
+        f"<Value>{v:.6f}</Value></Attribute>\n"
+        for c, v in zip("xyz", p, strict=True)
+    )
+    return f'            <Attribute Name="{name}">\n{rows}            </Attribute>\n'
+
+
+def write_facet_job(name: str) -> str:
+    """The ``job.aml`` of a facet job of :data:`FACET_JOBS`: every contour edge by Start/End."""
+    spec = FACET_JOBS[name]
+    pts2 = spec["contour"]()
+    if spec["reverse"]:
+        pts2 = pts2[::-1]
+    pts = np.column_stack([pts2, np.full(len(pts2), spec["z"])])
+    edges = []
+    for i in range(len(pts)):
+        a, b = pts[i], pts[(i + 1) % len(pts)]
+        edges.append(
+            f'          <InternalElement ID="e{i + 1}" Name="e{i + 1}">\n'
+            + _point("Start", a)
+            + _point("End", b)
+            + '            <Attribute Name="MachinedFace" AttributeDataType="xs:string">'
+            "<Value>+z</Value></Attribute>\n          </InternalElement>\n"
+        )
+    tool = "" if spec["tool"] is None else _TOOL.format(tool=spec["tool"])
+    fx, fy, fz = spec["frame"]
+    head = _JOB_HEAD.format(
+        comment=spec["comment"], title=spec["title"], name=name, tool=tool, fx=fx, fy=fy, fz=fz,
+        material=spec["material"], stl=spec["stl"],
+    )  # fmt: skip
+    return head + "".join(edges) + _JOB_TAIL
+
+
 def parts() -> dict[str, trimesh.Trimesh]:
     """The example workpieces, keyed by their path relative to ``jobs/``."""
     return {
@@ -162,6 +323,22 @@ def parts() -> dict[str, trimesh.Trimesh]:
         "inclined_pocket/wedge.stl": prism_with_feature(
             rectangle(160, 120), 60.0 / 160.0, 70.0, rectangle(80, 60), -1.0
         ),
+        "pocket_wall/block.stl": prism_with_feature(
+            _subdivide(rectangle(160, 160), 16),
+            0.0,
+            60.0,
+            rounded_rectangle(100, 80, 10, 5),
+            -5.0,
+            pieces=1,
+        ),
+        "tessellated_arcs/plate.stl": prism_with_feature(
+            _subdivide(rectangle(200, 160), 16),
+            0.0,
+            20.0,
+            rounded_rectangle(120, 80, 20, 2),
+            5.0,
+            pieces=1,
+        ),
     }
 
 
@@ -171,6 +348,9 @@ def main() -> None:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(trimesh.exchange.stl.export_stl(mesh))
         print(f"{rel}: {len(mesh.faces)} triangles, volume {mesh.volume:.1f} mm^3")
+    for name in FACET_JOBS:
+        (HERE / name / "job.aml").write_text(write_facet_job(name), encoding="utf-8")
+        print(f"{name}/job.aml")
 
 
 if __name__ == "__main__":

@@ -49,7 +49,11 @@ def test_inspect_json(cli, name):
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     prod, proc, res = doc["product"], doc["process"], doc["resource"]
-    assert prod["l"] == 100 and prod["k_max"] == 100 * len(prod["edges"])
+    assert prod["l"] == 100 and prod["k_max"] == prod["segments"][-1]["k_end"]
+    assert [s["k_start"] for s in prod["segments"][1:]] == [
+        s["k_end"] for s in prod["segments"][:-1]
+    ]
+    assert sum(len(s["edges"]) for s in prod["segments"]) >= len(prod["edges"])
     for e in prod["edges"]:
         assert set(e) >= {"id", "start", "end", "direction", "tool_axis", "length_mm"}
         d = np.subtract(e["end"], e["start"])

@@ -264,7 +264,8 @@ AML_ATTRS = (
 
 def _check_job(job) -> None:
     prod, proc = job.product, job.process
-    assert prod.n_edges >= 1 and prod.k_max == prod.n_edges * prod.l
+    assert prod.n_edges >= 1 and prod.k_max == prod.segment_k[-1]
+    assert prod.k_max % prod.l == 0 and prod.k_max >= prod.n_edges * prod.l
     assert _finite(prod.starts_mm, prod.ends_mm, prod.rotations, job.T_base_part)
     assert np.all(prod.lengths_mm > 0)
     np.testing.assert_allclose(prod.ends_mm[:-1], prod.starts_mm[1:])  # a continuous path

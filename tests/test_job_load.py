@@ -116,8 +116,10 @@ def test_inclined_job_frames_follow_the_inclined_face():
 def test_hex_boss_job_is_a_climb_contour_with_oblique_edges():
     job = load_job(JOBS / "hex_boss" / "job.aml")
     p = job.product
-    assert p.n_edges == 6
-    dirs = p.directions
+    # edge 1, then six segments that start with the arc round an outside corner (the last one
+    # the arc that closes the contour): each segment m < 6 ends with edge m + 1
+    assert p.n_edges == 7 and len(job.selected) == 6
+    dirs = p.end_rotations[:6, :, 0]
     assert sum(abs(d[0]) < 0.99 and abs(d[1]) < 0.99 for d in dirs) == 4  # not axis-parallel
     # clockwise seen from above (the boss on the right of the feed)
     turn = np.cross(dirs, np.roll(dirs, -1, axis=0))[:, 2]

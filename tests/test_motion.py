@@ -106,19 +106,16 @@ def test_rmp_states_insert_the_planned_turns_after_each_junction(paper):
         assert (np.abs(st.dalpha_deg[turn]) <= 180.0).all()
 
 
-def test_corner_points_lie_on_an_arc_at_the_tool_radius_around_the_vertex(hex_boss):
+def test_outside_corners_are_arcs_of_the_path_and_turns_in_place_do_not_move(hex_boss):
+    """The arcs round the outside corners are pieces of the tool-centre path: every corner turn
+    is a turn in place (no shift between segments that meet tangentially)."""
     job, space, cm, _, motion = hex_boss
-    radius = float(np.linalg.norm(job.process.offset_mm[:2]))
-    assert radius == pytest.approx(4.0)
-    for jj, row in enumerate(cm.junction_rows):
+    np.testing.assert_allclose(cm.corner_shift_deg, 0.0, atol=1e-9)
+    for row in cm.junction_rows:
         corner = (motion.kind == MotionKind.corner) & (motion.k == cm.k[row])
-        assert corner.sum() == corner_steps(0.0, cm.corner_shift_deg[jj], radius) > 1
         vertex = space.product.frames(np.array([cm.k[row]]))[0, :3, 3]
         p = motion.T_base_tcp[corner, :3, 3]
-        np.testing.assert_allclose(np.linalg.norm(p - vertex, axis=1), radius, atol=1e-9)
-        # the arc ends where the next edge's offset tool centre starts
-        R_next = space.product.rotations[cm.edge[row + 1]]
-        np.testing.assert_allclose(p[-1], vertex + R_next @ job.process.offset_mm, atol=1e-9)
+        np.testing.assert_allclose(p, np.broadcast_to(vertex, p.shape), atol=1e-9)
 
 
 def test_the_motion_is_the_states_at_eq7_with_approach_and_retract(paper):

@@ -61,7 +61,7 @@ def test_ompl_imports_exactly_where_the_marker_installs_it():
 
 def test_every_other_dependency_installs_everywhere():
     others = {name: req for name, req in REQUIREMENTS.items() if name != "ompl"}
-    assert set(others) == {"numpy", "typer", "trimesh", "lxml", "rich", "matplotlib"}
+    assert set(others) == {"numpy", "typer", "trimesh", "rtree", "lxml", "rich", "matplotlib"}
     assert all(req.marker is None for req in others.values())
 
 

@@ -94,20 +94,23 @@ def test_force_turns_with_the_feed_across_the_corners(square):
     assert np.allclose(loads.force_N[~is_kind(motion.kind, CUTTING)], 0.0)
 
 
-def test_feed_on_a_corner_arc_is_the_tangent_of_the_arc(hexagon):
+def test_feed_on_an_arc_follows_the_tangent_of_the_arc(hexagon):
+    """Round an outside corner the tool centre is on an arc of the tool-centre path: the feed
+    turns with it, a full turn round the closed contour, and never strays from the direction of
+    motion by more than half an arc step (the chords of 4 mm arcs within 0.01 mm: 8.1 deg)."""
     motion = hexagon["motion"]
-    corner = np.flatnonzero(motion.kind == MotionKind.corner)
-    assert corner.size > 3
-    p = motion.T_base_tcp[:, :3, 3]
-    x = motion.R_base_feed[:, :, 0]
-    for a, b in zip(corner[:-1], corner[1:], strict=True):
-        if b != a + 1 or motion.edge[a] != motion.edge[b]:
-            continue
-        chord = p[b] - p[a]
-        chord /= np.linalg.norm(chord)
-        mid = x[a] + x[b]
-        mid /= np.linalg.norm(mid)
-        assert np.degrees(np.arccos(np.clip(chord @ mid, -1, 1))) < 1e-3
+    path = np.flatnonzero(motion.kind == MotionKind.path)
+    p = motion.T_base_tcp[path, :3, 3]
+    x = motion.R_base_feed[path, :, 0]
+    z = motion.R_base_feed[path, :, 2]
+    chord = np.diff(p, axis=0)
+    moving = np.linalg.norm(chord, axis=1) > 1e-9
+    chord = chord[moving] / np.linalg.norm(chord[moving], axis=1, keepdims=True)
+    for xs in (x[:-1][moving], x[1:][moving]):
+        off = np.degrees(np.arccos(np.clip(np.sum(chord * xs, axis=1), -1, 1)))
+        assert off.max() <= 0.5 * np.degrees(2 * np.arccos(1 - 0.01 / 4.0)) + 1e-6
+    turn = np.arctan2(np.sum(np.cross(x[:-1], x[1:]) * z[1:], axis=1), np.sum(x[:-1] * x[1:], 1))
+    assert abs(np.degrees(turn.sum())) == pytest.approx(360.0, abs=1e-6)
 
 
 def test_path_csv_torques_are_gravity_plus_jacobian_transpose_force(square):

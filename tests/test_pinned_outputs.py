@@ -16,16 +16,28 @@ from conftest import JOBS, SHIPPED_JOBS, run_rmp
 #: job -> file -> SHA-256 of the bytes ``rmp plan jobs/<job>/job.aml --no-plots`` writes.
 PINS = {
     "hex_boss": {
-        "hex_boss.src": "01609689336983a57b8fbdc647a50353be4c9f09d30cf078612ae578062da244",
-        "hex_boss.dat": "a1c9a6e6400a4de73a0768aeb0ce37ce30ac115c9e490075510866e8195f6f79",
-        "path.csv": "03648cb7451d72242899b0071f40149c929acf0704d957b36067f8ac4f9c7bd9",
-        "costmap.csv": "fd258559681e887f51374a350312ace405dff3eacdf7310d133814b383d54cf4",
+        "hex_boss.src": "9abbe9c1155a8aaf0df1ebced0a5f8b6667da6058ebd7ba7758a5cbb30774174",
+        "hex_boss.dat": "120797cba6876385985b0638981f6f5f6d29c93ed03fb800a422a31c2c996711",
+        "path.csv": "c1e9250cae2077ed62b019e7236e8c2b00fcdd9a21a1a4761cb406588e1339d4",
+        "costmap.csv": "aaa829db1cdfc953c1ace9f8e260a6c65a456cff846f28726afab688f09aa722",
     },
     "inclined_pocket": {
         "inclined_pocket.src": "e9d18c85d00a55c3fd78cd03ed5b331b7a6cbce6b354e42615be21780f928ef9",
         "inclined_pocket.dat": "b0fab57c957aef1c4500f480a72167ac6ed3dfbd4c22de623ab7aa9de5086d6c",
         "path.csv": "fc696805a626d277d26c86152c67ac0355bfd93bc7155f5ec970b47cd78b1353",
         "costmap.csv": "dbbbd834ee4265abf4e4996b5ae4eb8c06b6007c2e61c65359fb6fb09a7232e0",
+    },
+    "pocket_wall": {
+        "pocket_wall.src": "d6838088d83242861059f0b6715581c898a3bc479918c67767538b83b84cc403",
+        "pocket_wall.dat": "9fc29c1a408b3c99d91976ca1c3b6778a7ea8630f7bc0c990fc2c9e6010fa62d",
+        "path.csv": "f36dbe6991c510698c1330edc29df215f1c8c96cbaaa2f72b4b4acabbca4b29a",
+        "costmap.csv": "ce031267a19e26c676dca456989b287213eda0bac3b020bf24642a6e6b1738fd",
+    },
+    "tessellated_arcs": {
+        "tessellated_arcs.src": "5cd3076b1d16e12923ac538b89fc75b114dd5e17eb2b427564ea33dd6dae2583",
+        "tessellated_arcs.dat": "e93c5b7e087ac0e0455b4ce4700b50f46197f361bbca6807c8fb955aee374401",
+        "path.csv": "e7e4dd334927efdada6e47388d08f1ac6c257f36abf0cfa397ee9d1542caabe4",
+        "costmap.csv": "3d910d41552d911449ef813b9174ede434a18a59e6e15cc15b452ea9bf67a16c",
     },
     "paper_square": {
         "paper_square.src": "9427cb2d8dcf127e3a93c15bc47dc55d317f44d4d6d5a0b95736680a3e94f069",

@@ -68,9 +68,18 @@ def test_the_executable_baseline_is_valid_on_every_shipped_job(job):
     from rmp.job import load_job
     from rmp.rmpspace import build_costmap
 
-    cm = build_costmap(load_job(JOBS / job / "job.aml"))
+    the_job = load_job(JOBS / job / "job.aml")
+    cm = build_costmap(the_job)
     p = executable_baseline(cm)
     assert p is not None and p.valid, job
-    assert path_metrics(cm, *_constant_path(cm, p.extra["dalpha_start_deg"])).valid
+    if cm.turn_deg_per_k is None:
+        assert path_metrics(cm, *_constant_path(cm, p.extra["dalpha_start_deg"])).valid
+    else:  # arcs: the frame turns along the path; the tool's angle in the workpiece is constant
+        R = the_job.product.frames(cm.k)[:, :3, :3]
+        e1, z = R[0, :, 0], R[0, :, 2]
+        x = R[:, :, 0]
+        frame = np.degrees(np.arctan2(x @ np.cross(z, e1), x @ e1))
+        tool = np.mod(p.dalpha_deg + frame - p.extra["dalpha_start_deg"] + 180.0, 360.0) - 180.0
+        np.testing.assert_allclose(tool, 0.0, atol=1e-6)
     rows = prepare(cm).valid[np.arange(cm.n_k), np.clip(p.j, 0, None)]
     assert np.all(rows[p.j >= 0])

@@ -101,6 +101,8 @@ class Settings:
     messages; None when they came from the job or the defaults). ``planner`` is the planner that
     runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
     ``compensate``: write pre-deflected targets (``--compensate`` or the job's ``Compensate``).
+    ``smooth_angle_deg``, ``chord_tol_mm``: the job's ``SmoothAngle`` and ``ChordTolerance``
+    (the product model was built with them when the job loaded).
     """
 
     planner: Planner
@@ -121,6 +123,8 @@ class Settings:
     max_lines: int
     grid_source: str | None = None
     compensate: bool = False
+    smooth_angle_deg: float | None = None
+    chord_tol_mm: float | None = None
 
 
 def _pick(option: float | None, job_value, default: float) -> float:
@@ -164,4 +168,6 @@ def resolve_settings(job: Job, options: PlanOptions) -> Settings:
         compensate=bool(
             options.compensate if options.compensate is not None else js.get("compensate")
         ),
+        smooth_angle_deg=js.get("smooth_angle_deg"),
+        chord_tol_mm=js.get("chord_tol_mm"),
     )

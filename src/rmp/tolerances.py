@@ -128,3 +128,19 @@ ANOUT_STEP = 1e-6
 SPINDLE_CALL_STEP_RPM = 0.1
 #: Header load data equal the tool file's within this (kg, mm, deg, kg·m²): 4-5 decimals.
 HEADER_LOAD_TOL = 1e-3
+
+# --- tool-centre path (tool-radius compensation, smooth chains) ------------------------------
+#: A path whose last point is within this (mm) of its first is closed: its closing vertex is
+#: compensated like every other vertex.
+CLOSED_PATH_MM = 1e-6
+#: Slack of the path-unit count of a piece (units): a length that is a whole number of unit
+#: spacings within this needs no extra unit.
+UNIT_COUNT_TOL = 1e-9
+#: An offset piece shorter than this along its edge (mm) has vanished or reversed: the cutter does
+#: not fit there.
+OFFSET_PIECE_MIN_MM = 1e-6
+#: How far beyond the cutter radius (mm) the side check probes for material.
+SIDE_PROBE_MARGIN_MM = 0.05
+#: A knot of the tool-centre path within this fraction of a row step of a grid row is that row
+#: (not programmed a second time).
+KNOT_ON_ROW = 1e-6

@@ -25,11 +25,32 @@ def _r(x, nd: int = 6):
     return [_r(v, nd) for v in a]
 
 
+def _edges_doc(job: Job) -> list[dict]:
+    """The selected edges (the job's, before compensation) in the robot base frame."""
+    T = np.asarray(job.T_base_part, float)
+    out = []
+    for e in job.selected:
+        a, b = T[:3, :3] @ e.start + T[:3, 3], T[:3, :3] @ e.end + T[:3, 3]
+        out.append(
+            {
+                "id": e.edge_id,
+                "label": e.label,
+                "start": _r(a),
+                "end": _r(b),
+                "direction": _r((b - a) / np.linalg.norm(b - a)),
+                "tool_axis": _r(T[:3, :3] @ e.tool_axis),
+                "length_mm": _r(np.linalg.norm(b - a)),
+            }
+        )
+    return out
+
+
 def _product_doc(job: Job) -> dict:
-    """The ``product`` part: placement, feature settings and every selected edge."""
+    """The ``product`` part: placement, feature settings, every selected edge and every segment
+    of the tool-centre path (Algorithm 1's edges after tool-radius compensation and chaining)."""
     prod = job.product
-    l = prod.l
-    edges = [
+    K = prod.segment_k
+    segments = [
         {
             "id": prod.edge_ids[m],
             "label": prod.labels[m],
@@ -38,20 +59,29 @@ def _product_doc(job: Job) -> dict:
             "direction": _r(prod.directions[m]),
             "tool_axis": _r(prod.tool_axes[m]),
             "length_mm": _r(prod.lengths_mm[m]),
-            "k_start": m * l,
-            "k_end": (m + 1) * l,
+            "k_start": int(round(K[m])),
+            "k_end": int(round(K[m + 1])),
+            "knots": int(np.count_nonzero(prod.knot_segment == m)),
+            "edges": [int(e) + 1 for e in prod.source_edges[m]],
         }
         for m in range(prod.n_edges)
     ]
+    if not job.selected:  # a job built in code without its selection
+        edges = [dict(s) for s in segments]
+    else:
+        edges = _edges_doc(job)
     return {
         "stl": str(job.workpiece_path),
         "T_base_part": _r(job.T_base_part),
         "feature_angle_deg": job.feature_angle_deg,
         "snap_tolerance_mm": job.snap_tol_mm,
-        "n_edges": prod.n_edges,
-        "l": l,
+        "compensation_mm": _r(job.compensation_mm),
+        "n_edges": len(edges),
+        "n_segments": prod.n_edges,
+        "l": prod.l,
         "k_max": prod.k_max,
         "edges": edges,
+        "segments": segments,
     }
 
 
@@ -230,14 +260,15 @@ def _column(table: Table, name: str, **kwargs) -> None:
 
 
 def _product_table(prod: dict) -> Table:
-    """The selected edges in the robot base frame."""
+    """The segments of the tool-centre path in the robot base frame."""
     t = _table(
-        f"product: {prod['n_edges']} edges, l = {prod['l']}, k 0..{prod['k_max']} "
+        f"product: {prod['n_edges']} edges in {prod['n_segments']} segments of the tool-centre "
+        f"path (offset {prod['compensation_mm']:g} mm), l = {prod['l']}, k 0..{prod['k_max']} "
         "(robot base frame, mm)"
     )
     for col in ("#", "edge", "id", "k", "start", "end", "length", "tool axis"):
         _column(t, col)
-    for i, e in enumerate(prod["edges"]):
+    for i, e in enumerate(prod["segments"]):
         t.add_row(
             str(i + 1),
             e["label"],
@@ -345,7 +376,7 @@ def inspect(
     from rmp.console import write_stdout
     from rmp.job import load_job
 
-    loaded = load_job(job, cells_dir=cells)
+    loaded = load_job(job, cells_dir=cells, strict=False)
     for w in loaded.all_warnings():
         sys.stderr.write(f"warning: {w}\n")
     doc = inspect_document(loaded)

@@ -17,7 +17,8 @@ it — holding three PPR elements found by role:
 
 Optional ``PlanningSettings`` on the job element: ``l``, ``dk``, ``DalphaStep``,
 ``MaxRotationRate``, ``Status``, ``WristMargin``, ``CornerSpeed``, ``BlendDistance``,
-``Compensate`` (true/false: offline deflection compensation of the targets). The
+``Compensate`` (true/false: offline deflection compensation of the targets), ``SmoothAngle``
+and ``ChordTolerance`` (smooth chains and arcs of the tool-centre path). The
 job's STL and process XML must lie in the job's folder (or below it). The format is documented
 in full in docs/job-format.md.
 """
@@ -50,6 +51,12 @@ from rmp.product import (
     load_stl,
     select_edges,
 )
+from rmp.product.toolpath import (
+    DEFAULT_CHORD_TOL_MM,
+    DEFAULT_SMOOTH_ANGLE_DEG,
+    OffsetError,
+    check_offset_side,
+)
 from rmp.resource.rotations import invert_pose
 
 STL_MIMES = ("model/stl", "model/x.stl-binary", "model/x.stl-ascii", "application/sla")
@@ -67,12 +74,16 @@ SETTINGS = {
     "CornerSpeed": ("corner_speed_deg_s", "angular_speed", 0.1, 500.0),
     "BlendDistance": ("blend_mm", "length", 0.0, 10.0),
     "Compensate": ("compensate", "bool", None, None),
+    "SmoothAngle": ("smooth_angle_deg", "angle", 0.0, 45.0),
+    "ChordTolerance": ("chord_tol_mm", "length", 1e-4, 1.0),
 }
 
 
 def _settings(job_ie, path: Path, warnings: list[str]) -> dict:
     out = {key: None for key, *_ in SETTINGS.values()}
     out["l"] = 100
+    out["smooth_angle_deg"] = DEFAULT_SMOOTH_ANGLE_DEG  # the product model needs them at load
+    out["chord_tol_mm"] = DEFAULT_CHORD_TOL_MM
     block = caex.attribute(job_ie, "PlanningSettings", path)
     if block is None:
         return out
@@ -233,10 +244,21 @@ def _machining_path(
     return float(angle), float(tol), edges, selected
 
 
-def _place_product(selected, T_base_part: np.ndarray, l_units: int, p: Path) -> ProductModel:
-    """Algorithm 1's product model in the robot base; a degenerate placement is bad input."""
+def _place_product(
+    selected, T_base_part: np.ndarray, settings: dict, offset_mm: float, p: Path
+) -> ProductModel:
+    """Algorithm 1's product model in the robot base on the tool-centre path (the process's Y
+    offset); a degenerate placement is bad input."""
     try:
-        return build_product_model(selected, T_base_part, l_units)
+        return build_product_model(
+            selected,
+            T_base_part,
+            settings["l"],
+            offset_mm=offset_mm,
+            smooth_angle_deg=settings["smooth_angle_deg"],
+            chord_tol_mm=settings["chord_tol_mm"],
+            path=p,
+        )
     except ValueError as exc:  # e.g. an edge that vanishes numerically after the placement
         raise InputError(
             f"the machining path cannot be placed in the robot base: {exc}", p
@@ -284,7 +306,26 @@ def _check_table(cell: Cell, mesh, T_base_part: np.ndarray, warnings: list[str])
         )
 
 
-def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> Job:
+def _compensated_product(selected, mesh, T_base_part, settings, process, p, strict, warnings):
+    """The product model on the tool-centre path, the offset side checked against the mesh.
+
+    With ``strict`` False an offset the cutter cannot follow is a warning and the product model
+    keeps the uncompensated edges (``rmp inspect``); ``rmp plan`` refuses it (exit 2).
+    """
+    offset = float(process.offset_mm[1])
+    try:
+        check_offset_side(mesh, selected, offset, process.depth_mm, process.path or p)
+        return _place_product(selected, T_base_part, settings, offset, p), offset
+    except OffsetError as exc:
+        if strict:
+            raise
+        warnings.append(f"rmp plan would refuse this job: {exc.message}")
+        return _place_product(selected, T_base_part, settings, 0.0, p), 0.0
+
+
+def load_job(
+    path: str | PathLike, cells_dir: str | PathLike | None = None, strict: bool = True
+) -> Job:
     """Read and interpret an AutomationML job (all poses in the robot base frame).
 
     Parameters
@@ -299,7 +340,9 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     ------
     InputError
         Anything wrong in the job, the cell, the STL, the edge selection, the process XML or the
-        material, naming the file it is in.
+        material, naming the file it is in; with ``strict`` (default) also a tool-radius
+        offset the cutter cannot follow (:class:`~rmp.product.toolpath.OffsetError`), else that
+        is a warning.
     """
     p = Path(path)
     job_ie, name = read_job_element(p)
@@ -315,10 +358,11 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
     warnings += check_part_size(mesh, model_unit, cell, stl_path, p)
     angle, tol, edges, selected = _machining_path(prod_ie, p, mesh, warnings)
     settings = _settings(job_ie, p, warnings)
-    product = _place_product(selected, T_base_part, settings["l"], p)
-
     process, proc_path, material = _load_process(
         job_ie, p, name, job_dir, lib, material_name, cell, warnings
+    )
+    product, compensated = _compensated_product(
+        selected, mesh, T_base_part, settings, process, p, strict, warnings
     )
     warnings += check_path_size(
         mesh, model_unit, selected, process.tool_diameter_mm, cell, stl_path, p
@@ -347,4 +391,5 @@ def load_job(path: str | PathLike, cells_dir: str | PathLike | None = None) -> J
         mesh=mesh,
         warnings=tuple(warnings),
         tool_path=tool_path,
+        compensation_mm=compensated,
     )

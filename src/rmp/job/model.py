@@ -150,11 +150,15 @@ class Job:
 
     ``settings`` always has the keys ``l``, ``dk``, ``dalpha_step_deg``,
     ``max_rotation_rate_deg_per_mm``, ``status``, ``wrist_margin_deg``, ``corner_speed_deg_s``,
-    ``blend_mm`` and ``compensate``; a value is None when the job leaves it to the default
-    (:func:`rmp.settings.resolve_settings`; ``l`` is always set, default 100).
+    ``blend_mm``, ``compensate``, ``smooth_angle_deg`` and ``chord_tol_mm``; a value is None when
+    the job leaves it to the default (:func:`rmp.settings.resolve_settings`; ``l`` (default
+    100), ``smooth_angle_deg`` (10) and ``chord_tol_mm`` (0.01) are always set: the product model
+    is built with them).
     ``warnings`` are the job's own (cell, material, table, settings); the process XML's are in
     ``process.warnings``; :meth:`all_warnings` gives both. ``tool_path`` is the job's own tool
-    file (None: the cell's tool); ``cell`` already carries it.
+    file (None: the cell's tool); ``cell`` already carries it. ``compensation_mm`` is the
+    tool-radius offset (the process's Y) the product model's tool-centre path consumed (0: the
+    path runs on the edges; also when ``rmp inspect`` could not follow the offset).
     """
 
     name: str
@@ -176,6 +180,7 @@ class Job:
     mesh: trimesh.Trimesh | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
     tool_path: Path | None = None
+    compensation_mm: float = 0.0
 
     @property
     def T_world_part(self) -> np.ndarray:

@@ -14,7 +14,6 @@ from rmp.motion.build import (
     build_motion,
     centre_wrist_turns,
     corner_steps,
-    lateral_offset_mm,
     rmp_states,
 )
 from rmp.motion.kinds import CUTTING, ENTERING, KINDS, ON_PATH, MotionKind, is_kind
@@ -43,7 +42,6 @@ __all__ = [
     "check_joint_speeds",
     "corner_steps",
     "is_kind",
-    "lateral_offset_mm",
     "lin_joint_speeds",
     "orientation_change",
     "path_loads",

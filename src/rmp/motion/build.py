@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rmp.errors import InfeasibleTaskError, InputError
+from rmp.errors import InfeasibleTaskError
 from rmp.job.model import Job
 from rmp.motion.kinds import KIND_DTYPE, MotionKind
 from rmp.motion.timing import check_joint_speeds
@@ -22,7 +22,7 @@ from rmp.process import feed_frame
 from rmp.resource import Robot, ik_for_status
 from rmp.rmpspace import CostMap, RmpSpace
 from rmp.settings import Settings
-from rmp.tolerances import ANGLE_STEP_TOL_DEG, LIMIT_TOL_RAD, OFFSET_MIN_MM
+from rmp.tolerances import ANGLE_STEP_TOL_DEG, KNOT_ON_ROW, LIMIT_TOL_RAD, OFFSET_MIN_MM
 
 #: Largest orientation change of one programmed corner step (LIN with #VAR orientation
 #: interpolates along the shorter rotation, so steps must stay well below 180°).
@@ -84,14 +84,21 @@ def corner_steps(swept_deg: float, shift_deg: float, radius_mm: float) -> int:
     return n
 
 
-def rmp_states(costmap: CostMap, planned: PlannedPath, radius_mm: float = 0.0) -> RmpStates:
+def rmp_states(
+    costmap: CostMap, planned: PlannedPath, radius_mm: float = 0.0, knot_k=None
+) -> RmpStates:
     """The path as RMP states with the corner turns inserted.
 
     Every map row is a ``path`` point; after each junction row come the ``corner`` points: the
     tool rotation in the frame of the ending edge goes from the arriving δα through the planned
     sweep, and, when the process has a lateral (tool-radius) offset, the tool centre moves on an
     arc around the vertex by ``arc_deg`` (0 … the frame change of the corner) at the same time.
+    Knots of the tool-centre path (``knot_k``, :class:`~rmp.product.ProductModel`) between two
+    rows are path points too (after the corner points), δα linear in k from the row (or the
+    corner's exit) to the next row: every vertex of a smooth chain and every arc sample is
+    programmed whatever the grid step.
     """
+    knots = np.unique(np.asarray(knot_k, float)) if knot_k is not None else np.zeros(0)
     ks, als, arcs, kinds, edges = [], [], [], [], []
     corners = {int(c.row): (jj, c) for jj, c in enumerate(planned.corners)}
     for i in range(costmap.n_k):
@@ -100,6 +107,7 @@ def rmp_states(costmap: CostMap, planned: PlannedPath, radius_mm: float = 0.0) -
         arcs.append(0.0)
         kinds.append(MotionKind.path.value)
         edges.append(int(costmap.edge[i]))
+        a0 = float(planned.dalpha_deg[i])
         if i in corners:
             jj, c = corners[i]
             shift = float(costmap.corner_shift_deg[jj])
@@ -111,50 +119,35 @@ def rmp_states(costmap: CostMap, planned: PlannedPath, radius_mm: float = 0.0) -
                 arcs.append(phi)
                 kinds.append(MotionKind.corner.value)
                 edges.append(int(costmap.edge[i]))
+            a0 = c.exit_deg  # in the next segment's frame
+        if i + 1 < costmap.n_k and knots.size:
+            k0, k1 = float(costmap.k[i]), float(costmap.k[i + 1])
+            lo, hi = np.searchsorted(knots, [k0, k1])
+            near = KNOT_ON_ROW * (k1 - k0)  # a knot on a row is that row
+            inner = knots[lo:hi][(knots[lo:hi] > k0 + near) & (knots[lo:hi] < k1 - near)]
+            a1 = float(planned.dalpha_deg[i + 1])
+            a0 = a1 + ((a0 - a1 + 180.0) % 360.0 - 180.0)
+            for kk in inner:
+                ks.append(kk)
+                als.append(a0 + (a1 - a0) * (kk - k0) / (k1 - k0))
+                arcs.append(0.0)
+                kinds.append(MotionKind.path.value)
+                edges.append(int(costmap.edge[i + 1]))
     return RmpStates(
         np.array(ks), np.array(als), np.array(arcs), np.array(kinds, KIND_DTYPE), np.array(edges)
     )
 
 
-def lateral_offset_mm(job: Job, space: RmpSpace, costmap: CostMap) -> float:
-    """The lateral tool offset (mm); an inside corner with such an offset is bad input.
-
-    With a tool-radius offset the offset edges of an inside corner cross before the vertex, so
-    following Algorithm 1's edges to the vertex would cut into the part.
-    """
-    offset = np.asarray(space.process.offset_mm, float)
-    lateral = offset.copy()
-    lateral[2] = 0.0
-    radius = float(np.linalg.norm(lateral))
-    if radius < OFFSET_MIN_MM:
-        return 0.0
-    R = np.asarray(space.product.rotations, float)
-    for i in costmap.junction_rows:
-        m, n = int(costmap.edge[i]), int(costmap.edge[i + 1])
-        if float(R[n][:, 0] @ (R[m] @ lateral)) > OFFSET_MIN_MM:
-            raise InputError(
-                f"edges {m + 1} and {n + 1} form an inside corner; with the tool offset of "
-                f"{radius:g} mm the tool would cut into the part there (rmp programs outside "
-                f"corners as arcs; split the contour at inside corners)",
-                space.process.path or job.path,
-            )
-    return radius
-
-
-def feed_frames_of(space: RmpSpace, st: RmpStates, T_base_tcp, radius_mm: float) -> np.ndarray:
+def feed_frames_of(space: RmpSpace, st: RmpStates, T_base_tcp) -> np.ndarray:
     """The frame of the process force at every state (M, 3, 3): x the feed, z the tool axis.
 
-    The feed is the direction the tool centre moves: along the edge (``T_W^p(k)``); on the arc
-    around an outside corner vertex (a lateral offset) the tangent of the arc, which is the
-    ending edge's x axis turned about the tool axis by the arc angle; during a turn in place
-    at a vertex (no lateral offset) the tool does not move on, and the force keeps the feed of
-    the edge it arrived on until it moves along the next one.
+    The feed is the direction the tool centre moves: the product frame's x of ``T_W^p(k)``
+    (Algorithm 1 on the tool-centre path: along a straight piece, the interpolated tangent on
+    an arc or a smooth chain); during a turn in place at a sharp vertex the tool does not move
+    on, and the force keeps the feed of the segment it arrived on until it moves along the next.
     """
-    turn = np.radians(st.arc_deg) if radius_mm > OFFSET_MIN_MM else np.zeros_like(st.arc_deg)
     R_path = space.product.frames(st.k)[:, :3, :3]
-    c, s = np.cos(turn), np.sin(turn)
-    x = R_path[:, :, 0] * c[:, None] + R_path[:, :, 1] * s[:, None]
-    return feed_frame(x, np.asarray(T_base_tcp)[:, :3, 2])
+    return feed_frame(R_path[:, :, 0], np.asarray(T_base_tcp)[:, :3, 2])
 
 
 def lift(T: np.ndarray, distance_mm: float) -> np.ndarray:
@@ -188,6 +181,23 @@ def centre_wrist_turns(robot: Robot, q: np.ndarray, ks: np.ndarray, edges: np.nd
     return q
 
 
+def _check_limits(robot: Robot, q, ks, edges, kinds, path) -> None:
+    """Every point within the joint limits: the cost map validates its rows; the knots of the
+    tool-centre path programmed between them (arcs, smooth chains) are checked here."""
+    lo, hi = np.asarray(robot.q_min, float), np.asarray(robot.q_max, float)
+    out = (q < lo - LIMIT_TOL_RAD) | (q > hi + LIMIT_TOL_RAD)
+    if not np.any(out):
+        return
+    i, axis = (int(v[0]) for v in np.nonzero(out))
+    where = f"at k = {ks[i]:g} on edge {edges[i] + 1}" if edges[i] >= 0 else f"at the {kinds[i]}"
+    raise InfeasibleTaskError(
+        f"A{axis + 1} would leave its range [{np.degrees(lo[axis]):g}, "
+        f"{np.degrees(hi[axis]):g}] deg {where} (between two rows of the cost map: a finer "
+        "grid step dk lets the planner see the arc there)",
+        path,
+    )
+
+
 def build_motion(
     job: Job, space: RmpSpace, costmap: CostMap, planned: PlannedPath, settings: Settings
 ) -> Motion:
@@ -200,13 +210,12 @@ def build_motion(
         range once unwrapped along the motion, or an axis would turn faster than its limit.
     """
     robot, ee = job.cell.robot, job.cell.end_effector
-    radius = lateral_offset_mm(job, space, costmap)
-    st = rmp_states(costmap, planned, radius)
-    # Path points: Eq. 7. Corner points: the ending edge's frame at the vertex (Algorithm 1:
-    # k = m·l belongs to edge m), the tool rotated by the planned sweep and the process offset
-    # carried round the vertex by the arc angle.
-    T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
-    R_feed = feed_frames_of(space, st, T_path, radius)
+    st = rmp_states(costmap, planned, knot_k=space.product.knot_k)
+    # Path points: Eq. 7 on the tool-centre path (arcs of outside corners are pieces of it).
+    # Corner points: the ending segment's frame at the sharp vertex (Algorithm 1: k = m·l
+    # belongs to edge m), the tool rotated in place by the planned sweep.
+    T_path = space.transform(st.k, st.dalpha_deg)
+    R_feed = feed_frames_of(space, st, T_path)
     R_feed = np.concatenate([R_feed[:1], R_feed, R_feed[-1:]])
     approach = job.cell.approach_mm
     T_all = np.concatenate(
@@ -237,6 +246,7 @@ def build_motion(
         q = centre_wrist_turns(robot, q, ks, edges)
     except InfeasibleTaskError as exc:
         raise InfeasibleTaskError(exc.message, job.path) from None
+    _check_limits(robot, q, ks, edges, kinds, job.path)
     motion = Motion(T_all, q, kinds, edges, ks, als, R_feed)
     check_joint_speeds(job, motion, settings.corner_speed_deg_s)
     return motion

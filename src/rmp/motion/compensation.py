@@ -27,6 +27,7 @@ from rmp.resource import compensate, ik_for_status, loaded_tcp_pose, status_turn
 from rmp.resource import within_limits as joints_within_limits
 from rmp.rmpspace import CostMap, RmpSpace, feed_frames
 from rmp.settings import Settings
+from rmp.tolerances import TURN_ZERO_RAD
 
 #: The force error the compensation is judged against: the real force this much above the model.
 FORCE_ERROR_SCALE = 1.2
@@ -92,9 +93,13 @@ def compensate_motion(job: Job, motion: Motion, settings: Settings) -> Compensat
     if finite.all():
         s1, t1 = status_turn(robot, q)
     inside = finite & np.asarray(joints_within_limits(robot, q), bool)
+    # a joint within TURN_ZERO_RAD of 0 matches either Turn sign (as rmp verify reads it)
+    near_zero = np.abs(np.where(np.isfinite(q), q, 1.0)) < TURN_ZERO_RAD
+    either = (near_zero | (np.abs(motion.q) < TURN_ZERO_RAD)) * (1 << np.arange(6))
+    turn_changed = ((t1 ^ t0) & ~either.sum(axis=-1)) != 0
     problems = (
         (~res.converged, "the iteration does not converge (residual {r:.4f} mm)"),
-        ((s1 != s0) | (t1 != t0), "the compensated joints change the arm's Status or Turn"),
+        ((s1 != s0) | turn_changed, "the compensated joints change the arm's Status or Turn"),
         (~inside, "the compensated joints leave the joint limits"),
     )
     for bad, why in problems:

@@ -42,6 +42,8 @@ def _constant_rows(cm: CostMap, phi: np.ndarray) -> np.ndarray:
     ``[δα_min, δα_min + 360)``; shape (n_c, n_k)."""
     alpha0 = float(cm.dalpha_deg[0])
     edge_of_row = np.searchsorted(np.asarray(cm.junction_rows), np.arange(cm.n_k), side="left")
+    if cm.turn_deg_per_k is not None:
+        return _constant_rows_turning(cm, phi, edge_of_row)
     shift = prefix_sum(np.asarray(cm.corner_shift_deg, dtype=float))[edge_of_row]
     a = phi[:, None] - shift[None, :]
     return (
@@ -49,6 +51,21 @@ def _constant_rows(cm: CostMap, phi: np.ndarray) -> np.ndarray:
         + np.mod(a - alpha0 + GRID_SNAP * cm.dalpha_step_deg, 360.0)
         - (GRID_SNAP * cm.dalpha_step_deg)
     )
+
+
+def _constant_rows_turning(cm: CostMap, phi: np.ndarray, edge_of_row: np.ndarray) -> np.ndarray:
+    """As :func:`_constant_rows` when the frame also turns along arcs and smooth chains
+    (``CostMap.frame_turn_deg``): δα is continuous within a segment (its rotations cannot wrap
+    there), the representative mod 360° chosen per segment so its lowest row is in
+    ``[δα_min, δα_min + 360)``; a segment that then leaves the range is not executable."""
+    alpha0 = float(cm.dalpha_deg[0])
+    a = phi[:, None] - cm.frame_turn_deg()[None, :]  # (n_c, n_k)
+    n_seg = int(edge_of_row[-1]) + 1
+    low = np.full((a.shape[0], n_seg), np.inf)
+    np.minimum.at(low.T, edge_of_row, a.T)
+    snap = GRID_SNAP * cm.dalpha_step_deg
+    off = 360.0 * np.ceil((alpha0 - snap - low) / 360.0)  # (n_c, n_seg)
+    return a + off[:, edge_of_row]
 
 
 def _constant_ok(cm: CostMap, a: np.ndarray) -> np.ndarray:
@@ -87,13 +104,16 @@ def constant_orientation_path(costmap: CostMap):
         return None
     c = chosen[0]
     rows = a[c]
+    # the exit of a corner, in the next segment's frame: row + 1 less the frame's turn into it
+    turn = np.zeros(cm.n_k) if cm.turn_deg_per_k is None else np.asarray(cm.turn_deg_per_k)
+    into = np.concatenate([[0.0], turn[1:] * np.diff(np.asarray(cm.k, dtype=float))])
     corners = tuple(
         CornerTurn(
             junction=n,
             row=int(row),
             from_deg=float(rows[row]),
             to_deg=float(rows[row]),
-            exit_deg=float(rows[row + 1]),
+            exit_deg=float(rows[row + 1] + into[row + 1]),
             swept_deg=0.0,
         )
         for n, row in enumerate(np.asarray(cm.junction_rows, dtype=np.int64))

@@ -265,8 +265,7 @@ def path_metrics(
     walk = _walk(cm, a, row_cost, corners)
     rises = np.diff(walk.seq_cost)
     work = float(np.nansum(np.maximum(rises, 0.0))) + eps * walk.length
-    mm = np.asarray(cm.mm_per_k, dtype=float)
-    limit = rate_deg_per_mm * np.diff(np.asarray(cm.k, dtype=float)) * mm[1:]
+    limit = cm.rate_limit_deg(rate_deg_per_mm)
     rate_ok = np.abs(walk.move) <= limit + PATH_CHECK_DEG
     rotation = prefix_sum(walk.increments)
     jr = np.asarray(cm.junction_rows, dtype=np.int64)

@@ -197,9 +197,7 @@ def _junction(jj, row, shift, limit, alpha, step, c_alpha) -> JunctionGeometry:
 
 def _rate_windows(cm: CostMap, rate_deg_per_mm: float) -> tuple[np.ndarray, np.ndarray]:
     """Rate limit of every step ``|δα_{i+1} - δα_i|`` in degrees and whole columns, (n_k - 1,)."""
-    k = np.asarray(cm.k, dtype=float)
-    mm = np.asarray(cm.mm_per_k, dtype=float)
-    limit = rate_deg_per_mm * np.diff(k) * mm[1:]
+    limit = cm.rate_limit_deg(rate_deg_per_mm)
     window = np.floor(limit / cm.dalpha_step_deg + WINDOW_FLOOR)
     return limit, np.minimum(window, cm.n_alpha - 1).astype(np.int64)
 

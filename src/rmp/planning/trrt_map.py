@@ -65,8 +65,7 @@ class MapModel:
         self.c0 = float(np.asarray(cm.corner_alpha_deg, dtype=float)[0]) if self.n_c else 0.0
         self.c_step = problem.corner_step_deg
         self.shift = [jg.shift_deg for jg in problem.junctions]
-        mm = np.asarray(cm.mm_per_k, dtype=float)
-        self.rate_per_k = (problem.rate_deg_per_mm * mm[1:]).tolist()
+        self.rate_per_k = cm.rate_per_k(problem.rate_deg_per_mm).tolist()
 
     def _validity_tables(self, problem: Problem) -> None:
         """Prefix counts of invalid grid points: rows, lower rows of the intervals, corners."""

@@ -2,7 +2,7 @@
 
 from rmp.product.contour import Sliver, merge_slivers
 from rmp.product.features import DEFAULT_FEATURE_ANGLE_DEG, FeatureEdge, feature_edges
-from rmp.product.model import ProductModel, build_product_model, edge_rotation
+from rmp.product.model import ProductModel, edge_rotation
 from rmp.product.selection import (
     DEFAULT_SNAP_TOL_MM,
     MAX_PATH_EDGES,
@@ -12,6 +12,7 @@ from rmp.product.selection import (
     select_edges,
 )
 from rmp.product.stl import MAX_STL_BYTES, MAX_TRIANGLES, load_stl
+from rmp.product.toolpath import OffsetError, build_product_model, check_offset_side
 
 __all__ = [
     "DEFAULT_FEATURE_ANGLE_DEG",
@@ -21,10 +22,12 @@ __all__ = [
     "MAX_PATH_EDGES",
     "MAX_STL_BYTES",
     "MAX_TRIANGLES",
+    "OffsetError",
     "ProductModel",
     "SelectedEdge",
     "Sliver",
     "build_product_model",
+    "check_offset_side",
     "edge_rotation",
     "feature_edges",
     "load_stl",

@@ -275,7 +275,8 @@ def _corner_turns(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The in-place corner turns: a full circle of tool rotations at each junction row.
 
-    Sampled in the frame of the ending edge at the corner point, with the map's δα step; the
+    Sampled in the frame of the ending segment at the corner point (a sharp vertex of the
+    tool-centre path: a slot's corner or a trimmed inside corner), with the map's δα step; the
     force keeps the feed of the ending edge (the tool has not yet moved along the next one).
 
     Returns corner_alpha (n_c,), corner_cost (n_j, n_c), corner_valid (n_j, n_c) and the frame
@@ -293,10 +294,27 @@ def _corner_turns(
         c, _, _, li, wr, _ = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
         corner_cost[:] = c.reshape(n_j, n_c)
         corner_valid[:] = (li & wr).reshape(n_j, n_c)
-        rotations = space.product.rotations
+        ends, starts = space.product.end_rotations, space.product.rotations
         for j, i in enumerate(junction_rows):
-            corner_shift[j] = _corner_shift_deg(rotations[edge[i]], rotations[edge[i + 1]])
+            corner_shift[j] = _corner_shift_deg(ends[edge[i]], starts[edge[i + 1]])
     return corner_alpha, corner_cost, corner_valid, corner_shift
+
+
+def frame_turn_deg_per_k(space: RmpSpace, k: np.ndarray, junction_rows: np.ndarray):
+    """Signed turn of the product frame's x about the tool axis per path unit into every row
+    (n_k,), degrees (0 at row 0; into the row after a junction it is measured from the next
+    segment's start frame: the corner shift is the corner turn's); None when the path has no
+    arc or smooth chain (every turn is 0)."""
+    R = space.product.frames(k)[:, :3, :3]
+    x, z = R[:, :, 0], R[:, :, 2]
+    x0 = x[:-1].copy()
+    nxt = space.product.edge_of(k[junction_rows + 1])
+    x0[junction_rows] = space.product.rotations[nxt][:, :, 0]
+    s = np.sum(np.cross(x0, x[1:]) * z[1:], axis=-1)
+    c = np.sum(x0 * x[1:], axis=-1)
+    turn = np.zeros(len(k))
+    turn[1:] = np.degrees(np.arctan2(s, c)) / np.diff(k)
+    return turn if np.any(turn != 0) else None
 
 
 def _speed_layer(too_fast: np.ndarray, junction_rows: np.ndarray, reach: np.ndarray):
@@ -356,7 +374,6 @@ def build_costmap(
     )
 
     edge = np.asarray(space.product.edge_of(k), int)
-    lengths = np.asarray(space.product.lengths_mm, float)
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
     speed_ok = _speed_layer(layers.too_fast, junction_rows, layers.reach)
     corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
@@ -369,7 +386,7 @@ def build_costmap(
         valid=layers.limits & layers.wrist & speed_ok,
         dx_mm=layers.dx,
         edge=edge,
-        mm_per_k=lengths[edge] / float(space.product.l),
+        mm_per_k=np.asarray(space.product.mm_per_k(k), float),
         junction_rows=junction_rows,
         corner_shift_deg=corner_shift,
         corner_alpha_deg=corner_alpha,
@@ -382,4 +399,5 @@ def build_costmap(
             "joint_speed": speed_ok,
         },
         status=status,
+        turn_deg_per_k=frame_turn_deg_per_k(space, k, junction_rows),
     )

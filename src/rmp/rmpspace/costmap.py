@@ -46,6 +46,12 @@ class CostMap:
         The individual validity layers (``reachable``, ``joint_limits``, ``wrist``, ...).
     status : int
         The KUKA Status (arm configuration) the map was computed for.
+    turn_deg_per_k : ndarray, shape (n_k,), optional
+        Signed turn (the sense of ``corner_shift_deg``) of the product frame about the tool
+        axis per path unit from row ``i - 1`` to row
+        ``i`` (0 on straight pieces; on an arc or a smooth chain of the tool-centre path the
+        frame turns with the tangent). A row step may change δα by this much more than the
+        rate limit allows, so the tool can hold its orientation through a tight arc.
     """
 
     k: np.ndarray
@@ -62,6 +68,36 @@ class CostMap:
     corner_valid: np.ndarray
     layers: dict[str, np.ndarray] = field(default_factory=dict)
     status: int = 2
+    turn_deg_per_k: np.ndarray | None = None
+
+    def rate_limit_deg(self, rate_deg_per_mm: float) -> np.ndarray:
+        """Largest ``|Δδα|`` of every row step (n_k - 1,): ``rate · Δk · mm_per_k`` plus the
+        frame's turn ``Δk · turn_deg_per_k`` (row ``i + 1``'s piece)."""
+        dk = np.diff(np.asarray(self.k, dtype=float))
+        limit = rate_deg_per_mm * dk * np.asarray(self.mm_per_k, dtype=float)[1:]
+        if self.turn_deg_per_k is not None:
+            limit = limit + dk * np.abs(np.asarray(self.turn_deg_per_k, dtype=float))[1:]
+        return limit
+
+    def frame_turn_deg(self) -> np.ndarray:
+        """Turn of the product frame from row 0 to every row (n_k,), degrees: the corner shifts
+        of the junctions passed plus the turns along arcs and smooth chains."""
+        jr = np.asarray(self.junction_rows, dtype=np.int64)
+        before = np.searchsorted(jr, np.arange(self.n_k), side="left")
+        corners = np.concatenate([[0.0], np.cumsum(np.asarray(self.corner_shift_deg, float))])
+        total = corners[before]
+        if self.turn_deg_per_k is not None:
+            dk = np.diff(np.asarray(self.k, dtype=float))
+            along = np.asarray(self.turn_deg_per_k, dtype=float)[1:] * dk
+            total = total + np.concatenate([[0.0], np.cumsum(along)])
+        return total
+
+    def rate_per_k(self, rate_deg_per_mm: float) -> np.ndarray:
+        """``rate_limit_deg / Δk`` (n_k - 1,): the limit per path unit of every row step."""
+        r = rate_deg_per_mm * np.asarray(self.mm_per_k, dtype=float)[1:]
+        if self.turn_deg_per_k is not None:
+            r = r + np.abs(np.asarray(self.turn_deg_per_k, dtype=float))[1:]
+        return r
 
     @property
     def n_k(self) -> int:

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.tolerances import OFFSET_MIN_MM
 
 if TYPE_CHECKING:  # pragma: no cover - types only
     from rmp.job.model import Job
@@ -63,15 +64,25 @@ class RmpSpace:
     k_max: float
     dalpha_min_deg: float
     dalpha_max_deg: float
+    compensation_mm: float = 0.0
 
     @classmethod
     def from_job(cls, job: Job) -> RmpSpace:
         """Interpret a job (Algorithm 2, lines 1-4)."""
         dim = determine_dim(job.product, job.process)
         k_min, k_max, a_min, a_max = determine_bounds(job.product, job.process)
-        return cls(job.product, job.process, dim, k_min, k_max, a_min, a_max)
+        comp = float(getattr(job, "compensation_mm", 0.0))
+        return cls(job.product, job.process, dim, k_min, k_max, a_min, a_max, comp)
 
-    def transform(self, k, dalpha_deg, offset_turn_deg=None) -> np.ndarray:
+    def process_frames(self, dalpha_deg) -> np.ndarray:
+        """``T_p^proc(δα)`` (..., 4, 4) without the Y offset the product model's tool-centre path
+        has consumed (``compensation_mm``, :mod:`rmp.product.toolpath`): Eq. 7 keeps X and Z."""
+        T = self.process.frames(dalpha_deg)
+        if abs(self.compensation_mm) >= OFFSET_MIN_MM:
+            T[..., 1, 3] = 0.0
+        return T
+
+    def transform(self, k, dalpha_deg) -> np.ndarray:
         """Eq. 7: f(k, δα) = T_W^p(k) · T_p^proc(δα), broadcast over k and δα.
 
         Parameters
@@ -80,9 +91,6 @@ class RmpSpace:
             Path parameter.
         dalpha_deg : array-like, shape (...)
             Tool rotation in degrees, broadcastable against k.
-        offset_turn_deg : array-like, shape (...), optional
-            Turn of the process's lateral (tool-radius) offset about the tool axis: the tool
-            centre on an arc around a corner vertex (0 = Eq. 7 as written).
 
         Returns
         -------
@@ -90,19 +98,12 @@ class RmpSpace:
             The commanded TCP frame in the robot base frame.
         """
         k, dalpha_deg = np.broadcast_arrays(np.asarray(k, float), np.asarray(dalpha_deg, float))
-        T_proc = self.process.frames(dalpha_deg)
-        if offset_turn_deg is not None:
-            phi = np.radians(np.broadcast_to(np.asarray(offset_turn_deg, float), k.shape))
-            c, s = np.cos(phi), np.sin(phi)
-            off = np.asarray(self.process.offset_mm, float)
-            T_proc[..., 0, 3] = c * off[0] - s * off[1]
-            T_proc[..., 1, 3] = s * off[0] + c * off[1]
-        return self.product.frames(k) @ T_proc
+        return self.product.frames(k) @ self.process_frames(dalpha_deg)
 
     def grid_transform(self, k, dalpha_deg) -> np.ndarray:
         """Eq. 7 on the grid ``k (n_k,)`` × ``dalpha_deg (n_a,)`` → shape (n_k, n_a, 4, 4)."""
         T_p = self.product.frames(np.asarray(k, float))
-        T_proc = self.process.frames(np.asarray(dalpha_deg, float))
+        T_proc = self.process_frames(np.asarray(dalpha_deg, float))
         return T_p[:, None] @ T_proc[None, :]
 
 

@@ -18,33 +18,32 @@ import numpy as np
 from rmp.motion.kinds import CUTTING
 from rmp.process import feed_frame, force_in_base
 from rmp.resource import compensate, loaded_tcp_pose
-from rmp.tolerances import OFFSET_MIN_MM
+from rmp.verify.path import point_segment_distance
 
 #: Fixed-point passes of the feed direction on corner arcs (it depends on where the TCP is).
 ARC_PASSES = 3
 
 
 def _feed_directions(job, motions, positions) -> np.ndarray:
-    """Feed direction (n, 3) of every motion target at ``positions (n, 3)``: its edge's x axis,
-    on a corner arc the arc's tangent (edge 1's x for the motions off the edges)."""
+    """Feed direction (n, 3) of every motion target at ``positions (n, 3)``: the product frame's
+    x at the nearest point of its segment of the tool-centre path (the tangent on an arc or a
+    smooth chain; segment 1's start for the motions off the path)."""
     product = job.product
-    R = np.asarray(product.rotations, float)
     edge = np.array([m.edges[0] if m.kind in ("path", "corner") and m.edges else 0
                      for m in motions], int)  # fmt: skip
-    x = R[edge, :, 0]
-    offset = np.asarray(job.process.offset_mm, float).copy()
-    offset[2] = 0.0
-    if float(np.linalg.norm(offset)) <= OFFSET_MIN_MM:
-        return x
-    z = R[edge, :, 2]
-    u = positions - np.asarray(product.ends_mm, float)[edge]
-    u -= np.sum(u * z, axis=-1, keepdims=True) * z
-    u0 = R[edge] @ offset  # the lateral offset where the arc starts: its tangent is +x there
-    sign = np.sign(np.sum(np.cross(z, u0) * x, axis=-1, keepdims=True))
-    t = sign * np.cross(z, u)
-    norm = np.linalg.norm(t, axis=-1, keepdims=True)
-    arc = np.array([m.kind == "corner" for m in motions], bool)[:, None] & (norm > OFFSET_MIN_MM)
-    return np.where(arc, t / np.where(norm > 0, norm, 1.0), x)
+    x = np.array(product.rotations[edge, :, 0], float)
+    P, KR, seg = product.knots_mm, product.knot_rotations, product.knot_segment
+    for e in np.unique(edge):
+        sel = edge == e
+        idx = np.flatnonzero(seg == e)
+        a, b = P[idx[:-1]], P[idx[1:]]
+        d, s = point_segment_distance(positions[sel][:, None], a[None], b[None])
+        j = np.argmin(d, axis=1)
+        t = s[np.arange(len(j)), j] / np.linalg.norm(b[j] - a[j], axis=1)
+        xa, xb = KR[idx[j], :, 0], KR[idx[j + 1], :, 0]
+        v = (1 - t)[:, None] * xa + t[:, None] * xb
+        x[sel] = v / np.linalg.norm(v, axis=1, keepdims=True)
+    return x
 
 
 def loaded_poses(job, motions, q, solved, T_tcp) -> np.ndarray:

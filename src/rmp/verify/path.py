@@ -1,8 +1,9 @@
-"""The job's milling path as ``rmp verify`` measures it: edge segments, corner arcs, tool axes.
+"""The job's milling path as ``rmp verify`` measures it: the tool-centre path, tool axes.
 
-The path of edge m is the segment ProductModel start → end shifted by the process offset
-(Eq. 2); an outside corner with a lateral (tool-radius) offset adds the arc the tool centre goes
-round the vertex. :func:`fit_path` measures the TCP frames of a program against it.
+The path of segment m is the polyline of the product model's knots (the compensated contour
+of :mod:`rmp.product.toolpath`: offset edges, arcs round outside corners, trimmed inside
+corners, smooth chains) shifted by the translation Eq. 7 still applies (the process's X and Z
+offsets). :func:`fit_path` measures the TCP frames of a program against it.
 """
 
 from __future__ import annotations
@@ -15,72 +16,65 @@ from rmp.job.model import Job
 from rmp.krl.reader import KrlMotion
 from rmp.motion.kinds import CUTTING
 from rmp.motion.timing import angle_between
-from rmp.tolerances import OFFSET_MIN_MM, SAME_AXIS_RAD
+from rmp.rmpspace import RmpSpace
+from rmp.tolerances import SAME_AXIS_RAD
+
+#: Points measured against the pieces of a segment at once (bounds the memory of the distances).
+POINT_CHUNK = 4096
 
 
 @dataclass(frozen=True)
 class PathGeometry:
-    """The milling path of a job with E edges.
+    """The milling path of a job with E segments.
 
     Attributes
     ----------
-    starts, ends : ndarray, shape (E, 3)
-        Edge segments of the tool centre (process offset applied), robot base frame, mm.
+    polylines : list of ndarray, shape (Q_m, 3)
+        Knots of the tool centre along every segment (process offset applied), robot base, mm.
     R : ndarray, shape (E, 3, 3)
-        Edge frames (columns x, y, z of the product frame) in the robot base frame.
+        Frame at the start of every segment (columns x, y, z of the product frame).
     v0 : ndarray, shape (3,)
-        Tool axis at δα = 0 in the edge frame.
+        Tool axis at δα = 0 in the product frame.
     fixed_axis : bool
         δα turns about the tool axis itself (the axis is the same for every δα).
-    arcs : list of (int, ndarray (3,), ndarray (3,), float)
-        Outside corners: (m, centre, axis, radius) of the arc at junction m → m+1.
     """
 
-    starts: np.ndarray
-    ends: np.ndarray
+    polylines: list
     R: np.ndarray
     v0: np.ndarray
     fixed_axis: bool
-    arcs: list
 
     @property
     def n_edges(self) -> int:
-        return self.starts.shape[0]
+        return len(self.polylines)
+
+    @property
+    def starts(self) -> np.ndarray:
+        return np.array([p[0] for p in self.polylines])
+
+    @property
+    def ends(self) -> np.ndarray:
+        return np.array([p[-1] for p in self.polylines])
 
     @property
     def lengths(self) -> np.ndarray:
-        """Length of every edge segment, shape (E,)."""
-        return np.linalg.norm(self.ends - self.starts, axis=-1)
+        """Length of every segment, shape (E,)."""
+        return np.array([np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in self.polylines])
 
 
 def path_geometry(job: Job) -> PathGeometry:
-    """Edge segments with the process offset, tool axes and corner arcs of ``job``."""
-    product, process = job.product, job.process
-    starts = np.asarray(product.starts_mm, float)
-    ends = np.asarray(product.ends_mm, float)
-    R = np.asarray(product.rotations, float)
-    T_proc = np.asarray(process.frames(np.array([0.0, 90.0])), float)  # (2, 4, 4)
+    """The tool-centre polylines with the remaining process offset and the tool axes of ``job``."""
+    product = job.product
+    space = RmpSpace.from_job(job)
+    T_proc = np.asarray(space.process_frames(np.array([0.0, 90.0])), float)  # (2, 4, 4)
     offset = T_proc[0, :3, 3]
-    shift = R @ offset  # (E, 3)
+    P = np.asarray(product.knots_mm, float)
+    P = P + np.asarray(product.knot_rotations, float) @ offset
+    seg = np.asarray(product.knot_segment)
+    lines = [P[seg == m] for m in range(product.n_edges)]
     v0, v90 = T_proc[0, :3, 2], T_proc[1, :3, 2]
     fixed_axis = bool(angle_between(v0, v90) < SAME_AXIS_RAD)
-    return PathGeometry(starts + shift, ends + shift, R, v0, fixed_axis, _corner_arcs(job))
-
-
-def _corner_arcs(job: Job) -> list:
-    """Arcs of outside corners: the tool centre goes round the vertex at the lateral offset.
-
-    Returns a list of (m, centre (3,), tool axis (3,), radius) for every junction m → m+1
-    when the process has a lateral (tool-radius) offset, else an empty list.
-    """
-    product, process = job.product, job.process
-    offset = np.asarray(process.frames(np.array([0.0])), float)[0, :3, 3]
-    radius = float(np.hypot(offset[0], offset[1]))
-    if radius < OFFSET_MIN_MM:
-        return []
-    ends = np.asarray(product.ends_mm, float)
-    R = np.asarray(product.rotations, float)
-    return [(m, ends[m] + R[m][:, 2] * offset[2], R[m][:, 2], radius) for m in range(len(ends) - 1)]
+    return PathGeometry(lines, np.asarray(product.rotations, float), v0, fixed_axis)
 
 
 def point_segment_distance(p, a, b) -> tuple[np.ndarray, np.ndarray]:
@@ -106,30 +100,29 @@ def point_segment_distance(p, a, b) -> tuple[np.ndarray, np.ndarray]:
     return np.linalg.norm(p - closest, axis=-1), s
 
 
-def _arc_distance(points, centre, axis, radius):
-    """Distance of points (m, 3) from the circle of ``radius`` about ``axis`` through ``centre``."""
-    w = points - centre
-    axial = w @ axis
-    radial = np.linalg.norm(w - axial[:, None] * axis, axis=-1)
-    return np.hypot(radial - radius, axial)
+def polyline_distance(points, line) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of points (M, 3) from a polyline ``line`` (Q, 3) and the arc length (M,) of the
+    nearest point along it."""
+    a, b = line[:-1], line[1:]
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(b - a, axis=1))])
+    dist = np.empty(len(points))
+    along = np.empty(len(points))
+    for i in range(0, len(points), POINT_CHUNK):
+        d, s = point_segment_distance(points[i : i + POINT_CHUNK, None], a[None], b[None])
+        j = np.argmin(d, axis=1)
+        r = np.arange(len(j))
+        dist[i : i + POINT_CHUNK] = d[r, j]
+        along[i : i + POINT_CHUNK] = cum[j] + s[r, j]
+    return dist, along
 
 
-def _with_arcs(dist, points, edge_sets, arcs):
-    """Lower ``dist`` where a point of a corner (edges m and m+1) lies on that corner's arc."""
-    for m, centre, axis, radius in arcs:
-        sel = np.array([m in es and m + 1 in es for es in edge_sets], bool)
-        if np.any(sel):
-            dist[sel] = np.minimum(dist[sel], _arc_distance(points[sel], centre, axis, radius))
-    return dist
+def nearest_on_edges(points, edge_sets, lines):
+    """Distance of each point (M, 3) from the nearest of its segments, and its place on each.
 
-
-def nearest_on_edges(points, edge_sets, a, b):
-    """Distance of each point (M, 3) from the nearest of its edges, and its place on each edge.
-
-    Returns the distance (M,), the distance from every edge e (E, M) and the position along
-    every edge (E, M) (inf and NaN where e is not one of the point's edges).
+    Returns the distance (M,), the distance from every segment e (E, M) and the arc length
+    along every segment (E, M) (inf and NaN where e is not one of the point's segments).
     """
-    n_edges, m = a.shape[0], points.shape[0]
+    n_edges, m = len(lines), points.shape[0]
     best = np.full(m, np.inf)
     along = np.full((n_edges, m), np.nan)
     dist_e = np.full((n_edges, m), np.inf)
@@ -137,7 +130,7 @@ def nearest_on_edges(points, edge_sets, a, b):
         sel = np.array([e in es for es in edge_sets], bool)
         if not np.any(sel):
             continue
-        d, s = point_segment_distance(points[sel], a[e], b[e])
+        d, s = polyline_distance(points[sel], lines[e])
         dist_e[e, sel] = d
         along[e, sel] = s
         best[sel] = np.minimum(best[sel], d)
@@ -145,9 +138,9 @@ def nearest_on_edges(points, edge_sets, a, b):
 
 
 def path_distance(geometry: PathGeometry, points, edge_sets) -> np.ndarray:
-    """Distance (M,) of points (M, 3) from their edges (and corner arcs), mm."""
-    d, _, _ = nearest_on_edges(points, edge_sets, geometry.starts, geometry.ends)
-    return _with_arcs(d, points, edge_sets, geometry.arcs)
+    """Distance (M,) of points (M, 3) from their segments of the tool-centre path, mm."""
+    d, _, _ = nearest_on_edges(points, edge_sets, geometry.polylines)
+    return d
 
 
 def tool_axis_deviation(geometry: PathGeometry, z, edge_sets) -> np.ndarray:
@@ -172,10 +165,10 @@ def tool_axis_deviation(geometry: PathGeometry, z, edge_sets) -> np.ndarray:
 
 
 def edge_gaps(geometry: PathGeometry, points, tol_mm: float) -> np.ndarray:
-    """Unmilled length (E,) at either end of every edge: points (M, 3) within ``tol_mm`` count."""
+    """Unmilled length (E,) at either end of every segment: points (M, 3) within ``tol_mm``
+    count."""
     every = tuple(range(geometry.n_edges))
-    _, dist_e, along = nearest_on_edges(points, [every] * len(points), geometry.starts,
-                                        geometry.ends)  # fmt: skip
+    _, dist_e, along = nearest_on_edges(points, [every] * len(points), geometry.polylines)
     gaps = np.array(geometry.lengths, float)
     for e in range(geometry.n_edges):
         on = dist_e[e] <= tol_mm
