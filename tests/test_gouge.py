@@ -119,9 +119,9 @@ def test_flutes_shorter_than_a_p_make_the_shank_cut(cli, tmp_path):
 
 def _deep_pocket_job(tmp_path: Path, **cutter) -> Path:
     """A 20 mm deep 86 × 86 mm pocket (floor z 59; the tool holder, 26 mm above the tip, stays
-    6 mm above it, clear by more than the cell's collision clearance) whose wall AB is finished by a contour pass
-    (hex_boss's process: a_p 5, a_e 0.5, centre 4 mm off the wall) along 78 mm of its floor
-    edge, with the cell's cutter given the lengths ``cutter``."""
+    6 mm above it, clear by more than the cell's collision clearance) whose wall AB is finished
+    by a contour pass (hex_boss's process: a_p 5, a_e 0.5, centre 4 mm off the wall) along
+    78 mm of its floor edge, with the cell's cutter given the lengths ``cutter``."""
     ex = _make_examples()
     block = ex.prism_with_feature(ex.rectangle(160, 160), 0.0, 79.0, ex.rectangle(86, 86), -20.0)
     edits = [_cutter_edit(**cutter)] if cutter else []

@@ -102,6 +102,8 @@ class Settings:
     runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
     ``compensate``: write pre-deflected targets (``--compensate`` or the job's ``Compensate``).
     ``collision_clearance_mm``: the job's ``CollisionClearance``, else the cell's.
+    ``smooth_angle_deg``, ``chord_tol_mm``: the job's ``SmoothAngle`` and ``ChordTolerance``
+    (the product model was built with them when the job loaded).
     """
 
     planner: Planner
@@ -123,6 +125,8 @@ class Settings:
     grid_source: str | None = None
     compensate: bool = False
     collision_clearance_mm: float = 5.0
+    smooth_angle_deg: float | None = None
+    chord_tol_mm: float | None = None
 
 
 def _pick(option: float | None, job_value, default: float) -> float:
@@ -167,4 +171,6 @@ def resolve_settings(job: Job, options: PlanOptions) -> Settings:
             options.compensate if options.compensate is not None else js.get("compensate")
         ),
         collision_clearance_mm=_pick(None, js.get("collision_clearance_mm"), job.cell.clearance_mm),
+        smooth_angle_deg=js.get("smooth_angle_deg"),
+        chord_tol_mm=js.get("chord_tol_mm"),
     )

@@ -156,3 +156,19 @@ COAXIAL_COS_TOL = 1e-9
 COAXIAL_OFFSET_TOL_MM = 1e-6
 #: A rotation smaller than this (rad) between two LIN targets is none (no axis to slerp about).
 ZERO_ROTATION_RAD = 1e-12
+
+# --- tool-centre path (tool-radius compensation, smooth chains) ------------------------------
+#: A path whose last point is within this (mm) of its first is closed: its closing vertex is
+#: compensated like every other vertex.
+CLOSED_PATH_MM = 1e-6
+#: Slack of the path-unit count of a piece (units): a length that is a whole number of unit
+#: spacings within this needs no extra unit.
+UNIT_COUNT_TOL = 1e-9
+#: An offset piece shorter than this along its edge (mm) has vanished or reversed: the cutter does
+#: not fit there.
+OFFSET_PIECE_MIN_MM = 1e-6
+#: How far beyond the cutter radius (mm) the side check probes for material.
+SIDE_PROBE_MARGIN_MM = 0.05
+#: A knot of the tool-centre path within this fraction of a row step of a grid row is that row
+#: (not programmed a second time).
+KNOT_ON_ROW = 1e-6

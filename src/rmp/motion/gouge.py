@@ -27,11 +27,11 @@ import trimesh
 
 from rmp.errors import InputError
 from rmp.job.model import Cutter, Job
-from rmp.motion.build import RmpStates, corner_steps, feed_frames_of, lift
+from rmp.motion.build import RmpStates, feed_frames_of, lift
 from rmp.motion.kinds import CUTTING, KIND_DTYPE, MotionKind, is_kind
 from rmp.process import feed_frame
 from rmp.rmpspace import RmpSpace
-from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM, OFFSET_MIN_MM
+from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM
 
 #: Poses tested together against the surface points in their common bounding box.
 CHUNK_POSES = 8
@@ -420,33 +420,18 @@ def nominal_motion(job: Job, space: RmpSpace, dk: float = 1.0):
     """The motion at δα = 0 without planning (``rmp inspect``): frames (N, 4, 4), kinds (N,),
     edges (N,), k (N,) and feed frames (N, 3, 3), in the robot base frame.
 
-    The path every ``dk`` and at the edge ends (Eq. 7), the arcs around outside corners with
-    a lateral offset (:func:`~rmp.motion.build.corner_steps`), and the approach, plunge and
-    retract moves; the tool rotation does not change the cutter's solid.
+    The tool-centre path (Eq. 7 on the product model, its arcs and smooth chains included)
+    every ``dk`` and at every knot, and the approach, plunge and retract moves; a turn in place
+    at a sharp vertex does not move the cutter's solid, so it adds no pose.
     """
     prod = space.product
-    radius = float(np.linalg.norm(np.asarray(space.process.offset_mm, float)[:2]))
-    R = np.asarray(prod.rotations, float)
-    ks, arcs, kinds, edges = [], [], [], []
-    for m in range(prod.n_edges):
-        k = np.linspace(m * prod.l, (m + 1) * prod.l, int(np.ceil(prod.l / dk)) + 1)
-        k = k if m == 0 else k[1:]
-        ks.append(k)
-        arcs.append(np.zeros(k.size))
-        kinds += [MotionKind.path.value] * k.size
-        edges.append(np.full(k.size, m))
-        if m + 1 < prod.n_edges and radius > OFFSET_MIN_MM:
-            M = R[m].T @ R[m + 1]
-            shift = float(np.degrees(np.arctan2(M[1, 0], M[0, 0])))
-            n = corner_steps(0.0, shift, radius)
-            ks.append(np.full(n, (m + 1) * prod.l))
-            arcs.append(shift * np.arange(1, n + 1) / max(n, 1))
-            kinds += [MotionKind.corner.value] * n
-            edges.append(np.full(n, m))
-    k, arc = np.concatenate(ks), np.concatenate(arcs)
-    st = RmpStates(k, np.zeros(k.size), arc, np.array(kinds, KIND_DTYPE), np.concatenate(edges))
-    T_path = space.transform(st.k, st.dalpha_deg, offset_turn_deg=st.arc_deg)
-    R_feed = feed_frames_of(space, st, T_path, radius)
+    k = np.arange(0.0, float(prod.k_max), dk)
+    k = np.unique(np.concatenate([k, np.asarray(prod.knot_k, float), [float(prod.k_max)]]))
+    edge = np.asarray(prod.edge_of(k), int)
+    kinds = np.full(k.size, MotionKind.path.value, KIND_DTYPE)
+    st = RmpStates(k, np.zeros(k.size), np.zeros(k.size), kinds, edge)
+    T_path = space.transform(st.k, st.dalpha_deg)
+    R_feed = feed_frames_of(space, st, T_path)
     up = job.cell.approach_mm
     T = np.concatenate([lift(T_path[0], up)[None], T_path, lift(T_path[-1], up)[None]])
     kind = np.concatenate([[MotionKind.approach.value], st.kind, [MotionKind.retract.value]])

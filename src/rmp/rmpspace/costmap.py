@@ -51,6 +51,12 @@ class CostMap:
         (``'spindle body vs fixture 'clamp_2''``). None when no collision layer was computed.
     corner_collision_pair : ndarray of int, shape (n_j, n_c), optional
         The same for the corner turns.
+    turn_deg_per_k : ndarray, shape (n_k,), optional
+        Signed turn (the sense of ``corner_shift_deg``) of the product frame about the tool
+        axis per path unit from row ``i - 1`` to row
+        ``i`` (0 on straight pieces; on an arc or a smooth chain of the tool-centre path the
+        frame turns with the tangent). A row step may change δα by this much more than the
+        rate limit allows, so the tool can hold its orientation through a tight arc.
     """
 
     k: np.ndarray
@@ -74,6 +80,37 @@ class CostMap:
     def collision_label(self, pair: int) -> str:
         """The name of a colliding pair of :attr:`collision_pair`."""
         return self.collision_labels[int(pair)]
+
+    turn_deg_per_k: np.ndarray | None = None
+
+    def rate_limit_deg(self, rate_deg_per_mm: float) -> np.ndarray:
+        """Largest ``|Δδα|`` of every row step (n_k - 1,): ``rate · Δk · mm_per_k`` plus the
+        frame's turn ``Δk · turn_deg_per_k`` (row ``i + 1``'s piece)."""
+        dk = np.diff(np.asarray(self.k, dtype=float))
+        limit = rate_deg_per_mm * dk * np.asarray(self.mm_per_k, dtype=float)[1:]
+        if self.turn_deg_per_k is not None:
+            limit = limit + dk * np.abs(np.asarray(self.turn_deg_per_k, dtype=float))[1:]
+        return limit
+
+    def frame_turn_deg(self) -> np.ndarray:
+        """Turn of the product frame from row 0 to every row (n_k,), degrees: the corner shifts
+        of the junctions passed plus the turns along arcs and smooth chains."""
+        jr = np.asarray(self.junction_rows, dtype=np.int64)
+        before = np.searchsorted(jr, np.arange(self.n_k), side="left")
+        corners = np.concatenate([[0.0], np.cumsum(np.asarray(self.corner_shift_deg, float))])
+        total = corners[before]
+        if self.turn_deg_per_k is not None:
+            dk = np.diff(np.asarray(self.k, dtype=float))
+            along = np.asarray(self.turn_deg_per_k, dtype=float)[1:] * dk
+            total = total + np.concatenate([[0.0], np.cumsum(along)])
+        return total
+
+    def rate_per_k(self, rate_deg_per_mm: float) -> np.ndarray:
+        """``rate_limit_deg / Δk`` (n_k - 1,): the limit per path unit of every row step."""
+        r = rate_deg_per_mm * np.asarray(self.mm_per_k, dtype=float)[1:]
+        if self.turn_deg_per_k is not None:
+            r = r + np.abs(np.asarray(self.turn_deg_per_k, dtype=float))[1:]
+        return r
 
     @property
     def n_k(self) -> int:
