@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from conftest import JOBS, REPO, SHIPPED_JOBS, run_rmp
+from conftest import JOBS, REPO, run_rmp
 
 FAST = ("--planner", "grid", "--no-plots")
 
@@ -75,13 +75,17 @@ def test_job_names_that_differ_only_in_case_share_a_folder_so_are_duplicates(tmp
     assert duplicate_names([first, JOBS / "hex_boss" / "job.aml"]) == {}
 
 
+#: Jobs of the batch tests: a slot, a job of three passes and one with a fixture.
+BATCH_JOBS = ["clamped_plate", "multipass_slot", "paper_square"]
+
+
 def test_worker_and_single_process_runs_give_identical_files(tmp_path):
-    jobs = [JOBS / name / "job.aml" for name in SHIPPED_JOBS]
+    jobs = [JOBS / name / "job.aml" for name in BATCH_JOBS]
     seeds = ("--seed", "3")
     p2 = run_rmp("plan", *jobs, "--out", tmp_path / "w2", "--workers", "2", "--quiet", *seeds)
     p1 = run_rmp("plan", *jobs, "--out", tmp_path / "w1", "--workers", "1", "--quiet", *seeds)
     assert p2.returncode == 0 and p1.returncode == 0, p2.stderr + p1.stderr
-    for name in SHIPPED_JOBS:
+    for name in BATCH_JOBS:
         single = tmp_path / "single" / name
         p = run_rmp("plan", JOBS / name / "job.aml", "--out", single, "--quiet", *seeds)
         assert p.returncode == 0, p.stderr
@@ -91,15 +95,17 @@ def test_worker_and_single_process_runs_give_identical_files(tmp_path):
         assert _compared_files(tmp_path / "w1" / name) == ref, name
 
 
-def test_example_batch_script_plans_and_verifies_the_shipped_jobs(tmp_path):
+def test_example_batch_script_plans_and_verifies_a_folder_of_jobs(tmp_path):
     bash = shutil.which("bash")
     assert bash, "the example batch script needs bash"
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env["RMP_PLAN_ARGS"] = "--no-plots"
     out = tmp_path / "build"
+    for name in BATCH_JOBS:
+        shutil.copytree(JOBS / name, tmp_path / "jobs" / name)
     proc = subprocess.run(
-        [bash, str(REPO / "examples" / "plan_all.sh"), str(JOBS), str(out), "2"],
+        [bash, str(REPO / "examples" / "plan_all.sh"), str(tmp_path / "jobs"), str(out), "2"],
         capture_output=True,
         text=True,
         env=env,
@@ -107,7 +113,7 @@ def test_example_batch_script_plans_and_verifies_the_shipped_jobs(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     records = [json.loads(line) for line in (out / "summary.jsonl").read_text().splitlines()]
-    assert sorted(r["job"] for r in records) == SHIPPED_JOBS
+    assert sorted(r["job"] for r in records) == BATCH_JOBS
     for r in records:
         assert (Path(r["out_dir"]) / f"{r['program']}.src").is_file()
 

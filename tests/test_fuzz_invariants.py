@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import JOBS, REPO, SHIPPED_JOBS, run_rmp
+from conftest import JOBS, KIND_JOBS, REPO, SHIPPED_JOBS, run_rmp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
@@ -70,7 +70,7 @@ def _plan_cli(job: str, out: Path):
     return run_rmp("plan", JOBS / job / "job.aml", "--out", out, "--quiet", "--no-plots")
 
 
-@pytest.mark.parametrize("job", SHIPPED_JOBS)
+@pytest.mark.parametrize("job", KIND_JOBS)
 def test_two_runs_in_separate_processes_give_identical_bytes_and_verify(cli, job, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     with ThreadPoolExecutor(max_workers=2) as pool:

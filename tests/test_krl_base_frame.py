@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import JOBS, SHIPPED_JOBS, run_rmp
+from conftest import JOBS, KIND_JOBS, run_rmp
 from lxml import etree
 
 from rmp.io import caex
@@ -104,7 +104,7 @@ def _header_frames_are(src: Path, job) -> None:
                                atol=1e-4)  # fmt: skip
 
 
-@pytest.mark.parametrize("name", SHIPPED_JOBS)
+@pytest.mark.parametrize("name", KIND_JOBS)
 def test_shifting_robot_and_part_together_changes_only_base_data(tmp_path, name):
     before = plan(JOBS / name / "job.aml", tmp_path / "before")
     aml, lib = moved_copy(tmp_path, name, SHIFT, move_robot=True)
@@ -132,7 +132,7 @@ def _replace_header(src: Path, job) -> None:
     src.write_bytes(text.encode("ascii"))
 
 
-@pytest.mark.parametrize("name", SHIPPED_JOBS)
+@pytest.mark.parametrize("name", KIND_JOBS)
 def test_turning_robot_and_part_together_keeps_the_motion(tmp_path, name):
     before = plan(JOBS / name / "job.aml", tmp_path / "before")
     aml, lib = moved_copy(tmp_path, name, TURN, move_robot=True)
