@@ -26,11 +26,11 @@ JOBS = REPO / "jobs"
 CELLS = REPO / "cells"
 DOCS = REPO / "docs"
 SHIPPED_JOBS = sorted(p.parent.name for p in JOBS.glob("*/job.aml"))
-#: One shipped job of each kind (slot, inclined face, outside arcs, passes, fixture) for the
-#: end-to-end properties that hold for any job (same bytes in workers, base-frame moves, two
-#: runs); the long facet contours (pocket_wall, tessellated_arcs) are planned, verified and
-#: pinned by their own tests.
-KIND_JOBS = ["clamped_plate", "hex_boss", "inclined_pocket", "multipass_slot", "paper_square"]
+#: One shipped job of each kind (slot, inclined face, passes, fixture) for the end-to-end
+#: properties that hold for any job (same bytes in workers, base-frame moves, two runs); the
+#: contours with arcs (hex_boss, pocket_wall, tessellated_arcs) are planned, verified and pinned
+#: by their own tests.
+KIND_JOBS = ["clamped_plate", "inclined_pocket", "multipass_slot", "paper_square"]
 ROBOT_FILE = CELLS / "robots" / "kuka_kr270_r2700_ultra.toml"
 TOOL_FILE = CELLS / "tools" / "milling_spindle_offaxis.toml"
 PAPER_JOB = JOBS / "paper_square" / "job.aml"
