@@ -138,19 +138,14 @@ def _process_doc(job: Job) -> dict:
 
 
 def _entry_doc(job: Job) -> dict:
-    """Lead-in/out, their sizes and the overlap (docs/job-format.md "Entry, exit, passes")."""
-    from rmp.motion.entry import is_closed, ramp_length_mm
+    """Lead-in/out, their sizes and the overlap (docs/job-format.md "Entry, exit, passes"): the
+    summary's ``entry`` block, rounded, and whether the contour is closed."""
+    from rmp.motion.entry import is_closed
+    from rmp.pipeline_passes import entry_block
 
-    e = job.process.entry
-    return {
-        "lead_in": e.lead_in,
-        "lead_out": e.lead_out,
-        "lead_radius_mm": _r(e.lead_radius_mm),
-        "ramp_angle_deg": _r(e.ramp_angle_deg),
-        "ramp_length_mm": _r(ramp_length_mm(e)),
-        "overlap_mm": _r(e.overlap_mm if is_closed(job) else 0.0),
-        "closed_contour": is_closed(job),
-    }
+    doc = {k: v if isinstance(v, str) else _r(v) for k, v in entry_block(job).items()}
+    doc["closed_contour"] = is_closed(job)
+    return doc
 
 
 def _passes_doc(job: Job) -> list[dict]:
