@@ -2,7 +2,7 @@
 
 The job is the shipped ``jobs/paper_square`` job (same cell, material and process) with its
 workpiece replaced by a block holding a regular ``n``-gon pocket, 1 mm deep, whose floor edges
-are all selected in order. Written into a folder of its own, with the cells library beside it.
+are all selected in order, every vertex a corner (``SmoothAngle`` 0). Written into a folder of its own, with the cells library beside it.
 """
 
 from __future__ import annotations
@@ -35,6 +35,16 @@ _EDGE = (
     "</Attribute>\n"
     '<Attribute Name="MachinedFace" AttributeDataType="xs:string"><Value>+z</Value></Attribute>\n'
     "</InternalElement>\n"
+)
+
+
+_DALPHA_STEP = (
+    '<Attribute Name="DalphaStep" Unit="deg" AttributeDataType="xs:double">'
+    "<Value>1</Value></Attribute>\n"
+)
+_SMOOTH_OFF = (
+    '        <Attribute Name="SmoothAngle" Unit="deg" AttributeDataType="xs:double">'
+    "<Value>0</Value></Attribute>\n"
 )
 
 
@@ -73,6 +83,9 @@ def write_polygon_job(folder: Path, name: str, n_edges: int, radius_mm: float = 
     text = text.replace('Name="paper_square"', f'Name="{name}"', 1)
     text = text.replace("<Value>block.stl</Value>", "<Value>pocket.stl</Value>")
     text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    # every vertex a corner (SmoothAngle 0): a fine n-gon would otherwise be one smooth segment
+    # and the job would not grow with n
+    text = text.replace(_DALPHA_STEP, _DALPHA_STEP + _SMOOTH_OFF, 1)
     job = folder / "job.aml"
     job.write_text(text)
     return job
@@ -167,6 +180,9 @@ def write_contour_job(
     )
     text = _FRAME.sub(lambda m: m.group(1) + frame + m.group(3), text, count=1)
     text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    # every vertex a corner (SmoothAngle 0): a fine n-gon would otherwise be one smooth segment
+    # and the job would not grow with n
+    text = text.replace(_DALPHA_STEP, _DALPHA_STEP + _SMOOTH_OFF, 1)
     job = folder / "job.aml"
     job.write_text(text)
     return job
