@@ -122,9 +122,26 @@ def feed_frames(space: RmpSpace, k, T_base_tcp) -> np.ndarray:
     return feed_frame(R_path[..., :, 0], np.asarray(T_base_tcp)[..., :3, 2])
 
 
-def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_margin_rad: float):
-    """Evaluate the state-cost chain on frames ``T (N, 4, 4)``, the process force in the feed
-    frames ``R_feed (N, 3, 3)`` (``rmp.resource`` evaluates them in cache-sized chunks).
+def grid_forces(job: Job, space: RmpSpace, k: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """The process force in the robot base frame (r, c, 3) at the frames ``T (r, c, 4, 4)`` of
+    the rows ``k (r,)``: the feed frame (:func:`feed_frames`) applied to the job's force.
+
+    Where the tool axis is the same bits along every row (a turn about the tool axis leaves it),
+    the frame is computed once per row and broadcast over its columns (a read-only view).
+    """
+    axis = np.ascontiguousarray(T[..., :3, 2]).view(np.int64)
+    if T.shape[1] > 1 and np.array_equal(axis, np.broadcast_to(axis[:, :1], axis.shape)):
+        R_feed = feed_frames(space, k[:, None], T[:, :1])
+    else:
+        R_feed = feed_frames(space, k[:, None], T)
+    force = force_in_base(R_feed, np.asarray(job.process.force_vector_N, float))
+    return np.broadcast_to(force, T.shape[:-2] + (3,))
+
+
+def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad: float):
+    """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` with the process force
+    ``force_base (N, 3)`` in the base frame (``rmp.resource`` evaluates them in cache-sized
+    chunks).
 
     The cost counts only the deviation the controller leaves (the cell's
     ``DeflectionCompensation``): with ``gravity`` the deviation under the weights alone is taken
@@ -135,7 +152,6 @@ def _evaluate(job: Job, T: np.ndarray, R_feed: np.ndarray, status: int, wrist_ma
     """
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
-    force_base = force_in_base(R_feed, np.asarray(job.process.force_vector_N, float))
     ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status)
     ok = np.asarray(ev.ok, bool)
     d = np.asarray(ev.dx_mm, float)
@@ -169,12 +185,12 @@ def choose_status(
     ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
     ai = np.unique(np.linspace(0, len(dalpha) - 1, min(len(dalpha), 37)).round().astype(int))
     T = space.grid_transform(k[ki], dalpha[ai])
-    R_feed = feed_frames(space, k[ki][:, None], T).reshape(-1, 3, 3)
+    force = grid_forces(job, space, k[ki], T).reshape(-1, 3)
     T = T.reshape(-1, 4, 4)
     margin = np.deg2rad(grid.wrist_margin_deg)
     counts = []
     for status in range(8):
-        _, _, _, limits, wrist, _ = _evaluate(job, T, R_feed, status, margin)
+        _, _, _, limits, wrist, _ = _evaluate(job, T, force, status, margin)
         counts.append(int(np.count_nonzero(limits & wrist)))
     best = int(np.argmax(counts))
     if counts[best] == 0:
@@ -232,8 +248,8 @@ def _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, r0: int, r1
     q (rows, n_a, 6)."""
     n_r, n_a = r1 - r0, len(dalpha)
     T = space.grid_transform(k[r0:r1], dalpha)
-    R_feed = feed_frames(space, k[r0:r1, None], T).reshape(-1, 3, 3)
-    c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+    force = grid_forces(job, space, k[r0:r1], T).reshape(-1, 3)
+    c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin)
     q = q.reshape(n_r, n_a, 6)
     layers = (
         c.reshape(n_r, n_a),
@@ -334,8 +350,8 @@ def _corner_turns(
     corner_shift = np.empty(n_j)
     if n_j:
         T = space.grid_transform(k[junction_rows], corner_alpha)
-        R_feed = feed_frames(space, k[junction_rows, None], T).reshape(-1, 3, 3)
-        c, _, _, li, wr, _ = _evaluate(job, T.reshape(-1, 4, 4), R_feed, status, margin)
+        force = grid_forces(job, space, k[junction_rows], T).reshape(-1, 3)
+        c, _, _, li, wr, _ = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin)
         corner_cost[:] = c.reshape(n_j, n_c)
         corner_valid[:] = (li & wr).reshape(n_j, n_c)
         ends, starts = space.product.end_rotations, space.product.rotations

@@ -56,6 +56,24 @@ class CollisionLayer:
         return self.pair < 0
 
 
+class FlangeFrames:
+    """Flange frames ``T_tcp @ T_tcp_flange`` of TCP frames ``T_tcp (..., 4, 4)``, multiplied
+    out only for the states indexed (``frames[mask]``, ``frames[rows, cols]``; the same bits as
+    indexing the full product). ``T_tcp_flange`` None: ``T_tcp`` are the flange frames."""
+
+    def __init__(self, T_tcp: np.ndarray, T_tcp_flange: np.ndarray | None = None):
+        self.T = np.asarray(T_tcp, float)
+        self.T_tcp_flange = T_tcp_flange
+
+    def __getitem__(self, key) -> np.ndarray:
+        T = self.T[key]
+        return T if self.T_tcp_flange is None else T @ self.T_tcp_flange
+
+    def flat(self) -> FlangeFrames:
+        """The same frames over the flattened states (N, 4, 4)."""
+        return FlangeFrames(self.T.reshape(-1, 4, 4), self.T_tcp_flange)
+
+
 def _coarse_mask(shape, row_stride: int) -> np.ndarray:
     n_r, n_c = shape
     rows = np.zeros(n_r, bool)
@@ -113,7 +131,7 @@ def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
     ar, ac, coarse = _anchors(check.shape, row_stride)
     coarse &= check
     parents = parent_frames(scene.robot, q[coarse])
-    parents[:, 7] = np.asarray(T_flange, float)[coarse]
+    parents[:, 7] = T_flange[coarse]
     gap = np.full(check.shape + (sel.size,), -np.inf)
     gap[coarse] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
     rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
@@ -132,7 +150,7 @@ def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
         return out
     cols = np.argmax(check[rows], axis=1)
     parents = np.zeros((rows.size, 8, 4, 4))
-    parents[:, 7] = np.asarray(T_flange, float)[rows, cols]
+    parents[:, 7] = T_flange[rows, cols]
     out[rows] = narrow_phase(scene, parents, broad_phase(scene, parents, sel))
     return out
 
@@ -140,12 +158,12 @@ def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
 def collision_layer(
     scene: CollisionScene,
     q: np.ndarray,
-    T_flange: np.ndarray,
+    T_flange: np.ndarray | FlangeFrames,
     check: np.ndarray,
     row_stride: int = COARSE,
 ) -> CollisionLayer:
     """The first colliding pair of every state of a grid of joint values ``q (n_r, n_c, 6)``
-    with flange frames ``T_flange (n_r, n_c, 4, 4)``.
+    with flange frames ``T_flange (n_r, n_c, 4, 4)`` (an array or :class:`FlangeFrames`).
 
     Only states with ``check (n_r, n_c)`` are judged (the others are returned clear);
     ``row_stride`` is the coarse row step (1: rows are unrelated, e.g. separate corners).
@@ -154,6 +172,8 @@ def collision_layer(
     pair = np.full(shape, CLEAR, np.int64)
     if scene.empty or not check.any():
         return CollisionLayer(pair, 0)
+    if not isinstance(T_flange, FlangeFrames):
+        T_flange = FlangeFrames(T_flange)
     row_pair = _coaxial_pairs(scene, T_flange, check, np.flatnonzero(scene.coaxial))
     row_hit = (row_pair >= 0)[:, None]
     others = np.flatnonzero(~scene.coaxial)
@@ -176,7 +196,7 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
         return CollisionLayer(pair, 0)
     tested = ~near  # far from every obstacle: clear for certain
     q_flat = q.reshape(-1, 6)
-    T_flat = np.asarray(T_flange, float).reshape(-1, 4, 4)
+    T_flat = T_flange.flat()
 
     def test(mask):
         idx = np.flatnonzero(mask & ~tested)
@@ -219,7 +239,7 @@ class GridCollisions:
         """Judge map rows r0..r1: TCP frames ``T (r, n_a, 4, 4)``, joints ``q (r, n_a, 6)``."""
         if self.scene is None:
             return
-        T_flange = T @ self.T_tcp_flange
+        T_flange = FlangeFrames(T, self.T_tcp_flange)
         layer = collision_layer(self.scene, q, T_flange, np.asarray(in_limits, bool))
         self.pair[r0:r1] = layer.pair
         self.tested += layer.tested
