@@ -80,6 +80,10 @@ def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
     return swivel, rotation
 
 
+#: Motions per chunk of :func:`lin_joint_speeds` (its temporaries stay in the CPU caches).
+LIN_CHUNK = 8192
+
+
 def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
     """Axis speeds of LIN motions from ``T0`` to ``T1`` at their programmed speeds, rad/s.
 
@@ -99,6 +103,21 @@ def lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray
     ndarray, shape (m, 6)
         |dq| / time (inf for a joint change in zero time).
     """
+    T0, T1, dq = np.asarray(T0, float), np.asarray(T1, float), np.asarray(dq, float)
+    m = dq.shape[0]
+    speeds = [np.asarray(v, float) for v in (vel_mm_s, ori1_deg_s, ori2_deg_s)]
+    if m <= LIN_CHUNK:
+        return _lin_joint_speeds(T0, T1, dq, *speeds)
+    out = np.empty((m, 6))
+    for start in range(0, m, LIN_CHUNK):
+        sl = slice(start, start + LIN_CHUNK)
+        part = [v[sl] if v.ndim else v for v in speeds]
+        out[sl] = _lin_joint_speeds(T0[sl], T1[sl], dq[sl], *part)
+    return out
+
+
+def _lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
+    """:func:`lin_joint_speeds` of one chunk of motions."""
     d = _norm(tuple(T1[:, i, 3] - T0[:, i, 3] for i in range(3)))
     swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
     t = np.maximum.reduce(

@@ -152,18 +152,18 @@ def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad
     """
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
-    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status)
-    ok = np.asarray(ev.ok, bool)
-    d = np.asarray(ev.dx_mm, float)
+    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status)  # NaN where not ok
+    ok = ev.ok
+    cost, dx = ev.cost_mm, ev.dx_mm
     if cell.controller_gravity:
         q = np.where(ok[:, None], ev.q, 0.0)
         dq_g = joint_deflection(robot.compliance, joint_torques(robot, ee, q, g, np.zeros(3)))
-        d = d - tcp_deviation(robot, ee, q, dq_g)
-    cost = np.where(ok, np.sqrt(np.sum(d * d, axis=-1)), np.nan)
-    dx = np.where(ok[:, None], d, np.nan)
-    limits = ok & np.asarray(ev.within_limits, bool)
+        d = dx - tcp_deviation(robot, ee, q, dq_g)
+        cost = np.where(ok, np.sqrt(np.sum(d * d, axis=-1)), np.nan)
+        dx = np.where(ok[:, None], d, np.nan)
+    limits = ok & ev.within_limits
     wrist = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
-    return cost, dx, ok, limits, wrist, np.where(ok[:, None], ev.q, np.nan)
+    return cost, dx, ok, limits, wrist, ev.q
 
 
 def choose_status(
@@ -242,24 +242,21 @@ def _step_too_fast(job: Job, T: np.ndarray, q: np.ndarray, ori_deg_s: float) -> 
         return np.any(speed > qdot_max, axis=-1).reshape(shape)
 
 
-def _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, r0: int, r1: int) -> tuple:
-    """Rows ``r0 .. r1-1`` of the grid: the map layers (rows, n_a[, 3]), the speed of the
-    same-column steps inside the block (rows - 1, n_a), and the block's T (rows, n_a, 4, 4) and
-    q (rows, n_a, 6)."""
+def _evaluate_rows(
+    job, space, k, dalpha, status, margin, ori_deg_s, out: _MapLayers, r0: int, r1: int
+) -> tuple:
+    """Rows ``r0 .. r1-1`` of the grid, written into their rows of ``out``: the map layers and
+    the speed of the same-column steps inside the block. Returns the block's T
+    (rows, n_a, 4, 4) and q (rows, n_a, 6)."""
     n_r, n_a = r1 - r0, len(dalpha)
     T = space.grid_transform(k[r0:r1], dalpha)
     force = grid_forces(job, space, k[r0:r1], T).reshape(-1, 3)
-    c, d, re, li, wr, q = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin)
+    *layers, q = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin)
+    for dest, src in zip((out.cost, out.dx, out.reach, out.limits, out.wrist), layers, strict=True):
+        dest[r0:r1] = src.reshape(dest[r0:r1].shape)
     q = q.reshape(n_r, n_a, 6)
-    layers = (
-        c.reshape(n_r, n_a),
-        d.reshape(n_r, n_a, 3),
-        re.reshape(n_r, n_a),
-        li.reshape(n_r, n_a),
-        wr.reshape(n_r, n_a),
-    )
-    too_fast = _step_too_fast(job, T, q, ori_deg_s)
-    return layers, too_fast, T, q
+    out.too_fast[r0 : r1 - 1] = _step_too_fast(job, T, q, ori_deg_s)
+    return T, q
 
 
 def _evaluate_grid(
@@ -276,9 +273,9 @@ def _evaluate_grid(
     """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a block of rows at a time, and the
     speed of the same-column steps between rows (a step across two blocks from the last row of
     one and the first of the next). The blocks are independent: on a large map they run on
-    :func:`~rmp.rmpspace.parallel.map_threads`' threads, with the same result.
-    ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4) and joint
-    values (r1 - r0, n_a, 6) of every block, in row order on the calling thread."""
+    :func:`~rmp.rmpspace.parallel.map_threads`' threads (each writing its own rows), with the
+    same result. ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4)
+    and joint values (r1 - r0, n_a, 6) of every block, in row order on the calling thread."""
     n_k, n_a = len(k), len(dalpha)
     out = _MapLayers(
         np.empty((n_k, n_a)),
@@ -292,7 +289,7 @@ def _evaluate_grid(
     blocks = [(r0, min(n_k, r0 + rows_per_chunk)) for r0 in range(0, n_k, rows_per_chunk)]
 
     def block(rows):
-        return _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, *rows)
+        return _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, out, *rows)
 
     with closing(map_threads(block, blocks, n_k * n_a)) as results:
         _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress, on_block)
@@ -302,14 +299,9 @@ def _evaluate_grid(
 def _gather_blocks(
     job, out: _MapLayers, blocks, results, ori_deg_s, n_k, on_progress, on_block=None
 ) -> None:
-    """Copy the blocks' layers into ``out`` in order, with the row steps between blocks."""
+    """Take the blocks in order: the row steps between blocks, ``on_block``, progress."""
     last = None  # (T, q) of the previous block's last row
-    for (r0, r1), (layers, too_fast, T, q) in zip(blocks, results, strict=True):
-        for dest, src in zip(
-            (out.cost, out.dx, out.reach, out.limits, out.wrist), layers, strict=True
-        ):
-            dest[r0:r1] = src
-        out.too_fast[r0 : r1 - 1] = too_fast
+    for (r0, r1), (T, q) in zip(blocks, results, strict=True):
         if last is not None:
             T_step, q_step = (
                 np.concatenate([last[0], T[:1]]),

@@ -116,28 +116,25 @@ def _borders(hit: np.ndarray) -> np.ndarray:
     return out
 
 
-def _anchors(shape, row_stride: int):
-    """The coarse anchor row (n_r,) and column (n_c,) of every state and the coarse mask."""
-    ar = (np.arange(shape[0]) // row_stride) * row_stride
-    ac = (np.arange(shape[1]) // COARSE) * COARSE
-    coarse = np.zeros(shape, bool)
-    coarse[np.ix_(np.unique(ar), np.unique(ac))] = True
-    return ar, ac, coarse
-
-
 def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
     """(n_r, n_c, B') bool: body ``sel[b]`` may be near an obstacle at the state (the anchor
-    gap bound of the module docstring cannot clear it)."""
-    ar, ac, coarse = _anchors(check.shape, row_stride)
-    coarse &= check
-    parents = parent_frames(scene.robot, q[coarse])
-    parents[:, 7] = T_flange[coarse]
-    gap = np.full(check.shape + (sel.size,), -np.inf)
-    gap[coarse] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
+    gap bound of the module docstring cannot clear it).
+
+    The anchors are every ``row_stride``-th row and :data:`COARSE`-th column; the link frames,
+    AABBs and gaps are computed on the judged anchors alone (n_ar, n_ac[, B'])."""
+    n_r, n_c = check.shape
+    rows, cols = np.arange(0, n_r, row_stride), np.arange(0, n_c, COARSE)
+    at = check[np.ix_(rows, cols)]  # (n_ar, n_ac): the anchor is judged
+    r_at, c_at = np.nonzero(at)
+    parents = parent_frames(scene.robot, q[rows[r_at], cols[c_at]])
+    parents[:, 7] = T_flange[rows[r_at], cols[c_at]]
+    gap = np.full(at.shape + (sel.size,), -np.inf)
+    gap[r_at, c_at] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
     rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
-    moved = np.abs(q - q[np.ix_(ar, ac)]) @ rho.T  # (n_r, n_c, B')
+    anchor = np.ix_(np.arange(n_r) // row_stride, np.arange(n_c) // COARSE)
+    moved = np.abs(q - q[np.ix_(rows, cols)][anchor]) @ rho.T  # (n_r, n_c, B')
     with np.errstate(invalid="ignore"):
-        clear = check[np.ix_(ar, ac)][..., None] & (moved < gap[np.ix_(ar, ac)])
+        clear = at[anchor][..., None] & (moved < gap[anchor])
     return check[..., None] & ~clear
 
 
@@ -225,13 +222,21 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
     return CollisionLayer(pair, n, int(near.sum()))
 
 
+def pair_dtype(scene: CollisionScene | None) -> np.dtype:
+    """The smallest signed integer type holding every pair index of ``scene`` and -1 (the
+    pair layer of a long map is as large as its cost layer in int64)."""
+    n = 0 if scene is None else int(scene.allowed.size)
+    return np.dtype(np.int16 if n <= np.iinfo(np.int16).max else np.int32)
+
+
 class GridCollisions:
     """The collision layer of a cost map, filled block by block as the map's rows are solved
-    (the ``on_block`` callback of the map builder): ``pair (n_k, n_a)``, -1 clear."""
+    (the ``on_block`` callback of the map builder): ``pair (n_k, n_a)`` of :func:`pair_dtype`,
+    -1 clear."""
 
     def __init__(self, scene: CollisionScene | None, shape: tuple[int, int], T_flange_tcp):
         self.scene = scene
-        self.pair = np.full(shape, CLEAR, np.int64)
+        self.pair = np.full(shape, CLEAR, pair_dtype(scene))
         self.tested = 0
         self.T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
 
