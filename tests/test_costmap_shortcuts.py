@@ -93,3 +93,22 @@ def test_the_pair_layer_type_holds_every_pair():
     assert {cm.collision_label(p) for p in np.unique(pairs[pairs >= 0])}
     many = SimpleNamespace(allowed=np.zeros((400, 100), bool))
     assert pair_dtype(many) == np.int32 and pair_dtype(None) == np.int16
+
+
+def test_collision_rows_judged_on_two_threads_are_the_same(monkeypatch):
+    """The blocks judge their own rows on the pool's threads (the exact tests one at a time):
+    the pair layer equals the one judged on one thread."""
+    from rmp.rmpspace import parallel
+
+    job = load_job(JOBS / "clamped_plate" / "job.aml")
+    grid = GridSpec(dk=1.0, dalpha_step_deg=1.0)
+    monkeypatch.setattr(parallel, "PARALLEL_MIN_STATES", 0)
+    maps = {}
+    for threads in ("1", "2"):
+        monkeypatch.setenv(parallel.THREADS_ENV, threads)
+        maps[threads] = build_costmap(job, grid=grid)
+    one, two = maps["1"], maps["2"]
+    assert one.n_k > 2 * (65536 // one.n_alpha)  # several blocks
+    assert (np.asarray(one.collision_pair) >= 0).any()
+    assert _bits(one.collision_pair) == _bits(two.collision_pair)
+    assert _bits(one.valid) == _bits(two.valid)

@@ -243,11 +243,12 @@ def _step_too_fast(job: Job, T: np.ndarray, q: np.ndarray, ori_deg_s: float) -> 
 
 
 def _evaluate_rows(
-    job, space, k, dalpha, status, margin, ori_deg_s, out: _MapLayers, r0: int, r1: int
+    job, space, k, dalpha, status, margin, ori_deg_s, out: _MapLayers, on_block, r0, r1
 ) -> tuple:
     """Rows ``r0 .. r1-1`` of the grid, written into their rows of ``out``: the map layers and
-    the speed of the same-column steps inside the block. Returns the block's T
-    (rows, n_a, 4, 4) and q (rows, n_a, 6)."""
+    the speed of the same-column steps inside the block; then ``on_block`` (if any) on the
+    block. Returns ``(T, q)`` of the block's first and of its last row, (1, n_a, 4, 4) and
+    (1, n_a, 6) (copies: the block's arrays are not kept)."""
     n_r, n_a = r1 - r0, len(dalpha)
     T = space.grid_transform(k[r0:r1], dalpha)
     force = grid_forces(job, space, k[r0:r1], T).reshape(-1, 3)
@@ -256,7 +257,9 @@ def _evaluate_rows(
         dest[r0:r1] = src.reshape(dest[r0:r1].shape)
     q = q.reshape(n_r, n_a, 6)
     out.too_fast[r0 : r1 - 1] = _step_too_fast(job, T, q, ori_deg_s)
-    return T, q
+    if on_block is not None:
+        on_block(r0, r1, T, q, out.limits[r0:r1])
+    return (T[:1].copy(), q[:1].copy()), (T[-1:].copy(), q[-1:].copy())
 
 
 def _evaluate_grid(
@@ -275,7 +278,8 @@ def _evaluate_grid(
     one and the first of the next). The blocks are independent: on a large map they run on
     :func:`~rmp.rmpspace.parallel.map_threads`' threads (each writing its own rows), with the
     same result. ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4)
-    and joint values (r1 - r0, n_a, 6) of every block, in row order on the calling thread."""
+    and joint values (r1 - r0, n_a, 6) of every block, on the block's thread (blocks on
+    different threads call it concurrently: it must only write the rows r0..r1 it is given)."""
     n_k, n_a = len(k), len(dalpha)
     out = _MapLayers(
         np.empty((n_k, n_a)),
@@ -289,28 +293,27 @@ def _evaluate_grid(
     blocks = [(r0, min(n_k, r0 + rows_per_chunk)) for r0 in range(0, n_k, rows_per_chunk)]
 
     def block(rows):
-        return _evaluate_rows(job, space, k, dalpha, status, margin, ori_deg_s, out, *rows)
+        return _evaluate_rows(
+            job, space, k, dalpha, status, margin, ori_deg_s, out, on_block, *rows
+        )
 
     with closing(map_threads(block, blocks, n_k * n_a)) as results:
-        _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress, on_block)
+        _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress)
     return out
 
 
-def _gather_blocks(
-    job, out: _MapLayers, blocks, results, ori_deg_s, n_k, on_progress, on_block=None
-) -> None:
-    """Take the blocks in order: the row steps between blocks, ``on_block``, progress."""
+def _gather_blocks(job, out: _MapLayers, blocks, results, ori_deg_s, n_k, on_progress) -> None:
+    """Take the blocks in order: the row step from each block's last row to the next block's
+    first row, and progress."""
     last = None  # (T, q) of the previous block's last row
-    for (r0, r1), (T, q) in zip(blocks, results, strict=True):
+    for (r0, r1), (first, end) in zip(blocks, results, strict=True):
         if last is not None:
             T_step, q_step = (
-                np.concatenate([last[0], T[:1]]),
-                np.concatenate([last[1], q[:1]]),
+                np.concatenate([last[0], first[0]]),
+                np.concatenate([last[1], first[1]]),
             )
             out.too_fast[r0 - 1] = _step_too_fast(job, T_step, q_step, ori_deg_s)[0]
-        last = (T[-1:], q[-1:])
-        if on_block is not None:
-            on_block(r0, r1, T, q, out.limits[r0:r1])
+        last = end
         if on_progress is not None:
             on_progress(r1, n_k)
 

@@ -19,6 +19,7 @@ A state is tested only where it matters (reachable within the joint limits).
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,15 @@ from rmp.resource.rotations import invert_pose
 COARSE = 4
 #: No pair (a clear state).
 CLEAR = -1
+#: The exact tests place a scene's shared FCL objects: one thread at a time (the map's blocks
+#: judge their rows on the threads they are solved on).
+_FCL_LOCK = threading.Lock()
+
+
+def _narrow(scene: CollisionScene, parents: np.ndarray, cand: np.ndarray) -> np.ndarray:
+    """:func:`~rmp.resource.collision.narrow_phase` under :data:`_FCL_LOCK`."""
+    with _FCL_LOCK:
+        return narrow_phase(scene, parents, cand)
 
 
 @dataclass(frozen=True)
@@ -148,7 +158,7 @@ def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
     cols = np.argmax(check[rows], axis=1)
     parents = np.zeros((rows.size, 8, 4, 4))
     parents[:, 7] = T_flange[rows, cols]
-    out[rows] = narrow_phase(scene, parents, broad_phase(scene, parents, sel))
+    out[rows] = _narrow(scene, parents, broad_phase(scene, parents, sel))
     return out
 
 
@@ -203,7 +213,7 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
             cand = np.zeros((idx.size, len(scene.bodies), len(scene.obstacles)), bool)
             cand[:, sel] = body_near.reshape(-1, sel.size)[idx][..., None]
             cand &= broad_phase(scene, parents, sel) & scene.allowed[None]
-            pair.flat[idx] = narrow_phase(scene, parents, cand)
+            pair.flat[idx] = _narrow(scene, parents, cand)
         tested.flat[idx] = True
         return idx.size
 
@@ -231,13 +241,14 @@ def pair_dtype(scene: CollisionScene | None) -> np.dtype:
 
 class GridCollisions:
     """The collision layer of a cost map, filled block by block as the map's rows are solved
-    (the ``on_block`` callback of the map builder): ``pair (n_k, n_a)`` of :func:`pair_dtype`,
-    -1 clear."""
+    (the ``on_block`` callback of the map builder, called on the blocks' threads: each call
+    writes its own rows): ``pair (n_k, n_a)`` of :func:`pair_dtype`, -1 clear."""
 
     def __init__(self, scene: CollisionScene | None, shape: tuple[int, int], T_flange_tcp):
         self.scene = scene
         self.pair = np.full(shape, CLEAR, pair_dtype(scene))
         self.tested = 0
+        self._lock = threading.Lock()
         self.T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
 
     def __call__(self, r0: int, r1: int, T: np.ndarray, q: np.ndarray, in_limits) -> None:
@@ -247,7 +258,8 @@ class GridCollisions:
         T_flange = FlangeFrames(T, self.T_tcp_flange)
         layer = collision_layer(self.scene, q, T_flange, np.asarray(in_limits, bool))
         self.pair[r0:r1] = layer.pair
-        self.tested += layer.tested
+        with self._lock:
+            self.tested += layer.tested
 
 
 def corner_collisions(
