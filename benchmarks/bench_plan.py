@@ -11,7 +11,8 @@ Prints, on ``jobs/paper_square``:
 - grid DP time per objective;
 on a generated job with a ``--threads-edges`` polygonal pocket (over 1 M states): the cost map's
 wall time on one thread and on two (``RMP_THREADS``), the speed-up (goal ≥ 1.5 on 2 cores) and
-whether both maps are the same bytes;
+whether both maps are the same bytes (and the CPU time of each, which a busy machine disturbs
+less);
 on a generated job with a 100-edge polygonal pocket: the wall time of ``rmp plan --no-plots``
 (interpretation, cost map, T-RRT, grid optimum, baseline, program, files; goal ≤ 4 s) and its
 peak memory (max RSS of the process; goal ≤ 500 MB);
@@ -102,13 +103,13 @@ from rmp.job import load_job
 from rmp.rmpspace import RmpSpace, build_costmap
 job = load_job(sys.argv[1])
 space = RmpSpace.from_job(job)
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 cm = build_costmap(job, space)
-wall = time.perf_counter() - t
+wall, cpu = time.perf_counter() - t, time.process_time() - c
 h = hashlib.sha256()
 for a in (cm.cost_mm, cm.dx_mm, cm.valid, *cm.layers.values()):
     h.update(a.tobytes())
-print(json.dumps({"wall": wall, "states": cm.n_k * cm.n_alpha, "hash": h.hexdigest()}))
+print(json.dumps({"wall": wall, "cpu": cpu, "states": cm.n_k * cm.n_alpha, "hash": h.hexdigest()}))
 """
 
 
@@ -182,6 +183,7 @@ def costmap_threads(n_edges: int, repeats: int = 3) -> dict:
     from _jobgen import write_polygon_job
 
     times: dict[int, list[float]] = {1: [], 2: []}
+    cpu: dict[int, list[float]] = {1: [], 2: []}
     hashes = set()
     with tempfile.TemporaryDirectory() as tmp:
         job = write_polygon_job(Path(tmp) / "poly", "poly", n_edges, 300.0)
@@ -192,12 +194,17 @@ def costmap_threads(n_edges: int, repeats: int = 3) -> dict:
                                       capture_output=True, text=True, check=True)  # fmt: skip
                 r = json.loads(proc.stdout)
                 times[threads].append(r["wall"])
+                cpu[threads].append(r["cpu"])
                 hashes.add(r["hash"])
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     out = {"states": r["states"], "t1": t1, "t2": t2, "speedup": t1 / t2, "same": len(hashes) == 1}
     print(f"cost map of a {n_edges}-edge job ({out['states']} states): 1 thread {t1:.2f} s, "
           f"2 threads {t2:.2f} s, speed-up {out['speedup']:.2f}x (goal >= {THREADS_GOAL}x), "
           f"{'the same bytes' if out['same'] else 'DIFFERENT maps'}")  # fmt: skip
+    c1, c2 = statistics.median(cpu[1]), statistics.median(cpu[2])
+    print(f"  CPU time 1 thread {c1:.2f} s ({out['states'] / c1:,.0f} states per CPU second), "
+          f"2 threads {c2:.2f} s (a wall time above CPU time / 2 is waiting: the lock or a busy "
+          "machine)")  # fmt: skip
     return out
 
 
