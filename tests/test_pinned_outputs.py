@@ -22,7 +22,7 @@ PINS = {
         "costmap.csv": "7a1c1092619013569fbde3460fc50a0555f368b3f13d48587d56b7d871db5ae9",
     },
     "hex_boss": {
-        "hex_boss.src": "9abbe9c1155a8aaf0df1ebced0a5f8b6667da6058ebd7ba7758a5cbb30774174",
+        "hex_boss.src": "ad220ead4bf3fb590a94eb484ac0781dee9e3af6b399a31d1dcf96b89156fed4",
         "hex_boss.dat": "120797cba6876385985b0638981f6f5f6d29c93ed03fb800a422a31c2c996711",
         "path.csv": "c1e9250cae2077ed62b019e7236e8c2b00fcdd9a21a1a4761cb406588e1339d4",
         "costmap.csv": "aaa829db1cdfc953c1ace9f8e260a6c65a456cff846f28726afab688f09aa722",
@@ -42,15 +42,15 @@ PINS = {
         "costmap_pass3.csv": "d2f9385151c6cb3e5626861863931b6f430c77172f53987fb5b151ffb66169ea",
     },
     "pocket_wall": {
-        "pocket_wall.src": "d6838088d83242861059f0b6715581c898a3bc479918c67767538b83b84cc403",
+        "pocket_wall.src": "963ebd28d3b630c94cece5d30df3d250c49c70469b1b78923b43a68dc5c6e492",
         "pocket_wall.dat": "9fc29c1a408b3c99d91976ca1c3b6778a7ea8630f7bc0c990fc2c9e6010fa62d",
         "path.csv": "f36dbe6991c510698c1330edc29df215f1c8c96cbaaa2f72b4b4acabbca4b29a",
         "costmap.csv": "ce031267a19e26c676dca456989b287213eda0bac3b020bf24642a6e6b1738fd",
     },
     "tessellated_arcs": {
-        "tessellated_arcs.src": "5cd3076b1d16e12923ac538b89fc75b114dd5e17eb2b427564ea33dd6dae2583",
-        "tessellated_arcs.dat": "e93c5b7e087ac0e0455b4ce4700b50f46197f361bbca6807c8fb955aee374401",
-        "path.csv": "e7e4dd334927efdada6e47388d08f1ac6c257f36abf0cfa397ee9d1542caabe4",
+        "tessellated_arcs.src": "fefb74c2495b2319e9f75a8b60da0a4d22b411d6330eb1ac96f9198a433d92f9",
+        "tessellated_arcs.dat": "34d0496b4e397fea915146c3c063ca8c7938bf229ad40492bb7073c3b8958a3e",
+        "path.csv": "8e7f3af9cea7a25085410bfa3beea0132dd3ad53ce30f2123111e420245bdeea",
         "costmap.csv": "3d910d41552d911449ef813b9174ede434a18a59e6e15cc15b452ea9bf67a16c",
     },
     "paper_square": {

@@ -275,6 +275,9 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
     if best is None:
         raise task.gave_up("T-RRT path cannot be made feasible")
     chosen, rows, columns, corners = best
+    passes = trrt.refine_passes(task.problem, settings)
+    if settings.refine_deg is not None and passes > 1:
+        columns, corners = _refine_again(task, columns, corners, settings.refine_deg, passes - 1)
     snapped = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)[columns]
     raw = _raw_metrics(task, rows)
     sol = run.solutions[chosen]
@@ -341,6 +344,28 @@ def _best_tree(task: _Task, run, refine_deg=None):
         if best is None or value < best_value:
             best, best_value = (n, rows, columns, corners), value
     return best, values, unrefined
+
+
+def _refine_again(task: _Task, columns, corners, refine_deg: float, passes: int):
+    """``refine_in_tube`` around its own result, up to ``passes`` more times while a pass
+    lowers the evaluator's value; returns the last improved ``(columns (n_k,), corners)``."""
+    alpha = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)
+    args = (task.objective, task.eps, task.start, task.goal, task.limit, refine_deg)
+
+    def value(cols, turns) -> float:
+        m = task.metrics(alpha[cols], turns)
+        return m.value(task.objective) if m.valid else float("inf")
+
+    best = value(columns, corners)
+    for _ in range(passes):
+        found = refine_in_tube(task.problem, columns, *args)
+        if found is None:
+            break
+        v = value(*found)
+        if not v < best:
+            break
+        (columns, corners), best = found, v
+    return columns, corners
 
 
 def _raw_metrics(task: _Task, rows: np.ndarray):

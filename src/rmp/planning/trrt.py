@@ -46,6 +46,13 @@ time limit can cut a search short, and trees not started when it is reached are 
 Each tree's path is snapped to the grid and refined by the exact DP in a tube around it
 (``TRRTSettings.refine_deg``, in ``planner``).
 
+Where the product frame turns along arcs (``CostMap.turn_deg_per_k``), the coordinate follows
+that turn (``trrt_map``: a band that turns with the frame is level, periodic across the ±180°
+seam of δα) and dead-end states are invalid (``trrt_map.leads_to_goal``); the best tree's path
+is refined again while that improves it (``TRRTSettings.refine_passes``). With the coordinate
+δα + offset alone the tree met the seam inside an edge, where δα cannot wrap, and never reached
+the goal of the shipped arc jobs.
+
 Steps: ``TRRTSearch`` sets up OMPL once per plan, ``grow_tree`` runs one tree's searches,
 ``solve_trrt`` grows the trees; ``resample_rows`` turns a tree's vertices into one δα per row.
 """
@@ -60,7 +67,7 @@ import numpy as np
 
 from rmp._ompl import base, geometric, util
 from rmp.planning.problem import Problem
-from rmp.planning.trrt_map import MapModel, frame_offsets, full_circle
+from rmp.planning.trrt_map import MapModel, along_turn_deg, frame_offsets, full_circle
 from rmp.tolerances import TRRT_BOUNDS_DEG
 
 
@@ -81,7 +88,10 @@ class TRRTSettings:
     in one motion, also through a corner: without an offset that lines the edges up, the tree
     cannot pass corners whose valid bands are shifted. ``dalpha_scale`` multiplies the second
     coordinate (OMPL's distance, range and sampling box see ``(k, scale · (δα + offset))``);
-    None: ``1 / rate`` in path units per degree, capped to [0.25, 1]. ``transition``: what the
+    None: ``1 / rate`` in path units per degree (the median rate limit per path unit, the
+    frame's turn along arcs included), at least 0.25: a motion at the rate limit is then
+    diagonal, also where the limit is a fraction of a column per row (long, many-cornered
+    paths). ``transition``: what the
     transition test sees as a motion's cost (``make_objective``). ``trees``: independent trees
     per plan, the best path by the evaluator is kept. ``restart_after``: a tree without a
     solution after this many T-RRT iterations is restarted (the random stream goes on), the next
@@ -101,6 +111,11 @@ class TRRTSettings:
     path of each tree is improved by the exact DP restricted to the states within ±refine_deg
     of it (``planner.refine_in_tube``: a local optimisation, like OMPL's path simplification,
     that keeps the tree's route through valleys and corners); None: no refinement.
+    ``refine_passes``: the best tree's refined path is refined again around itself up to this
+    many passes in all, while a pass improves it (each pass moves it by ``refine_deg`` at most);
+    None: one pass on maps of straight edges, ``TURNING_REFINE_PASSES`` where the frame turns
+    along arcs (``trrt_map.along_turn_deg``: there the tree holds δα up to a corner and turns in
+    place where the optimum turns on the way, farther than one tube from it).
     """
 
     range_k: float | None = None
@@ -119,7 +134,20 @@ class TRRTSettings:
     box_share: float = 0.5
     goal: str = "connect"
     refine_deg: float | None = 20.0
+    refine_passes: int | None = None
     extra: dict = field(default_factory=dict)
+
+
+TURNING_REFINE_PASSES = 8
+"""Refinement passes of the best tree (``TRRTSettings.refine_passes``) on a map whose frame
+turns along arcs."""
+
+
+def refine_passes(problem: Problem, settings: TRRTSettings) -> int:
+    """How many tube refinements the best tree gets (``TRRTSettings.refine_passes``)."""
+    if settings.refine_passes is not None:
+        return max(int(settings.refine_passes), 1)
+    return TURNING_REFINE_PASSES if np.any(along_turn_deg(problem)) else 1
 
 
 @dataclass
@@ -412,8 +440,12 @@ def coordinate_scale(problem: Problem, settings: TRRTSettings) -> float:
     """The factor of the planner's second coordinate (``TRRTSettings.dalpha_scale``)."""
     if settings.dalpha_scale is not None:
         return float(settings.dalpha_scale)
-    rate = float(np.median(problem.rate_deg_per_mm * np.asarray(problem.costmap.mm_per_k)))
-    return float(np.clip(1.0 / rate, 0.25, 1.0)) if rate > 0 else 1.0
+    cm = problem.costmap
+    per_k = problem.rate_deg_per_mm * np.asarray(cm.mm_per_k)
+    if cm.turn_deg_per_k is not None:  # the frame's turn widens the limit (rate_limit_deg)
+        per_k = per_k + np.abs(np.asarray(cm.turn_deg_per_k, dtype=float))
+    rate = float(np.median(per_k))
+    return max(1.0 / rate, 0.25) if rate > 0 else 1.0
 
 
 def extension_range(problem: Problem, settings: TRRTSettings) -> tuple[float, float]:
@@ -438,7 +470,7 @@ class TRRTSearch:
         cm = problem.costmap
         self.settings = settings
         self.offsets = frame_offsets(problem, settings.frame)
-        self.model = model = MapModel(problem, self.offsets)
+        self.model = model = MapModel(problem, self.offsets, goal)
         self.scale = scale = coordinate_scale(problem, settings)
         self.inv = inv = 1.0 / scale
         self.k_start, self.k_goal = float(cm.k[0]), float(cm.k[-1])
@@ -466,7 +498,11 @@ class TRRTSearch:
         self.si.setMotionValidator(self.validator)
         self.si.setup()
         self.t_start = float(cm.dalpha_deg[start]) + self.offsets[0]
-        self.goal_values = self._goal_values(float(cm.dalpha_deg[goal]) + self.offsets[-1])
+        g0 = float(cm.dalpha_deg[goal]) + self.offsets[-1]
+        if model.turning:
+            self.t_start += model.turn[0]
+            g0 += model.turn[-1]
+        self.goal_values = self._goal_values(g0)
         self.costs = MapCosts(model, inv)
         self.objective = make_objective(objective, self.si, self.costs, eps, settings.transition)
         self.reach, self.frontier = extension_range(problem, settings)
@@ -602,22 +638,16 @@ def solve_trrt(
 def resample_rows(
     problem: Problem, raw_k: np.ndarray, raw_a: np.ndarray, offsets: np.ndarray | None = None
 ) -> np.ndarray:
-    """δα at every row from the vertices (k, δα + offset), shape (n_k,).
+    """δα at every row from the vertices (k, t = δα + offset + turn), shape (n_k,).
 
-    Linear in k between vertices of the same edge; a vertex pair across a junction holds the
-    first δα up to the corner and the second one after it (the motion model of the validator).
+    t linear in k between vertices of the same edge; a vertex pair across a junction holds the
+    first δα up to the corner and the second one after it (the motion model of the validator;
+    ``turn`` is ``trrt_map.along_turn_deg``, 0 on straight edges).
     """
     k = np.asarray(problem.costmap.k, dtype=float)
     jk = np.asarray([k[jg.row] for jg in problem.junctions])
-    frame = np.searchsorted(jk, raw_k, side="left")
-    pieces: list[list[tuple[float, float]]] = [[] for _ in range(len(jk) + 1)]
-    for v in range(raw_k.shape[0] - 1):
-        e1, e2 = int(frame[v]), int(frame[v + 1])
-        pieces[e1].append((raw_k[v], raw_a[v]))
-        if e2 != e1:
-            pieces[e1].append((jk[e1], raw_a[v]))
-            pieces[e2].append((jk[e1], raw_a[v + 1]))
-    pieces[int(frame[-1])].append((raw_k[-1], raw_a[-1]))
+    turn = along_turn_deg(problem)
+    pieces = _edge_pieces(raw_k, raw_a, jk, k, turn)
     out = np.empty(problem.n_k)
     off = np.zeros(len(jk) + 1) if offsets is None else np.asarray(offsets, dtype=float)
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
@@ -625,8 +655,26 @@ def resample_rows(
     for seg in range(len(jk) + 1):
         rows = np.flatnonzero(problem.segment == seg)
         pts = np.asarray(pieces[seg], dtype=float).reshape(-1, 2)
-        a = np.interp(k[rows], pts[:, 0], pts[:, 1]) - off[seg]
+        a = np.interp(k[rows], pts[:, 0], pts[:, 1]) - off[seg] - turn[rows]
         if full_circle(problem):  # one representative for the whole edge (no wrap within it)
             a -= 360.0 * np.rint((np.mean(a) - centre) / 360.0)
         out[rows] = a
     return out
+
+
+def _edge_pieces(raw_k, raw_a, jk, k, turn) -> list[list[tuple[float, float]]]:
+    """``resample_rows``' vertices (k, t) of every edge: a vertex pair across a junction holds
+    δα up to the corner and after it, so t there is the vertex's t plus the frame's turn along
+    arcs between them (``trrt_map.along_turn_deg``; 0 on straight edges)."""
+    frame = np.searchsorted(jk, raw_k, side="left")
+    pieces: list[list[tuple[float, float]]] = [[] for _ in range(len(jk) + 1)]
+    g = np.interp(raw_k, k, turn)
+    gj = np.interp(jk, k, turn)
+    for v in range(raw_k.shape[0] - 1):
+        e1, e2 = int(frame[v]), int(frame[v + 1])
+        pieces[e1].append((raw_k[v], raw_a[v]))
+        if e2 != e1:
+            pieces[e1].append((jk[e1], raw_a[v] + gj[e1] - g[v]))
+            pieces[e2].append((jk[e1], raw_a[v + 1] + gj[e1] - g[v + 1]))
+    pieces[int(frame[-1])].append((raw_k[-1], raw_a[-1]))
+    return pieces

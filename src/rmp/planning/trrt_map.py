@@ -6,6 +6,15 @@ is valid when its surrounding grid points are) and of a motion (every grid cell 
 motion crosses; at a junction an in-place turn with every swept corner sample valid). The
 queries are scalar (one OMPL callback each), the tables vectorised. ``frame_offsets`` gives the
 offset of each edge's coordinate.
+
+Where the product frame turns along arcs (``CostMap.turn_deg_per_k``) the coordinate also
+follows that turn, ``t = δα + offset + turn(k)`` (``along_turn_deg``): holding t holds the tool's
+orientation in the workpiece, a valid band that turns with the frame stays level, and within an
+edge δα is piecewise linear in k (one piece per row interval, each within the rate limit). The
+bounds then cover every row's δα range in t, the coordinate is periodic on a full-circle map
+(the sampler draws every lift of a state within the bounds), and the states from which no
+rate-limited path reaches the goal are invalid (``leads_to_goal``). On maps of straight edges
+the turn is 0 and all of this reduces to the per-edge offsets.
 """
 
 from __future__ import annotations
@@ -25,24 +34,29 @@ from rmp.tolerances import (
     TRRT_ON_ROW,
     TRRT_UNIFORM_K_ABS,
     TRRT_UNIFORM_K_REL,
+    WINDOW_FLOOR,
 )
 
 
 class MapModel:
     """Tables of the cost map for the OMPL callbacks (bilinear cost, validity), scalar access.
 
-    ``row_pref[r]`` and ``lower_pref[r]`` are prefix counts of invalid columns (n_a + 1) of row
+    ``usable`` (n_k, n_a) are the states the T-RRT may visit: the valid ones, less the dead ends
+    (``leads_to_goal``) where the frame turns along arcs (``turning``; ``turn_row`` (n_k,) is
+    ``along_turn_deg``). ``row_pref[r]`` and ``lower_pref[r]`` are prefix counts of unusable
+    columns (n_a + 1) of row
     ``r`` and of the lower row of the interval ``[k_r, k_{r+1}]`` (row r, or at a junction row
     the corner seen from the next edge, ``θ = δα + shift``); ``corner_pref[n]`` the prefix counts
     of invalid samples of corner ``n`` over three turns.
     """
 
-    def __init__(self, problem: Problem, offsets=None):
+    def __init__(self, problem: Problem, offsets=None, goal: int | None = None):
         self.problem = problem
+        self.goal = goal
         self._sampler_cache: dict[float, tuple[list, list, list, list]] = {}
         self._grid(problem)
-        self._validity_tables(problem)
         self._frames(problem, offsets)
+        self._validity_tables(problem)
 
     def _grid(self, problem: Problem) -> None:
         """The k rows, δα columns, corner circle and rate limits as scalars and lists."""
@@ -71,7 +85,10 @@ class MapModel:
     def _validity_tables(self, problem: Problem) -> None:
         """Prefix counts of invalid grid points: rows, lower rows of the intervals, corners."""
         alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-        pref = prefix_sum(~problem.valid, dtype=np.int32)
+        self.usable = problem.valid
+        if self.turning:  # dead ends (leads_to_goal) where the frame turns along arcs
+            self.usable = problem.valid & leads_to_goal(problem, self.goal)
+        pref = prefix_sum(~self.usable, dtype=np.int32)
         lower_pref = pref[:-1].copy()
         self.corner_lower = {}
         for jg in problem.junctions:
@@ -92,9 +109,17 @@ class MapModel:
         self.offsets = off.tolist()
         self.off_row = off[problem.segment].tolist()
         self.off_up = off[problem.segment[1:]].tolist()
-        self.t_low = float(alpha[0] + off.min())
-        self.t_high = float(alpha[-1] + off.max())
         self.wrap = full_circle(problem)
+        self.turn_row = along_turn_deg(problem)
+        self.turning = bool(np.any(self.turn_row))
+        self.turn = self.turn_row.tolist()
+        if self.turning:  # the coordinate follows the frame along arcs: bounds row by row
+            row_off = off[problem.segment] + self.turn_row
+            self.t_low = float(np.min(alpha[0] + row_off))
+            self.t_high = float(np.max(alpha[-1] + row_off))
+        else:
+            self.t_low = float(alpha[0] + off.min())
+            self.t_high = float(alpha[-1] + off.max())
 
     # -- position helpers ------------------------------------------------------------------
     def interval(self, kv: float) -> tuple[int, float]:
@@ -113,6 +138,15 @@ class MapModel:
             return r, (kv - self.k[r]) / (self.k[r + 1] - self.k[r])
         return r, u - r
 
+    def turn_at(self, r: int, fr: float) -> float:
+        """The frame's turn along arcs at fraction ``fr`` of row interval ``r`` (degrees)."""
+        g = self.turn
+        return g[r] + fr * (g[r + 1] - g[r])
+
+    def turn_k(self, kv: float) -> float:
+        """The frame's turn along arcs at path parameter ``kv`` (``along_turn_deg``)."""
+        return self.turn_at(*self.interval(kv))
+
     def to_dalpha(self, tv: float, off: float) -> float:
         """δα of planner coordinate ``tv`` on an edge with offset ``off`` (mod 360° on a
         full-circle map, into ``[δα_min, δα_min + 360)``)."""
@@ -124,7 +158,10 @@ class MapModel:
     def cost(self, kv: float, tv: float) -> float:
         """Bilinear state cost (Eq. 10 interpolated) at planner coordinates (k, δα + offset)."""
         r, fr = self.interval(kv)
-        av = self.to_dalpha(tv, self.off_row[r] if fr <= TRRT_ON_ROW else self.off_up[r])
+        off = self.off_row[r] if fr <= TRRT_ON_ROW else self.off_up[r]
+        if self.turning:
+            off += self.turn_at(r, fr)
+        av = self.to_dalpha(tv, off)
         tab = self.cost_tab
         if self.n_a == 1:
             low = self.corner_lower.get(r) if fr > TRRT_ON_ROW else None
@@ -152,7 +189,10 @@ class MapModel:
     def state_valid(self, kv: float, tv: float) -> bool:
         """Validity at planner coordinates; off-grid: all surrounding grid points valid."""
         r, fr = self.interval(kv)
-        av = self.to_dalpha(tv, self.off_row[r] if fr <= TRRT_ON_ROW else self.off_up[r])
+        off = self.off_row[r] if fr <= TRRT_ON_ROW else self.off_up[r]
+        if self.turning:
+            off += self.turn_at(r, fr)
+        av = self.to_dalpha(tv, off)
         if av < self.a0 - TRRT_GRID or av > self.a_max + TRRT_GRID:
             return False
         j0, j1 = self._cols(av, av)
@@ -233,7 +273,10 @@ class MapModel:
             if n + 1 < len(jk) and jk[n + 1] < k2:
                 return False
             kj = jk[n]
-            a1, a2 = self.to_dalpha(t1, off[n]), self.to_dalpha(t2, off[n + 1])
+            o1, o2 = off[n], off[n + 1]
+            if self.turning:
+                o1, o2 = o1 + self.turn_k(k1), o2 + self.turn_k(k2)
+            a1, a2 = self.to_dalpha(t1, o1), self.to_dalpha(t2, o2)
             if a1 < self.a0 - TRRT_GRID or a1 > self.a_max + TRRT_GRID:
                 return False
             if a2 < self.a0 - TRRT_GRID or a2 > self.a_max + TRRT_GRID:
@@ -243,6 +286,8 @@ class MapModel:
             if not self.corner_ok(n, a1, a2 + self.shift[n]):
                 return False
             return self.segment_valid(kj, a2, k2, a2)
+        if self.turning:
+            return self._turning_motion_ok(k1, t1, k2, t2, off[n])
         a1 = self.to_dalpha(t1, off[n])
         a2 = a1 + (t2 - t1)  # no wrap within an edge: δα is an interval there
         if min(a1, a2) < self.a0 - TRRT_GRID or max(a1, a2) > self.a_max + TRRT_GRID:
@@ -254,17 +299,58 @@ class MapModel:
             return False
         return self.segment_valid(k1, a1, k2, a2)
 
+    def _turning_motion_ok(self, k1: float, t1: float, k2: float, t2: float, off: float) -> bool:
+        """``motion_ok`` within one edge whose frame turns along arcs: ``t`` linear in k, so
+        ``δα = t - offset - turn(k)`` is linear in every row interval; each interval the motion
+        crosses is within the δα range and the rate limit, and its grid cells are valid."""
+        r1, _ = self.interval(k1)
+        r2, f2 = self.interval(k2)
+        if f2 <= TRRT_ON_ROW and r2 > r1:
+            r2 -= 1
+        rs = np.arange(r1, r2 + 1)
+        kk = np.concatenate([[k1], self.k_arr[rs[1:]], [k2]])
+        g = np.interp(kk, self.k_arr, self.turn_row)
+        a1 = self.to_dalpha(t1, off + float(g[0]))
+        a = a1 + (t2 - t1) / (k2 - k1) * (kk - k1) - (g - g[0])
+        if a.min() < self.a0 - TRRT_GRID or a.max() > self.a_max + TRRT_GRID:
+            return False
+        rate = np.asarray(self.rate_per_k)[rs]
+        if np.any(np.abs(np.diff(a)) > rate * np.diff(kk) + TRRT_GRID):
+            return False
+        aa, ab = a[:-1], a[1:]
+        lo = (np.minimum(aa, ab) - self.a0) / self.step
+        hi = (np.maximum(aa, ab) - self.a0) / self.step
+        j0 = np.maximum(np.floor(lo + TRRT_GRID).astype(np.int64), 0)
+        j1 = np.minimum(np.ceil(hi - TRRT_GRID).astype(np.int64), self.n_a - 1) + 1
+        low, row = self.lower_pref, self.row_pref
+        return not (np.any(low[rs, j1] - low[rs, j0]) or np.any(row[rs + 1, j1] - row[rs + 1, j0]))
+
     def row_samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The valid grid states of every row in planner coordinates, for the state sampler:
         ``t`` (n_valid,) row by row (``δα + offset`` of the row's edge), ``start`` and ``count``
         (n_k,) of each row's run in ``t``."""
-        valid = self.problem.valid
+        valid = self.usable
         rows, cols = np.nonzero(valid)
         alpha = self.a0 + self.step * np.arange(self.n_a)
         t = alpha[cols] + np.asarray(self.off_row)[rows]
         count = valid.sum(axis=1)
+        if self.turning:
+            t = t + self.turn_row[rows]
+            if self.wrap:
+                rows, t = self._lifts(rows, t)
+                count = np.bincount(rows, minlength=self.n_k)
         start = np.concatenate([[0], np.cumsum(count)[:-1]])
         return t, start.astype(np.int64), count.astype(np.int64)
+
+    def _lifts(self, rows: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The states ``t`` (n,) of ``rows`` (n,) and their lifts ``t ± 360°`` within the
+        bounds, row by row (the coordinate is periodic on a full-circle map)."""
+        lifted = t[:, None] + 360.0 * np.arange(-2, 3)[None, :]
+        inside = (lifted >= self.t_low) & (lifted <= self.t_high)
+        rows_l = np.broadcast_to(rows[:, None], lifted.shape)[inside]
+        t_l = lifted[inside]
+        order = np.lexsort((t_l, rows_l))
+        return rows_l[order], t_l[order]
 
     def sampler_tables(self, scale: float) -> tuple[list, list, list, list]:
         """:meth:`row_samples` as Python lists for a sampler, ``t`` times ``scale``: the row k,
@@ -275,6 +361,54 @@ class MapModel:
             lists = (list(self.k), (t * scale).tolist(), start.tolist(), count.tolist())
             self._sampler_cache[scale] = lists
         return self._sampler_cache[scale]
+
+
+def along_turn_deg(problem: Problem) -> np.ndarray:
+    """Turn of the product frame about the tool axis along arcs and smooth chains from row 0
+    to every row, corners left out (n_k,): ``Σ turn_deg_per_k · Δk``; zeros on straight edges.
+
+    The T-RRT's coordinate is ``t = δα + offset + turn``: a tool holding its orientation in the
+    workpiece through an arc keeps ``t``, and a valid band that follows the frame is level."""
+    cm = problem.costmap
+    if cm.turn_deg_per_k is None:
+        return np.zeros(problem.n_k)
+    step = np.asarray(cm.turn_deg_per_k, dtype=float)[1:] * np.diff(np.asarray(cm.k, float))
+    return np.concatenate([[0.0], np.cumsum(step)])
+
+
+def leads_to_goal(problem: Problem, goal: int | None) -> np.ndarray:
+    """The grid states from which a forward, rate-limited path of valid states reaches the goal
+    column of the last row, (n_k, n_a) bool (``goal`` None: any valid state of the last row).
+
+    Backward over the rows: row ``i`` keeps its valid states within the rate limit of the step
+    (rounded up to whole columns: the T-RRT's motions are continuous in δα) of a kept state of
+    row ``i + 1``; a junction row keeps every valid state when row ``i + 1`` keeps any (its
+    turns are not checked: a superset of the exact set). In the last row the columns within
+    the last step's limit of the goal count (a motion into the goal crosses their cells).
+    Where the frame turns along arcs the T-RRT treats the other states as invalid: a tree in
+    such a dead end (a band that leaves the δα range through the ±180° seam of an edge, or
+    that the rate limit cannot leave in time for the goal) never reaches the goal."""
+    valid = problem.valid
+    n_k, n_a = valid.shape
+    out = np.zeros_like(valid)
+    reach = np.ceil(problem.step_limit_deg / problem.costmap.dalpha_step_deg - WINDOW_FLOOR)
+    window, junction = reach.astype(np.int64).tolist(), problem.junction_at.tolist()
+    last = valid[-1].copy()
+    if goal is not None:  # the goal and its neighbours a motion into it crosses
+        last &= np.abs(np.arange(n_a) - goal) <= max(window[-1], 1)
+    out[-1] = last
+    nxt = last
+    for i in range(n_k - 2, -1, -1):
+        if junction[i] >= 0:
+            row = valid[i] if nxt.any() else np.zeros(n_a, dtype=bool)
+        else:
+            w = window[i]
+            c = np.concatenate([[0], np.cumsum(nxt, dtype=np.int64)])
+            j = np.arange(n_a)
+            row = valid[i] & (c[np.minimum(j + w + 1, n_a)] > c[np.maximum(j - w, 0)])
+        out[i] = row
+        nxt = row
+    return out
 
 
 def full_circle(problem: Problem) -> bool:
