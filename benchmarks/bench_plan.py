@@ -5,9 +5,12 @@
 
 Prints, on ``jobs/paper_square``:
 - cost-map throughput (states/s, median of 5 builds; goal ≥ 1 000 000),
-- T-RRT solve time, median over the seeds, each seed in a fresh process (OMPL's random
-  generator can be seeded once per process; goal ≤ 60 ms for ``work``),
+- T-RRT plan time (the plan call, OMPL imported before it), median over the seeds, each seed
+  in a fresh process (OMPL's random generator can be seeded once per process; goal ≤ 60 ms
+  for ``work``),
 - T-RRT's median gap to the grid optimum per objective (goal ≤ 10 %),
+- the arc jobs (hex_boss, pocket_wall, tessellated_arcs) planned by ``rmp plan``: the T-RRT
+  without a fallback to the grid, its plan time and gap (goal ≤ 10 %),
 - grid DP time per objective;
 on a generated job with a ``--threads-edges`` polygonal pocket (over 1 M states): the cost map's
 wall time on one thread and on two (``RMP_THREADS``), the speed-up (goal ≥ 1.5 on 2 cores) and
@@ -40,6 +43,7 @@ import json, sys, time
 from rmp.job import load_job
 from rmp.rmpspace import build_costmap
 from rmp import planning
+from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
 job = load_job(sys.argv[1])
 cm = build_costmap(job)
 out = {}
@@ -53,6 +57,32 @@ out["grid_s"] = time.perf_counter() - t
 out["gap"] = planning.gap(p.value, g.value)
 print(json.dumps(out))
 """
+
+
+#: The shipped jobs whose frame turns along arcs (the T-RRT's coordinate follows the turn).
+ARC_JOBS = ("hex_boss", "pocket_wall", "tessellated_arcs")
+
+
+def arc_jobs(tmp: Path) -> list[dict]:
+    """``rmp plan --no-plots`` of each arc job in a fresh process: the planner that wrote the
+    plan (goal: the T-RRT, no fallback), its plan seconds and gap to the grid optimum."""
+    rows = []
+    for name in ARC_JOBS:
+        cmd = [sys.executable, "-c", "from rmp.cli import main; main()", "plan",
+               str(REPO / "jobs" / name / "job.aml"), "--out", str(tmp / name), "--json",
+               "--quiet", "--no-plots"]  # fmt: skip
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            print(f"  {name}: rmp plan exited {proc.returncode}")
+            continue
+        s = json.loads(proc.stdout)
+        r = {"job": name, "planner": s["planner"], "fallback": s["plan"]["fallback"],
+             "plan_s": s["plan"]["seconds"], "gap": s["optimum"]["gap"]}  # fmt: skip
+        rows.append(r)
+        what = "T-RRT" if r["fallback"] is None else f"FALLBACK ({r['fallback']})"
+        print(f"  {name:17s} {what}, plan {r['plan_s']:6.2f} s, gap {r['gap']:6.2%} "
+              "(goal: T-RRT, gap <= 10 %)")  # fmt: skip
+    return rows
 
 
 def costmap_throughput(repeats: int = 5) -> tuple[float, int]:
@@ -225,6 +255,9 @@ def main() -> None:
             "(goal <= 10 %), "
             f"grid DP {med_dp * 1000:6.1f} ms"
         )
+    print("T-RRT on the arc jobs (rmp plan, fresh processes):")
+    with tempfile.TemporaryDirectory() as tmp:
+        arc_jobs(Path(tmp))
     costmap_threads(args.threads_edges)
     big_job(args.edges)
     if args.scaling:

@@ -103,27 +103,65 @@ def _exit_rotation_ok(problem, jg, windings, start, limit):
     return _within(jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0, limit)
 
 
-def _edge_step(f, w, c0, c1, spec, dk, step):
+def _work_extra(w, c0, c1, eps, dk, step) -> np.ndarray:
+    """The work of every in-edge move to row ``i + 1`` (Eq. 12), one row per offset ``-w..w``:
+    ``max(c1 - c0[j + o], 0) + ε·|(Δk, step·o)|``, shape (2w + 1, n_a) (predecessors outside the
+    columns cost 0 here; their f is inf)."""
+    n_a = c1.shape[0]
+    cp = np.zeros(n_a + 2 * w)
+    cp[w : w + n_a] = c0
+    out = np.empty((2 * w + 1, n_a))
+    for n, o in enumerate(range(-w, w + 1)):
+        extra = np.maximum(c1 - cp[w + o : w + o + n_a], 0.0)
+        extra += eps * float(np.hypot(dk, step * o))
+        out[n] = extra
+    return out
+
+
+def _cached_work_extra(problem: Problem, spec: DPSpec, i0: int, w: int, dk: float, step: float):
+    """``_work_extra`` of row step ``i0`` on the map's own costs, kept in ``problem.cache`` per ε
+    (the snapping and tube DPs of every T-RRT tree and the grid optimum share them) while the
+    table stays below ``WORK_EXTRA_CACHE_STATES`` states; None for other node costs."""
+    if spec.node is not problem.cost:
+        return None
+    key = ("work_extra", float(spec.eps))
+    table = problem.cache.get(key)
+    if table is None:
+        if problem.n_k * problem.n_a * (2 * int(problem.window.max(initial=0)) + 1) > (
+            WORK_EXTRA_CACHE_STATES
+        ):
+            return None
+        table = problem.cache[key] = {}
+    extra = table.get(i0)
+    if extra is None:
+        c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
+        extra = table[i0] = _work_extra(w, c0, c1, spec.eps, dk, step)
+    return extra
+
+
+#: Largest work table (states × offsets) ``_cached_work_extra`` keeps for a map (8 B each).
+WORK_EXTRA_CACHE_STATES = 4_000_000
+
+
+def _edge_step(f, w, c0, c1, spec, dk, step, extra=None):
     """One in-edge step: for each column the best predecessor within ``±w`` columns.
 
     Loops over the 2w + 1 offsets (vectorised over windings and columns); ties keep the first,
-    i.e. the lowest predecessor column.
+    i.e. the lowest predecessor column. ``extra``: ``_work_extra`` of the step (work mode),
+    computed here when None.
     """
     n_w, n_a = f.shape
     fp = np.full((n_w, n_a + 2 * w), np.inf)
     fp[:, w : w + n_a] = f
     work = spec.mode == "work"
-    if work:
-        cp = np.zeros(n_a + 2 * w)
-        cp[w : w + n_a] = c0
+    if work and extra is None:
+        extra = _work_extra(w, c0, c1, spec.eps, dk, step)
     best = np.full((n_w, n_a), np.inf)
     off = np.zeros((n_w, n_a), dtype=np.int16)
-    for o in range(-w, w + 1):
+    for n, o in enumerate(range(-w, w + 1)):
         cand = fp[:, w + o : w + o + n_a]
         if work:
-            extra = np.maximum(c1 - cp[w + o : w + o + n_a], 0.0)
-            extra += spec.eps * float(np.hypot(dk, step * o))
-            cand = cand + extra
+            cand = cand + extra[n]
         better = cand < best
         np.copyto(best, cand, where=better)
         np.copyto(off, o, where=better)
@@ -211,7 +249,10 @@ def run_dp(
         elif kind == "edge":
             w = int(problem.window[i0])
             dk = k[i1] - k[i0]
-            f, offsets[i1] = _edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step)
+            extra = None
+            if spec.mode == "work":
+                extra = _cached_work_extra(problem, spec, i0, w, dk, step)
+            f, offsets[i1] = _edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step, extra)
             allowed = spec.mask[i1][None, :]
         else:
             f = _hold(f, spec, k, i0, i1)
