@@ -2,7 +2,8 @@
 
 The job is the shipped ``jobs/paper_square`` job (same cell, material and process) with its
 workpiece replaced by a block holding a regular ``n``-gon pocket, 1 mm deep, whose floor edges
-are all selected in order, every vertex a corner (``SmoothAngle`` 0). Written into a folder of its own, with the cells library beside it.
+are all selected in order, every vertex a corner (``SmoothAngle`` 0). Written into a folder
+of its own, with the cells library beside it.
 """
 
 from __future__ import annotations
