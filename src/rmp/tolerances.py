@@ -172,3 +172,22 @@ SIDE_PROBE_MARGIN_MM = 0.05
 #: A knot of the tool-centre path within this fraction of a row step of a grid row is that row
 #: (not programmed a second time).
 KNOT_ON_ROW = 1e-6
+
+
+# --- workpiece mesh (rmp.product.mesh) --------------------------------------------------------
+#: STL vertices equal after rounding to this many decimals (mm) are one vertex (10 nm).
+MERGE_DIGITS = 8
+#: A face whose cross product of edges is shorter than this (mm²) has no normal (zero vector).
+NORMAL_ZERO = 1e-13
+#: Ray directions of the point containment test, tried in turn where a ray grazes an edge.
+CONTAINS_DIRECTIONS = (
+    (0.4395064455, 0.617598629942, 0.652231566745),
+    (-0.5883645, 0.2791749, 0.7589263),
+    (0.7151292, -0.6244998, 0.3139863),
+    (0.1307189, 0.3921569, -0.9105722),
+)
+#: A ray within this (barycentric coordinate, or relative to the edge lengths) of a face's edge
+#: or plane grazes it: the next direction decides.
+CONTAINS_EDGE_TOL = 1e-9
+#: Largest number of point-face pairs the containment test evaluates at once (memory bound).
+CONTAINS_MAX_PAIRS = 1 << 20

@@ -18,10 +18,9 @@ from rmp.resource import EndEffector
 from rmp.resource.solids import Solid
 
 if TYPE_CHECKING:  # pragma: no cover - types only
-    import trimesh
-
     from rmp.process import Material, ProcessModel
     from rmp.product import FeatureEdge, ProductModel, SelectedEdge
+    from rmp.product.mesh import Mesh
     from rmp.resource import Robot
 
 
@@ -229,7 +228,7 @@ class Job:
     snap_tol_mm: float = 0.1
     edges: tuple[FeatureEdge, ...] = field(default=(), repr=False)
     selected: tuple[SelectedEdge, ...] = field(default=(), repr=False)
-    mesh: trimesh.Trimesh | None = field(default=None, repr=False)
+    mesh: Mesh | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
     tool_path: Path | None = None
     fixtures: tuple[StaticObject, ...] = ()

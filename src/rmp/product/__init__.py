@@ -2,6 +2,7 @@
 
 from rmp.product.contour import Sliver, merge_slivers
 from rmp.product.features import DEFAULT_FEATURE_ANGLE_DEG, FeatureEdge, feature_edges
+from rmp.product.mesh import Mesh
 from rmp.product.model import ProductModel, edge_rotation
 from rmp.product.selection import (
     DEFAULT_SNAP_TOL_MM,
@@ -22,6 +23,7 @@ __all__ = [
     "MAX_PATH_EDGES",
     "MAX_STL_BYTES",
     "MAX_TRIANGLES",
+    "Mesh",
     "OffsetError",
     "ProductModel",
     "SelectedEdge",

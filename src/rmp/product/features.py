@@ -20,7 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import trimesh
+
+from rmp.product.mesh import Mesh
 
 #: default threshold between adjacent face normals for a sharp edge
 DEFAULT_FEATURE_ANGLE_DEG = 30.0
@@ -89,16 +90,15 @@ def _same_normals(a: np.ndarray, b: np.ndarray, cos_tol: float) -> bool:
     return bool(np.all(d.max(axis=1) > cos_tol) and np.all(d.max(axis=0) > cos_tol))
 
 
-def _segments(mesh: trimesh.Trimesh, angle_deg: float):
+def _segments(mesh: Mesh, angle_deg: float):
     """Feature segments: (vertex pairs (s, 2), face lists, kinds)."""
-    # plain arrays: trimesh's cached TrackedArrays cost a hook on every small slice below
-    edges_face = np.array(mesh.edges_face)  # (3F,) face of each directed edge
-    inverse = np.array(mesh.edges_unique_inverse)  # (3F,) unique-edge index
-    unique = np.array(mesh.edges_unique)  # (U, 2)
+    edges_face = mesh.edges_face  # (3F,) face of each directed edge
+    inverse = mesh.edges_unique_inverse  # (3F,) unique-edge index
+    unique = mesh.edges_unique  # (U, 2)
     counts = np.bincount(inverse, minlength=len(unique))
     order = np.argsort(inverse, kind="stable")
     groups = np.split(edges_face[order], np.cumsum(counts)[:-1])
-    normals = np.array(mesh.face_normals)
+    normals = mesh.face_normals
     two = counts == 2
     idx2 = np.flatnonzero(two)
     sharp = np.zeros(len(unique), bool)
@@ -113,8 +113,8 @@ def _segments(mesh: trimesh.Trimesh, angle_deg: float):
     seg = unique[seg_idx]
     faces = [groups[i] for i in seg_idx]
     kinds = []
-    centroids = np.array(mesh.triangles_center)
-    verts = np.array(mesh.vertices)
+    centroids = mesh.triangles_center
+    verts = mesh.vertices
     for (a, _b), fs, c in zip(seg, faces, counts[seg_idx], strict=True):
         if c == 1:
             kinds.append("boundary")
@@ -126,17 +126,17 @@ def _segments(mesh: trimesh.Trimesh, angle_deg: float):
     return seg, faces, kinds
 
 
-def feature_edges(
-    mesh: trimesh.Trimesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG
-) -> tuple[FeatureEdge, ...]:
-    """Straight feature edges of ``mesh`` with stable ids (see the module docstring)."""
+def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[FeatureEdge, ...]:
+    """Straight feature edges of ``mesh`` (a :class:`~rmp.product.mesh.Mesh`, or anything
+    :meth:`Mesh.of` takes) with stable ids (see the module docstring)."""
     if not 0.0 < angle_deg < 180.0:
         raise ValueError("feature angle must be in (0, 180) degrees")
+    mesh = Mesh.of(mesh)
     seg, seg_faces, kinds = _segments(mesh, angle_deg)
     if len(seg) == 0:
         return ()
-    verts = np.array(mesh.vertices)
-    fn = np.array(mesh.face_normals)
+    verts = mesh.vertices
+    fn = mesh.face_normals
     seg_normals = [_sort_normals(fn[np.asarray(f)]) for f in seg_faces]
     cos_col = np.cos(np.radians(COLLINEAR_TOL_DEG))
     cos_nrm = np.cos(np.radians(NORMAL_TOL_DEG))

@@ -1,4 +1,4 @@
-"""Loading a workpiece STL (binary or ASCII) as a checked :class:`trimesh.Trimesh`.
+"""Loading a workpiece STL (binary or ASCII) as a checked :class:`rmp.product.mesh.Mesh`.
 
 rmp reads the bytes itself (at most :data:`MAX_STL_BYTES`), decides binary vs. ASCII from the
 file's structure (binary: ``84 + 50·n`` bytes for the ``n`` in its header), and rejects: a
@@ -18,11 +18,11 @@ from os import PathLike
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from rmp.errors import InputError
 from rmp.io.safexml import read_capped
 from rmp.io.units import unit_factor
+from rmp.product.mesh import Mesh, face_normals_of, merged_vertices
 
 #: size cap for an STL file
 MAX_STL_BYTES = 256 * 1024 * 1024
@@ -112,13 +112,13 @@ def load_stl(
     *,
     max_bytes: int = MAX_STL_BYTES,
     max_triangles: int = MAX_TRIANGLES,
-) -> trimesh.Trimesh:
+) -> Mesh:
     """Read a workpiece STL; coordinates scaled from ``unit`` to mm.
 
     Returns
     -------
-    trimesh.Trimesh
-        Merged vertices, outward face normals, ``metadata["source"]`` = the path.
+    Mesh
+        Merged vertices, outward face normals, ``source`` = the path.
 
     Raises
     ------
@@ -152,29 +152,22 @@ def load_stl(
     if not np.any(good):
         raise InputError("degenerate STL: every triangle has zero area", p)
     tri, stored_normals = tri[good], stored_normals[good]
-    mesh = trimesh.Trimesh(
-        vertices=tri.reshape(-1, 3),
-        faces=np.arange(3 * len(tri)).reshape(-1, 3),
-        process=True,
-        validate=False,
-    )
+    vertices, inverse = merged_vertices(tri.reshape(-1, 3))
+    f = inverse.reshape(-1, 3)
     # merging may collapse a tiny sliver to repeated vertices: drop those faces too
-    f = mesh.faces
     keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])
-    if not np.all(keep):
-        mesh.update_faces(keep)
-        stored_normals = stored_normals[keep]
-    if len(mesh.faces) == 0:
+    f, stored_normals = f[keep], stored_normals[keep]
+    if len(f) == 0:
         raise InputError("degenerate STL: no triangle left after merging vertices", p)
-    if len(mesh.faces) > 1 and len(mesh.edges_unique) == 3 * len(mesh.faces):
+    mesh = Mesh.from_faces(vertices, f, str(p))
+    if len(f) > 1 and len(mesh.edges_unique) == 3 * len(f):
         raise InputError("STL triangles share no edges: a triangle soup, not a surface", p)
-    if _directed_edge_duplicates(mesh.faces):
+    if _directed_edge_duplicates(f):
         raise InputError(
             "STL triangles are not consistently oriented (neighbouring faces wound the same "
             "way), so outward normals cannot be told; re-export the part as a clean solid",
             p,
         )
-    flip = False
     if mesh.is_watertight:
         flip = mesh.volume < 0
     else:
@@ -182,6 +175,6 @@ def load_stl(
         agree = np.einsum("ij,ij->i", mesh.face_normals[finite], stored_normals[finite]).sum()
         flip = agree < 0
     if flip:
-        mesh.invert()
-    mesh.metadata["source"] = str(p)
+        f = np.ascontiguousarray(f[:, ::-1])
+        mesh = Mesh(vertices, f, face_normals_of(vertices, f), str(p))
     return mesh

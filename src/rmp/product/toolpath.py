@@ -336,7 +336,7 @@ def check_offset_side(mesh, selected, offset_mm: float, depth_mm: float, path=No
 
     For every selected edge the point just beyond the cutter centre — ``|d| + margin`` from the
     edge's middle on the offset side, half the cutting depth back along the tool axis (the
-    cutter's flank) — must lie outside the workpiece (``trimesh`` ``contains``). Slots (no
+    cutter's flank) — must lie outside the workpiece (:meth:`Mesh.contains`). Slots (no
     lateral offset) and meshes that are not closed are not checked.
     """
     d = float(offset_mm)
