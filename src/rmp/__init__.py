@@ -7,20 +7,8 @@ section 4.2.1), resource (Eq. 3-6), RMP space (Eq. 7-15) and T-RRT planning (Alg
 
 from rmp.errors import InfeasibleTaskError, InputError, RmpError
 
-
-def __getattr__(name: str):
-    """``rmp.__version__``, looked up when first asked for (``importlib.metadata`` is slow to
-    import, and ``rmp --help`` does not need it)."""
-    if name != "__version__":
-        raise AttributeError(f"module 'rmp' has no attribute {name!r}")
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        value = version("rmp")
-    except PackageNotFoundError:  # running from a source tree without installation
-        value = "0.0.0+unknown"
-    globals()["__version__"] = value
-    return value
-
+#: rmp's version, the one place it is set (``pyproject.toml`` reads it from here at build time,
+#: so a run need not look it up in the installed package's metadata).
+__version__ = "0.1.0"
 
 __all__ = ["__version__", "RmpError", "InputError", "InfeasibleTaskError"]

@@ -1,18 +1,25 @@
 """What rmp prints on the terminal: one-line errors, warnings and notices on stderr, the
-progress bars of a planning run, and the result tables (rich, only on a terminal)."""
+progress bars of a planning run, and the result tables (rich, only on a terminal).
+
+rich is imported only when something is drawn with it (a terminal, a table, a progress bar):
+a quiet run, or one whose stderr is not a terminal, does not pay for its import.
+"""
 
 from __future__ import annotations
 
 import os
 import sys
+from typing import TYPE_CHECKING
 
-from rich.console import Console
-from rich.table import Table
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rich.table import Table
 
 
 def _line(prefix: str, text: str, style: str) -> None:
     line = f"{prefix}: " + " ".join(str(text).split())
     if sys.stderr.isatty():
+        from rich.console import Console
+
         Console(stderr=True, highlight=False, soft_wrap=True).print(line, style=style, markup=False)
     else:
         sys.stderr.write(line + "\n")
@@ -37,19 +44,26 @@ def _quiet_stdout() -> None:
         pass
 
 
-class StdoutConsole(Console):
-    """A rich console on stdout that ends quietly (exit 0) when the reader closes the pipe
-    (``rmp inspect job.aml | head``); rich's own default exits 1."""
+def stdout_console(**kwargs):
+    """The rich console a command prints its tables with (no highlighting); it ends quietly
+    (exit 0) when the reader closes the pipe (``rmp inspect job.aml | head``), where rich's own
+    default exits 1."""
+    from rich.console import Console
 
-    def on_broken_pipe(self) -> None:
-        self.quiet = True
-        _quiet_stdout()
-        raise SystemExit(0)
+    class StdoutConsole(Console):
+        def on_broken_pipe(self) -> None:
+            self.quiet = True
+            _quiet_stdout()
+            raise SystemExit(0)
 
-
-def stdout_console(**kwargs) -> StdoutConsole:
-    """The console a command prints its tables with (no highlighting)."""
     return StdoutConsole(highlight=False, **kwargs)
+
+
+def stderr_console():
+    """A rich console on stderr (tables and progress bars of ``rmp plan``)."""
+    from rich.console import Console
+
+    return Console(stderr=True, highlight=False)
 
 
 def write_stdout(text: str) -> None:
@@ -73,6 +87,7 @@ class Progress:
 
     def __enter__(self) -> Progress:
         if self.enabled:
+            from rich.console import Console
             from rich.progress import (
                 BarColumn,
                 SpinnerColumn,
@@ -117,6 +132,8 @@ def _fmt(value, spec: str = ".4f") -> str:
 
 def job_table(summary: dict) -> Table:
     """One job: the plan beside the baseline (δα = 0) and the grid optimum."""
+    from rich.table import Table
+
     plan, base = summary.get("plan", {}), summary.get("baseline", {})
     opt = summary.get("optimum") or {}
     cm = summary.get("costmap", {})
@@ -171,6 +188,8 @@ def _versus(summary: dict) -> str:
 
 def batch_table(summaries: list[dict], title: str) -> Table:
     """Several jobs: one row each, mean deviation of plan and baseline, improvement, gap."""
+    from rich.table import Table
+
     table = Table(title=title, title_style="bold", header_style="bold")
     for name, justify in [
         ("job", "left"),

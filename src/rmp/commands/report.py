@@ -5,15 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from rich.console import Console
-
-from rmp.batch import JobOutcome, run_many, worst_exit_code
-from rmp.console import Progress, batch_table, job_table, print_error, print_warning
+from rmp.console import Progress, batch_table, job_table, print_error, print_warning, stderr_console
 from rmp.errors import EXIT_BAD_INPUT, RmpError
 from rmp.filenames import same_folder_key
 from rmp.job import read_job_element
 from rmp.settings import PlanOptions
+
+if TYPE_CHECKING:  # pragma: no cover - types only
+    from rmp.batch import JobOutcome
 
 
 def _json_line(record: dict) -> str:
@@ -53,9 +54,11 @@ def run_jobs(
     quiet: bool,
 ) -> int:
     """Plan every job and report; returns the exit code (the worst of the jobs)."""
-    err = Console(stderr=True, highlight=False)
+    err = None if quiet else stderr_console()  # progress bars need not quiet too
     if len(jobs) == 1:
         return _run_single(jobs[0], out, options, json_out, quiet, err)
+    from rmp.batch import worst_exit_code
+
     lines = _OrderedReport(json_out)
     duplicates = duplicate_names(jobs)
     early = [_duplicate_outcome(jobs, i, other) for i, other in duplicates.items()]
@@ -103,6 +106,8 @@ class _OrderedReport:
 
 
 def _duplicate_outcome(jobs: list[Path], i: int, other: Path) -> JobOutcome:
+    from rmp.batch import JobOutcome
+
     return JobOutcome(
         str(jobs[i]),
         EXIT_BAD_INPUT,
@@ -116,6 +121,8 @@ def _duplicate_outcome(jobs: list[Path], i: int, other: Path) -> JobOutcome:
 def _run_batch(jobs, todo, out, options, workers, lines: _OrderedReport, err) -> list[JobOutcome]:
     """The jobs ``todo`` (indices into ``jobs``) in worker processes, with a progress bar on a
     terminal."""
+    from rmp.batch import run_many
+
     parent = out if out is not None else Path("build")
     job_files = [str(jobs[i]) for i in todo]
     out_parents = [str(parent)] * len(job_files)

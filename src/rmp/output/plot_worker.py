@@ -12,7 +12,6 @@ so no output is left behind.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import signal
 import sys
@@ -57,6 +56,8 @@ class PlotWorker:
         for stream in (sys.stdout, sys.stderr):  # the child must not write them out again
             if stream is not None:
                 stream.flush()
+        import multiprocessing
+
         ctx = multiprocessing.get_context("fork")
         self._conn, child = ctx.Pipe()
         self._proc = ctx.Process(
@@ -120,9 +121,13 @@ def worker_wanted(plots: bool) -> bool:
     """True when a run with ``plots`` should draw them in a :class:`PlotWorker`: two threads
     allowed, ``fork`` available, not a batch worker, and a core idle besides the run's own (on
     a saturated machine a second process only adds its start-up)."""
+    if not plots:
+        return False
+    import multiprocessing
+
     from rmp.rmpspace.parallel import worker_threads
 
-    if not plots or "fork" not in multiprocessing.get_all_start_methods():
+    if "fork" not in multiprocessing.get_all_start_methods():
         return False
     if multiprocessing.current_process().daemon:  # a batch worker may not start processes
         return False
