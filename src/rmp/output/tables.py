@@ -6,12 +6,14 @@ input gives the same bytes. Lengths mm, angles deg, torques N·m (the model work
 
 from __future__ import annotations
 
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
 
-from rmp.output.fixed import csv_lines, fixed_field, text_field
+from rmp.output.fixed import SLOT, Fixed, compact, csv_lines, slots
 from rmp.resource import abc_from_matrix
+from rmp.rmpspace.parallel import map_threads
 
 COSTMAP_COLUMNS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "dy_mm", "dz_mm")
 
@@ -35,32 +37,35 @@ DEC_NM = 4
 DEC_DQ_DEG = 7
 
 
-def _clean(x, decimals: int) -> list[float]:
-    """Rounded values as Python floats with ``-0.0`` turned into ``0.0`` (NaN kept)."""
-    return (np.round(np.asarray(x, float), decimals) + 0.0).ravel().tolist()
-
-
-def _column(x, decimals: int) -> list[str]:
-    spec = f"{{:.{decimals}f}}"
-    return [spec.format(v) for v in _clean(x, decimals)]
-
-
 #: Map rows formatted at a time when writing costmap.csv (bounds the memory of the text).
 CSV_BLOCK_ROWS = 256
 
+#: The ``valid`` field of costmap.csv with its comma, as a slot (``0,`` or ``1,``).
+_VALID_SLOTS = np.array([ord("0") | ord(",") << 8, ord("1") | ord(",") << 8], SLOT)
 
-def _costmap_block(k, a, cost, valid, dx, r0: int, r1: int) -> bytes:
-    """Rows ``r0 .. r1-1`` of the map as costmap.csv lines (each ending in a newline)."""
-    n_r, n_a = r1 - r0, a.shape[0]
-    n = n_r * n_a
-    fields = [
-        np.repeat(fixed_field(k[r0:r1], DEC_K), n_a, axis=0),
-        np.tile(fixed_field(a, DEC_DEG), (n_r, 1)),
-        fixed_field(cost[r0:r1], DEC_DEV_MM),
-        text_field(np.where(valid[r0:r1].ravel(), b"1", b"0"), n),
-        *(fixed_field(dx[r0:r1, :, i], DEC_DEV_MM) for i in range(3)),
-    ]
-    return csv_lines(fields)
+
+def _costmap_block(k, a_slots, cost, valid, dx, r0: int, r1: int) -> bytes:
+    """Rows ``r0 .. r1-1`` of the map as costmap.csv lines (each ending in a newline); the
+    ``dalpha_deg`` field of every column is ``a_slots (n_a, s)``, comma included."""
+    n_r, n_a = r1 - r0, a_slots.shape[0]
+    k_slots = slots(Fixed.of(k[r0:r1], DEC_K), ",")
+    cost_f = Fixed.of(cost[r0:r1], DEC_DEV_MM)
+    dx_f = [Fixed.of(dx[r0:r1, :, i], DEC_DEV_MM) for i in range(3)]
+    head = k_slots.shape[1] + a_slots.shape[1]
+    widths = [cost_f.n_slots, 1] + [f.n_slots for f in dx_f]
+    out = np.empty((n_r, n_a, head + sum(widths)), SLOT)
+    out[:, :, : k_slots.shape[1]] = k_slots[:, None, :]
+    out[:, :, k_slots.shape[1] : head] = a_slots[None]
+    rows = out.reshape(n_r * n_a, -1)
+    col = head
+    cost_f.write(rows[:, col : col + widths[0]], ord(","))
+    col += widths[0]
+    rows[:, col] = _VALID_SLOTS.take(valid[r0:r1].ravel().astype(np.intp))
+    col += 1
+    for i, (f, w) in enumerate(zip(dx_f, widths[2:], strict=True)):
+        f.write(rows[:, col : col + w], ord("\n") if i == 2 else ord(","))
+        col += w
+    return compact(rows)
 
 
 def _costmap_blocks(costmap):
@@ -72,8 +77,14 @@ def _costmap_blocks(costmap):
     valid = np.asarray(costmap.valid, bool).reshape(n_k, n_a)
     dx = np.asarray(costmap.dx_mm, float).reshape(n_k, n_a, 3)
     yield (",".join(COSTMAP_COLUMNS) + "\n").encode("ascii")
-    for r0 in range(0, n_k, CSV_BLOCK_ROWS):
-        yield _costmap_block(k, a, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
+    a_slots = slots(Fixed.of(a, DEC_DEG), ",")
+
+    def block(r0: int) -> bytes:
+        return _costmap_block(k, a_slots, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
+
+    # blocks on several threads for a large map (numpy releases the interpreter lock), in order
+    with closing(map_threads(block, range(0, n_k, CSV_BLOCK_ROWS), n_k * n_a)) as blocks:
+        yield from blocks
 
 
 def costmap_csv_text(costmap) -> str:
@@ -158,21 +169,21 @@ def path_csv_text(
     causes = dx_by_cause_mm if dx_by_cause_mm is not None else [np.full((n, 3), np.nan)] * 3
     dev = np.linalg.norm(dx, axis=1)
     res = dev if residual_mm is None else np.asarray(residual_mm, float).reshape(n)
-    cols = [_column(k, DEC_K), _column(al, DEC_DEG)]
-    cols += [_column(T[:, i, 3], DEC_MM) for i in range(3)]
-    cols += [_column(abc[:, i], DEC_DEG) for i in range(3)]
-    cols += [_column(np.degrees(q[:, i]), DEC_DEG) for i in range(6)]
-    cols += [[str(v) for v in s.tolist()], [str(v) for v in t.tolist()]]
-    cols += [_column(tau[:, i], DEC_NM) for i in range(6)]
-    cols += [_column(dq[:, i], DEC_DQ_DEG) for i in range(6)]
-    cols += [_column(dev, DEC_DEV_MM)]
-    cols += [_column(dx[:, i], DEC_DEV_MM) for i in range(3)]
-    cols += [_column(np.linalg.norm(np.reshape(c, (n, 3)), axis=1), DEC_DEV_MM) for c in causes]
-    cols += [_column(Tc[:, i, 3], DEC_MM) for i in range(3)]
-    cols += [_column(abc_c[:, i], DEC_DEG) for i in range(3)]
-    cols += [_column(res, DEC_DEV_MM)]
-    rows = "\n".join(map(",".join, zip(*cols, strict=True)))
-    return ",".join(PATH_COLUMNS) + "\n" + rows + ("\n" if rows else "")
+    cols = [Fixed.of(k, DEC_K), Fixed.of(al, DEC_DEG)]
+    cols += [Fixed.of(T[:, i, 3], DEC_MM) for i in range(3)]
+    cols += [Fixed.of(abc[:, i], DEC_DEG) for i in range(3)]
+    cols += [Fixed.of(np.degrees(q[:, i]), DEC_DEG) for i in range(6)]
+    cols += [Fixed.of(s, 0), Fixed.of(t, 0)]  # integers: "%.0f" is their decimal text
+    cols += [Fixed.of(tau[:, i], DEC_NM) for i in range(6)]
+    cols += [Fixed.of(dq[:, i], DEC_DQ_DEG) for i in range(6)]
+    cols += [Fixed.of(dev, DEC_DEV_MM)]
+    cols += [Fixed.of(dx[:, i], DEC_DEV_MM) for i in range(3)]
+    cols += [Fixed.of(np.linalg.norm(np.reshape(c, (n, 3)), axis=1), DEC_DEV_MM) for c in causes]
+    cols += [Fixed.of(Tc[:, i, 3], DEC_MM) for i in range(3)]
+    cols += [Fixed.of(abc_c[:, i], DEC_DEG) for i in range(3)]
+    cols += [Fixed.of(res, DEC_DEV_MM)]
+    rows = csv_lines(cols).decode("ascii") if n else ""
+    return ",".join(PATH_COLUMNS) + "\n" + rows
 
 
 def write_path_csv(path, **arrays) -> Path:
