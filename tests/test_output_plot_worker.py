@@ -1,5 +1,6 @@
-"""Plots drawn by a plotting process: the same pixels as drawn in the run's own process, and a
-failure of that process is an internal error that leaves no output behind."""
+"""Plots (and scene.glb) drawn by a plotting process: the same pixels and bytes as drawn in the
+run's own process, and a failure of that process is an internal error that leaves no output
+behind."""
 
 from __future__ import annotations
 
@@ -64,7 +65,7 @@ def test_plots_of_the_worker_equal_plots_drawn_in_process(cli, tmp_path, monkeyp
     for name in ("costmap.png", "deviation.png"):
         a, b = _pixels(tmp_path / "inline" / name), _pixels(tmp_path / "worker" / name)
         assert a.shape == b.shape and np.array_equal(a, b), name
-    for name in ("costmap.csv", "path.csv", "paper_square.src"):
+    for name in ("costmap.csv", "path.csv", "paper_square.src", "scene.glb"):  # scene: the child
         assert (tmp_path / "inline" / name).read_bytes() == (
             tmp_path / "worker" / name
         ).read_bytes()

@@ -303,10 +303,10 @@ def _write_plots(
         getattr(plots, name)(*args, **kwargs)
 
 
-def _write_scene(tmp, job, settings, program, before) -> None:
+def _write_scene(tmp, job, settings, program, before, plotter=None) -> None:
     """``scene.glb``: the cell, the path by deviation and the bodies at start, middle, end and
-    the pose of least clearance."""
-    from rmp.output.scene import build_scene, write_scene
+    the pose of least clearance; written by ``plotter`` (a plotting process) when given."""
+    from rmp.output.scene import scene_parts
     from rmp.resource.collision import clearances
 
     collision = collision_scene(job, settings.collision_clearance_mm)
@@ -322,8 +322,13 @@ def _write_scene(tmp, job, settings, program, before) -> None:
     poses["robot@closest"] = q[every[int(np.argmin(clearances(collision, q[every])))]]
     path = np.asarray(program.T_base_tcp, float)[on_path, :3, 3]
     deviation = np.linalg.norm(np.asarray(before.dx_mm, float)[on_path], axis=1)
-    scene = build_scene(collision, job.cell.T_world_base, poses, path, deviation)
-    write_scene(tmp / "scene.glb", scene)
+    parts = scene_parts(collision, job.cell.T_world_base, poses, path, deviation)
+    if plotter is not None:
+        plotter.submit([("write_scene_glb", (tmp / "scene.glb", parts), {})])
+        return
+    from rmp.output.scene import write_scene_glb
+
+    write_scene_glb(tmp / "scene.glb", parts)
 
 
 def _deviation_block(job: Job, program: RobotProgram, loads: PathLoads) -> dict:
@@ -450,7 +455,7 @@ def write_outputs(
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
         files += _write_tables(tmp, costmap, program, loads, compensated, passes)
         if settings.plots:
-            _write_scene(tmp, job, settings, program, before)
+            _write_scene(tmp, job, settings, program, before, plotter=plotter)
             files += ["costmap.png", "deviation.png", "scene.glb"]
         files.append("summary.json")
         summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)

@@ -19,8 +19,9 @@ import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-#: The drawing functions a worker may be asked to run (names in :mod:`rmp.output.plots`).
-PLOTS = ("plot_costmap", "plot_deviation")
+#: The drawing functions a worker may be asked to run: name → its module in rmp.output.
+CALLS = {"plot_costmap": "plots", "plot_deviation": "plots", "write_scene_glb": "scene"}
+PLOTS = tuple(CALLS)
 #: Idle cores (:func:`idle_cores`) the machine must have, besides this run, for a worker.
 IDLE_CORES_NEEDED = 1.0
 
@@ -31,8 +32,10 @@ def _serve(conn, parent_end) -> None:
     parent_end.close()  # else the pipe stays open after the parent's death
     for signum in (signal.SIGINT, signal.SIGTERM):  # the parent ends the run, not the child
         signal.signal(signum, signal.SIG_DFL)
-    from rmp.output import plots
+    from rmp.output import plots, scene
 
+    scene.import_trimesh()  # matplotlib and trimesh imported while the run computes
+    modules = {"plots": plots, "scene": scene}
     while True:
         try:
             calls = conn.recv()
@@ -42,7 +45,7 @@ def _serve(conn, parent_end) -> None:
             return
         try:
             for name, args, kwargs in calls:
-                getattr(plots, name)(*args, **kwargs)
+                getattr(modules[CALLS[name]], name)(*args, **kwargs)
             conn.send(None)
         except BaseException as exc:  # the parent raises it (the traceback with RMP_DEBUG=1)
             detail = traceback.format_exc(limit=8) if os.environ.get("RMP_DEBUG") == "1" else ""
@@ -65,32 +68,47 @@ class PlotWorker:
         )
         self._proc.start()
         child.close()
-        self._pending = False
+        self._pending = 0
 
     def submit(self, calls: list[tuple[str, tuple, dict]]) -> None:
         """Ask the child to run ``calls``, each ``(name in PLOTS, args, kwargs)``."""
         if any(name not in PLOTS for name, _, _ in calls):
             raise ValueError(f"a plot worker runs only {', '.join(PLOTS)}")
-        self._conn.send(calls)
-        self._pending = True
+        try:
+            self._conn.send(calls)
+        except OSError:  # the child is gone (a broken pipe): what a reply would have said
+            self._ended()
+        self._pending += 1
 
     def wait(self) -> None:
         """Wait until the submitted plots are written; RuntimeError if the child failed."""
-        if not self._pending:
-            return
-        self._pending = False
+        while self._pending:
+            self._pending -= 1
+            self._receive()
+
+    def _receive(self) -> None:
+        """The child's reply to one batch; RuntimeError if it failed."""
         try:
             error = self._conn.recv()
         except (EOFError, OSError):
+            self._pending = 0
             self._proc.join(1.0)
             raise RuntimeError(
                 f"the plotting process ended unexpectedly (exit code {self._proc.exitcode})"
             ) from None
-        if error is not None:
+        if error is not None:  # batches still pending: close() ends the child at once
             message, detail = error
             if detail:
                 sys.stderr.write(detail)
             raise RuntimeError(f"plotting failed in the plotting process: {message}")
+
+    def _ended(self):
+        """Raise that the child ended unexpectedly (RuntimeError, with its exit code)."""
+        self._pending = 0
+        self._proc.join(1.0)
+        raise RuntimeError(
+            f"the plotting process ended unexpectedly (exit code {self._proc.exitcode})"
+        ) from None
 
     def close(self) -> None:
         """End the child (at once when it is still drawing: the run has failed then)."""
