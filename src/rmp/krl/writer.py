@@ -378,17 +378,36 @@ def _text(lines: list[str]) -> str:
     return EOL.join(lines) + EOL
 
 
+#: :func:`e6pos_aggregate` as one format (X, Y, Z with 4 decimals, A, B, C with 5, S, T).
+_E6POS = (
+    "{X %.4f,Y %.4f,Z %.4f,A %.5f,B %.5f,C %.5f,S %d,T %d,"
+    + ",".join(f"E{i} 0.0" for i in range(1, 7))
+    + "}"
+)
+
+
+def _no_negative_zero(x: np.ndarray, decimals: int) -> np.ndarray:
+    """``x`` with every value whose text at ``decimals`` is ``-0.0…`` made ``0.0`` (what
+    :func:`fmt_num` writes for it)."""
+    x = np.array(x, float)
+    flat = x.reshape(-1)
+    for i in np.flatnonzero(np.signbit(flat) & (np.abs(flat) < 10.0**-decimals)):
+        if float(f"{flat[i]:.{decimals}f}") == 0.0:
+            flat[i] = 0.0
+    return x
+
+
 def _pose_texts(program: RobotProgram) -> list[str]:
-    """E6POS aggregates of every point, expressed in $BASE."""
+    """E6POS aggregates of every point, expressed in $BASE (the text of
+    :func:`e6pos_aggregate`, formatted row by row)."""
     T = np.linalg.inv(program.T_base_krlbase) @ program.T_base_tcp
     if not np.all(np.isfinite(T)):
         raise ValueError("motion points contain non-finite values")
-    abc = np.asarray(abc_from_matrix(T[:, :3, :3]), float)
-    xyz = T[:, :3, 3]
-    return [
-        e6pos_aggregate(xyz[i], abc[i], program.status[i], program.turn[i])
-        for i in range(program.n_points)
-    ]
+    abc = _no_negative_zero(np.asarray(abc_from_matrix(T[:, :3, :3]), float), 5)
+    xyz = _no_negative_zero(T[:, :3, 3], 4)
+    st = np.column_stack([program.status, program.turn]).astype(int)
+    rows = np.column_stack([xyz, abc]).tolist()
+    return [_E6POS % (*r, *q) for r, q in zip(rows, st.tolist(), strict=True)]
 
 
 def _check_arguments(program: RobotProgram, max_lines: int) -> None:
