@@ -21,7 +21,6 @@ from rmp.job.model import Job
 from rmp.job.scene import collision_scene
 from rmp.resource import ik_for_status, invert_pose, status_turn
 from rmp.resource.collision import CollisionScene, first_hits, joint_reach
-from rmp.resource.rotations import rot_axis
 from rmp.tolerances import ZERO_ROTATION_RAD
 
 #: Smallest sampling step, mm (a zero clearance still samples the moves).
@@ -40,42 +39,66 @@ class MoveHit:
     fraction: float
 
 
-def _rotation_between(Ra: np.ndarray, Rb: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Rotations (S, 3, 3) a fraction ``s (S,)`` along the shortest rotation Ra → Rb."""
-    M = Ra.T @ Rb
-    angle = np.arccos(np.clip((np.trace(M) - 1.0) / 2.0, -1.0, 1.0))
-    axis = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-    if angle < ZERO_ROTATION_RAD or np.linalg.norm(axis) < ZERO_ROTATION_RAD:
-        return np.broadcast_to(Ra, (len(s), 3, 3)).copy()
-    return Ra @ rot_axis(axis / np.linalg.norm(axis), angle * s)
+def _rotations_between(Ra: np.ndarray, Rb: np.ndarray, s: np.ndarray, move: np.ndarray):
+    """Rotations (S, 3, 3) a fraction ``s (S,)`` along the shortest rotation Ra → Rb of move
+    ``move (S,)`` (Ra, Rb (M, 3, 3)): Ra · exp(s θ [k]×) (Rodrigues), Ra itself where the
+    rotation is smaller than ``ZERO_ROTATION_RAD``."""
+    M = np.swapaxes(Ra, 1, 2) @ Rb
+    trace = M[:, 0, 0] + M[:, 1, 1] + M[:, 2, 2]
+    angle = np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
+    axis = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], 1)
+    norm = np.linalg.norm(axis, axis=1)
+    still = (angle < ZERO_ROTATION_RAD) | (norm < ZERO_ROTATION_RAD)
+    k = axis / np.where(still, 1.0, norm)[:, None]
+    skew = np.zeros((len(k), 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    t = (angle[move] * s)[:, None, None]
+    R = np.eye(3) + np.sin(t) * skew[move] + (1.0 - np.cos(t)) * (skew @ skew)[move]
+    return np.where(still[move][:, None, None], Ra[move], Ra[move] @ R)
 
 
-def _joint_samples(qa, qb, rho, step) -> np.ndarray:
-    """Joint-space samples (S, 6) after ``qa`` up to and including ``qb``."""
-    n = int(np.clip(np.ceil(np.abs(qb - qa) @ rho / step), 1, MAX_SAMPLES))
-    s = np.arange(1, n + 1)[:, None] / n
-    return qa + s * (qb - qa)
+def _subdivide(start: np.ndarray, end: np.ndarray, rho, step) -> tuple[np.ndarray, np.ndarray]:
+    """Joint-space samples after ``start`` up to and including ``end`` of every interval
+    (K, 6), each cut so that no body point moves more than ``step`` (Σ ρ_i |Δq_i| ≤ step):
+    the samples (S, 6) and the interval of each (S,)."""
+    dq = end - start
+    n = np.clip(np.ceil(np.abs(dq) @ rho / step), 1, MAX_SAMPLES).astype(np.int64)
+    of = np.repeat(np.arange(len(n)), n)
+    j = np.arange(of.size) - np.repeat(np.cumsum(n) - n, n) + 1
+    s = (j / n[of])[:, None]
+    return start[of] + s * dq[of], of
 
 
-def _lin_samples(scene, T_tcp_flange, qa, qb, Ta, Tb, rho, step) -> np.ndarray:
-    """Samples (S, 6) of a LIN Ta → Tb (TCP frames) ending in joints ``qb``."""
+def _lin_waypoints(scene, T_tcp_flange, qa, qb, Ta, Tb, rho, step):
+    """The IK waypoints of M LINs Ta → Tb (TCP frames (M, 4, 4)) from joints ``qa`` to ``qb``
+    (M, 6): position linear, orientation along the shortest rotation, every ``step`` of the
+    Cartesian motion (the orientation's turn counted at the bodies' reach) or of the joints,
+    solved by IK in the Status of ``qb`` in one call.
+
+    Returns the waypoints (W, 6), the move of each (W,) and ``ok (M,)``: every waypoint of
+    the move solved (a move that is not ok is sampled in joint space)."""
+    if len(qa) == 0:
+        return np.zeros((0, 6)), np.zeros(0, np.int64), np.zeros(0, bool)
     reach = float(np.max(np.linalg.norm(scene.half, axis=1))) + 1000.0
-    turn = np.arccos(np.clip((np.trace(Ta[:3, :3].T @ Tb[:3, :3]) - 1.0) / 2.0, -1.0, 1.0))
-    cart = np.linalg.norm(Tb[:3, 3] - Ta[:3, 3]) + turn * reach
-    n = int(np.clip(np.ceil(max(cart, np.abs(qb - qa) @ rho) / step), 1, MAX_SAMPLES))
-    s = np.arange(1, n + 1) / n
-    T = np.zeros((n, 4, 4))
-    T[:, :3, :3] = _rotation_between(Ta[:3, :3], Tb[:3, :3], s)
-    T[:, :3, 3] = Ta[:3, 3] + s[:, None] * (Tb[:3, 3] - Ta[:3, 3])
+    M = np.swapaxes(Ta[:, :3, :3], 1, 2) @ Tb[:, :3, :3]
+    trace = M[:, 0, 0] + M[:, 1, 1] + M[:, 2, 2]
+    turn = np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
+    cart = np.linalg.norm(Tb[:, :3, 3] - Ta[:, :3, 3], axis=1) + turn * reach
+    n = np.ceil(np.maximum(cart, np.abs(qb - qa) @ rho) / step)
+    n = np.clip(n, 1, MAX_SAMPLES).astype(np.int64)
+    move = np.repeat(np.arange(len(n)), n)
+    first = np.cumsum(n) - n
+    s = (np.arange(move.size) - first[move] + 1) / n[move]
+    T = np.zeros((move.size, 4, 4))
+    T[:, :3, :3] = _rotations_between(Ta[:, :3, :3], Tb[:, :3, :3], s, move)
+    T[:, :3, 3] = Ta[move, :3, 3] + s[:, None] * (Tb[move, :3, 3] - Ta[move, :3, 3])
     T[:, 3, 3] = 1.0
     status, _ = status_turn(scene.robot, qb)
-    q, ok = ik_for_status(scene.robot, T @ T_tcp_flange, int(status))
-    if not np.all(ok):
-        return _joint_samples(qa, qb, rho, step)
-    q = qa + s[:, None] * (qb - qa) + _wrap(q - (qa + s[:, None] * (qb - qa)))
-    chain = np.concatenate([qa[None], q])
-    parts = [_joint_samples(chain[i], chain[i + 1], rho, step) for i in range(n)]
-    return np.concatenate(parts)
+    q, ok = ik_for_status(scene.robot, T @ T_tcp_flange, status[move])
+    line = qa[move] + s[:, None] * (qb[move] - qa[move])
+    q = line + _wrap(q - line)
+    return q, move, np.logical_and.reduceat(ok, first)
 
 
 def _wrap(dq: np.ndarray) -> np.ndarray:
@@ -84,24 +107,38 @@ def _wrap(dq: np.ndarray) -> np.ndarray:
 
 def move_samples(scene, T_flange_tcp, q_home, q, T_tcp, commands):
     """Joint samples of home → targets → home: (S, 6) and the move of each sample (S,) (the
-    target index; ``len(q)`` for the move home at the end); ``commands (N,)`` "PTP"/"LIN"."""
+    target index; ``len(q)`` for the move home at the end); ``commands (N,)`` "PTP"/"LIN".
+
+    Every move is a chain of joint waypoints cut into steps by :func:`_subdivide`: a PTP (and a
+    LIN whose IK fails somewhere) from its start to its end, a LIN through its IK waypoints
+    (:func:`_lin_waypoints`); all moves of the motion at once.
+    """
     rho = joint_reach(scene)
     step = max(scene.clearance_mm, MIN_STEP_MM)
     T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
-    out, moves = [], []
-    prev_q, prev_T = np.asarray(q_home, float), None
-    for i in range(len(q)):
-        if commands[i] == "LIN" and prev_T is not None:
-            part = _lin_samples(scene, T_tcp_flange, prev_q, q[i], prev_T, T_tcp[i], rho, step)
-        else:
-            part = _joint_samples(prev_q, q[i], rho, step)
-        out.append(part)
-        moves.append(np.full(len(part), i))
-        prev_q, prev_T = q[i], T_tcp[i]
-    home = _joint_samples(prev_q, np.asarray(q_home, float), rho, step)
-    out.append(home)
-    moves.append(np.full(len(home), len(q)))
-    return np.concatenate(out), np.concatenate(moves)
+    home = np.asarray(q_home, float).reshape(1, 6)
+    q = np.asarray(q, float).reshape(-1, 6)
+    T_tcp = np.asarray(T_tcp, float).reshape(-1, 4, 4)
+    starts, ends = np.concatenate([home, q]), np.concatenate([q, home])
+    lin = np.zeros(len(starts), bool)
+    lin[1 : len(q)] = np.asarray(commands)[1:] == "LIN"
+    i_lin = np.flatnonzero(lin)
+    w, w_move, ok = _lin_waypoints(
+        scene, T_tcp_flange, starts[i_lin], ends[i_lin], T_tcp[i_lin - 1], T_tcp[i_lin], rho, step
+    )
+    keep = ok[w_move]
+    w, w_move = w[keep], i_lin[w_move[keep]]
+    # the end of every interval, in the order of the moves: a move's end, or its waypoints
+    plain = np.setdiff1d(np.arange(len(starts)), i_lin[ok])
+    moves = np.concatenate([plain, w_move])
+    order = np.argsort(moves, kind="stable")
+    end, of = np.concatenate([ends[plain], w])[order], moves[order]
+    begin = np.concatenate([starts[:1], end[:-1]])
+    head = np.ones(len(of), bool)
+    head[1:] = of[1:] != of[:-1]
+    begin[head] = starts[of[head]]
+    samples, interval = _subdivide(begin, end, rho, step)
+    return samples, of[interval]
 
 
 def first_move_hit(scene: CollisionScene, T_flange_tcp, q_home, q, T_tcp, commands):

@@ -1,0 +1,1 @@
+"""Reference implementations the fast checks are tested against (straightforward, slow)."""
