@@ -1,22 +1,35 @@
-"""Benchmark of the cost map's collision layer: the map of every shipped job built with and
-without it (median of a few runs each), the ratio, and how many states the exact test saw.
+"""Benchmark of the collision checks: the cost map's collision layer and the whole-motion check.
 
-Run: ``python benchmarks/bench_collisions.py [--repeat N] [JOB ...]`` (default: every job in
-``jobs/``). The goal of the layer is a ratio of at most 2.
+The layer: the map of every shipped job built with and without it (median of a few runs each),
+the ratio, and how many states the exact test saw; its goal is a ratio of at most 2.
+
+The whole-motion check (``rmp.motion.collisions``, run by every ``rmp plan``): for every job and
+a generated 100-edge job, the planned motion's points, the joint samples of its moves and the
+median CPU time of the check; ``--oracle`` also times the move-by-move sampling the tests hold it
+against (``tests/oracles/collisions.py``), interleaved. Goal (issue 16): with the gouge check
+(``bench_gouge.py``) ≤ 0.1 s on paper_square and ≤ 0.6 s on the 100-edge job.
+
+Run: ``python benchmarks/bench_collisions.py [--repeat N] [--edges N] [--oracle] [--no-layer]
+[JOB ...]`` (default: every job in ``jobs/``).
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from bench_gouge import cpu_medians, job_files, planned_motion
 
 import rmp.rmpspace.collision as layer_module
 from rmp.job import load_job
+from rmp.job.scene import collision_scene
+from rmp.motion.collisions import check_motion_collisions, move_samples
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 from rmp.settings import PlanOptions, resolve_settings
 
@@ -65,12 +78,59 @@ def _counts(job, space, grid, status) -> tuple[int, int, int]:
     return judged, tested, int(np.count_nonzero(cm.collision_pair >= 0))
 
 
+def _motion_args(job, motion):
+    kinds = np.asarray(motion.kind).astype(str)
+    commands = np.where(kinds == "approach", "PTP", "LIN")
+    scene = collision_scene(job)
+    ee = job.cell.end_effector
+    return scene, ee.T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
+
+
+def whole_motion(files, repeat: int, oracle: bool) -> None:
+    """The table of the whole-motion check."""
+    head = f"{'job':<18} {'points':>7} {'samples':>8} {'check s':>8}"
+    print(
+        "\nwhole-motion check\n"
+        + head
+        + (f" {'oracle s':>9}" if oracle else "")
+        + "   (median CPU s)"
+    )
+    if oracle:
+        sys.path.insert(0, str(ROOT / "tests"))
+        from oracles import collisions as slow
+    for aml in files:
+        job = load_job(aml)
+        motion = planned_motion(job)
+        args = _motion_args(job, motion)
+        samples = len(move_samples(*args)[0])
+        fns = {"check": lambda: check_motion_collisions(job, motion)}  # noqa: B023
+        if oracle:
+            fns["oracle"] = lambda: slow.first_move_hit(*args)  # noqa: B023
+        t = cpu_medians(fns, repeat)
+        line = f"{job.name:<18} {len(motion.kind):>7} {samples:>8} {t['check']:>8.3f}"
+        print(line + (f" {t['oracle']:>9.3f}" if oracle else ""), flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("jobs", nargs="*", help="job names under jobs/ (default: all)")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--edges", type=int, default=100, help="generated job's edges (0: none)")
+    ap.add_argument("--oracle", action="store_true", help="also time the oracle")
+    ap.add_argument("--no-layer", action="store_true", help="only the whole-motion check")
     args = ap.parse_args()
     names = args.jobs or sorted(p.parent.name for p in (ROOT / "jobs").glob("*/job.aml"))
+    if not args.no_layer:
+        layer_table(names, args.repeat)
+    with tempfile.TemporaryDirectory() as tmp:
+        files = [ROOT / "jobs" / n / "job.aml" for n in names]
+        if args.edges:
+            files += job_files(args.edges, Path(tmp))[-1:]  # the generated job
+        whole_motion(files, args.repeat, args.oracle)
+
+
+def layer_table(names, repeat: int) -> None:
+    """The table of the cost map's collision layer."""
     print(
         f"{'job':<18} {'states':>8} {'without s':>10} {'with s':>8} {'ratio':>6} "
         f"{'judged':>8} {'exact':>7} {'colliding':>9}"
@@ -80,7 +140,7 @@ def main() -> None:
         space = RmpSpace.from_job(job)
         grid = _grid(job)
         status = build_costmap(job, space, grid).status  # warm-up, and fixes the Status
-        off, on = _median_seconds(job, space, grid, status, args.repeat)
+        off, on = _median_seconds(job, space, grid, status, repeat)
         judged, tested, colliding = _counts(job, space, grid, status)
         states = int(np.prod(build_costmap(job, space, grid, status=status).cost_mm.shape))
         print(

@@ -172,3 +172,9 @@ SIDE_PROBE_MARGIN_MM = 0.05
 #: A knot of the tool-centre path within this fraction of a row step of a grid row is that row
 #: (not programmed a second time).
 KNOT_ON_ROW = 1e-6
+
+# --- Fast gouge check (rmp.motion.gouge pruning) ---------------------------------------------
+#: Added to every bound of how far a group of poses moves a point's coordinates (mm) when the
+#: gouge check leaves out the poses that cannot gouge: covers the rounding of computing a
+#: coordinate from another pose of the group (~1e-12 mm at a few metres), with room to spare.
+GOUGE_PRUNE_SLACK_MM = 1e-6
