@@ -489,8 +489,9 @@ def _group_starts(sw: Swept, solid: ToolSolid) -> np.ndarray:
 def _pose_bounds(sw: Swept, plo, phi, first: np.ndarray):
     """Pruning bounds of the groups of consecutive poses starting at ``first (G,)``
     (``plo, phi (M, 3)`` the tools' boxes, :func:`_tool_boxes`): the group's box (lo, hi
-    (G, 3)), its first pose (G,), a unit ``w (G, 3)`` across the axis of that pose, the slack
-    (G,) of h, of w, of the strip's h and of its v (how far any pose of the group moves these
+    (G, 3)), its first pose (G,), units ``w, x (G, 3)`` across the axis of that pose (x along the
+    group's travel, w across it) with the travel's span along x (G,) and (G,), the slack (G,)
+    of h, of w (also of x), of the strip's h and of its v (how far any pose of the group moves these
     coordinates of a point of the box from their values at the first pose; a linear form
     n_j · (o_j − P) changes by at most |n_j·(o_j − c) − n_0·(o_0 − c)| + |n_j − n_0| ρ, c and ρ
     the box's centre and half diagonal) and whether every pose of the group cuts."""
@@ -513,6 +514,10 @@ def _pose_bounds(sw: Swept, plo, phi, first: np.ndarray):
     for other in ([[1.0, 0, 0]], [[0, 1.0, 0]]):
         w = np.where((np.linalg.norm(w, axis=1) > 1e-9)[:, None], w, np.cross(a0, other))
     w /= np.linalg.norm(w, axis=1, keepdims=True)
+    x = np.cross(w, a0)
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    along = _dot(sw.tip - sw.tip[j0], x[g])
+    travel = np.minimum.reduceat(along, first), np.maximum.reduceat(along, first)
     reach = rho[g] + np.linalg.norm(centre[g] - sw.tip, axis=1)
     turn = np.linalg.norm(sw.axis - sw.axis[j0], axis=1)
     ew = np.abs(_dot(sw.tip - sw.tip[j0], w[g])) + reach * turn
@@ -522,7 +527,8 @@ def _pose_bounds(sw: Swept, plo, phi, first: np.ndarray):
         slack(sw.ref_R[:, :, 2], sw.ref_tip),
         slack(sw.ref_R[:, :, 1], sw.ref_tip),
     )
-    return glo, ghi, first, w, slacks, np.logical_and.reduceat(sw.cutting, first)
+    frame = (w, x, travel)
+    return glo, ghi, first, frame, slacks, np.logical_and.reduceat(sw.cutting, first)
 
 
 def _span(n: np.ndarray, o: np.ndarray, V: np.ndarray):
@@ -540,15 +546,21 @@ def _triangle_may_gouge(sw, bounds, grp, V, solid: ToolSolid, strip: Strip, tol:
     it or beside it by more than tol/√2; beside it and inside the tool is one interval test
     where the group's ``w`` is the strip's y (a straight cut): v = w + (tip − strip)·y there,
     up to |y − w| times the distance from the tip."""
-    _, _, first, w, (e_h, e_w, e_hr, e_v), cutting = bounds
+    _, _, first, (w, x, (s_lo, s_hi)), (e_h, e_w, e_hr, e_v), cutting = bounds
     j = first[grp]
-    wg, y = w[grp], sw.ref_R[j, :, 1]
+    wg, y, e_w = w[grp], sw.ref_R[j, :, 1], e_w[grp]
     h_lo, h_hi = _span(sw.axis[j], sw.tip[j], V)
     keep = (h_hi > tol - e_h[grp]) & (h_lo < solid.length_mm + e_h[grp])
+    radius = np.where(h_hi + e_h[grp] <= solid.flute_mm, solid.radius_mm, solid.reach_mm)
     nw_lo, nw_hi = _span(wg, sw.tip[j], V)  # −w of the point
-    r = solid.reach_mm - tol + e_w[grp]
+    r = radius - tol + e_w
     w_lo, w_hi = np.maximum(-nw_hi, -r), np.minimum(-nw_lo, r)  # w within the tool's reach
     keep &= w_lo < w_hi
+    # the distance from the axis is at least (|u| + |w|)/√2, u along x from the nearest pose
+    nu_lo, nu_hi = _span(x[grp], sw.tip[j], V)
+    u = np.maximum(np.maximum(-nu_hi - s_hi[grp], s_lo[grp] + nu_lo), 0.0)
+    w_min = np.maximum(np.maximum(-nw_hi, nw_lo), 0.0)
+    keep &= (u + w_min - 2.0 * e_w) / np.sqrt(2.0) < radius - tol
     _, hr_hi = _span(sw.ref_R[j, :, 2], sw.ref_tip[j], V)
     t = tol / np.sqrt(2.0)
     above = hr_hi + e_hr[grp] - strip.depth_mm > t
@@ -568,14 +580,19 @@ def _may_gouge(sw, bounds, grp, P, solid: ToolSolid, strip: Strip, tol: float) -
     """Whether the point ``P (S, 3)`` may lie inside the tool of a pose of group ``grp (S,)``
     beyond the strip (:func:`_penetration`), judged from the group's first pose and slack
     (:func:`_pose_bounds`): False only where no pose of the group can have it, (S,) bool."""
-    glo, ghi, first, w, (e_h, e_w, e_hr, e_v), cutting = bounds
+    glo, ghi, first, (w, x, (s_lo, s_hi)), (e_h, e_w, e_hr, e_v), cutting = bounds
     j = first[grp]
     d = P - sw.tip[j]
     h = -_dot(d, sw.axis[j])
     e_h, e_w = e_h[grp], e_w[grp]
     keep = np.all((P >= glo[grp]) & (P <= ghi[grp]), axis=1)
     keep &= (h > tol - e_h) & (h < solid.length_mm + e_h)
-    keep &= np.abs(_dot(d, w[grp])) < solid.reach_mm - tol + e_w
+    radius = np.where(h + e_h <= solid.flute_mm, solid.radius_mm, solid.reach_mm)
+    w_abs = np.abs(_dot(d, w[grp]))
+    keep &= w_abs < radius - tol + e_w
+    u = _dot(d, x[grp])
+    u = np.maximum(np.maximum(u - s_hi[grp], s_lo[grp] - u), 0.0)
+    keep &= (u + w_abs - 2.0 * e_w) / np.sqrt(2.0) < radius - tol
     e = P - sw.ref_tip[j]
     h_ref, v = -_dot(e, sw.ref_R[j, :, 2]), _dot(e, sw.ref_R[j, :, 1])
     above = np.maximum(h_ref + e_hr[grp] - strip.depth_mm, 0.0)
