@@ -251,7 +251,10 @@ def _clip(vertices, faces, lo: np.ndarray, hi: np.ndarray):
 
 def _meet(lo_a, hi_a, lo_b, hi_b) -> np.ndarray:
     """Closed boxes ``a`` and ``b`` meet (touching counts); all (..., 3) broadcast."""
-    return np.all((lo_a <= hi_b) & (hi_a >= lo_b), axis=-1)
+    out = (lo_a[..., 0] <= hi_b[..., 0]) & (hi_a[..., 0] >= lo_b[..., 0])
+    for i in (1, 2):
+        out &= (lo_a[..., i] <= hi_b[..., i]) & (hi_a[..., i] >= lo_b[..., i])
+    return out
 
 
 def _overlapping(lo_t: np.ndarray, hi_t: np.ndarray, lo: np.ndarray, hi: np.ndarray):
@@ -445,7 +448,7 @@ class _BoxGrid:
         at = np.minimum(np.searchsorted(self.keys, key), self.keys.size - 1)
         owner, k = _ragged(np.where(self.keys[at] == key, self.count[at], 0))
         query, box = query[owner], self.order[self.first[at[owner]] + k]
-        meet = np.all((self.lo[box] <= hi[query]) & (self.hi[box] >= lo[query]), axis=1)
+        meet = _meet(self.lo[box], self.hi[box], lo[query], hi[query])
         return query[meet], box[meet]
 
 
@@ -534,8 +537,9 @@ def _pose_bounds(sw: Swept, plo, phi, first: np.ndarray):
 def _span(n: np.ndarray, o: np.ndarray, V: np.ndarray):
     """Least and largest value of n · (o − P) over the triangles P ∈ conv ``V (S, 3, 3)``
     (at their corners); ``n, o (S, 3)``."""
-    f = np.einsum("sk,sk->s", n, o)[:, None] - np.einsum("sk,sck->sc", n, V)
-    return f.min(axis=1), f.max(axis=1)
+    no = _dot(n, o)
+    f0, f1, f2 = (no - _dot(n, V[:, c]) for c in range(3))
+    return np.minimum(np.minimum(f0, f1), f2), np.maximum(np.maximum(f0, f1), f2)
 
 
 def _triangle_may_gouge(sw, bounds, grp, V, solid: ToolSolid, strip: Strip, tol: float):
@@ -566,7 +570,9 @@ def _triangle_may_gouge(sw, bounds, grp, V, solid: ToolSolid, strip: Strip, tol:
     above = hr_hi + e_hr[grp] - strip.depth_mm > t
     nv_lo, nv_hi = _span(y, sw.ref_tip[j], V)  # −v of the point
     v_lo, v_hi = -nv_hi, -nv_lo
-    far = np.linalg.norm(V - sw.tip[j][:, None], axis=2).max(axis=1)
+    far = np.sqrt(
+        np.maximum.reduce([_dot(V[:, c] - sw.tip[j], V[:, c] - sw.tip[j]) for c in range(3)])
+    )
     off = np.linalg.norm(y - wg, axis=1) * far + e_v[grp]
     straight = off < t
     shift = _dot(sw.tip[j] - sw.ref_tip[j], y)
