@@ -152,3 +152,38 @@ def test_buried_tool_agrees():
     g = G.find_gouge(BLOCK, sw, solid, strip)
     assert g is not None and np.isnan(g.depth_mm)
     _same(g, oracle.find_gouge(BLOCK, sw, solid, strip))
+
+
+def _tilted(tip, tilt_deg, feed_deg):
+    """A TCP frame at ``tip`` whose axis leans ``tilt_deg`` from −z, and its feed frame (feed
+    at ``feed_deg`` about z, made orthogonal to the axis)."""
+    t, f = np.radians(tilt_deg), np.radians(feed_deg)
+    z = np.array([np.sin(t), 0.0, -np.cos(t)])
+    x = np.array([np.cos(f), np.sin(f), 0.0])
+    x -= (x @ z) * z
+    x /= np.linalg.norm(x)
+    R = np.column_stack([x, np.cross(z, x), z])
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, tip
+    return T, R
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_tilting_cuts_near_the_wall_agree(seed):
+    """Random straight cuts past the block's wall and top face, the axis tilting and the feed
+    turning along the way, as cuts, rapids or a plunge: the same first gouge or none."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 30))
+    a, b = rng.uniform([-15, -8, -6], [15, 1, 1], (2, 3))
+    tips = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+    tilt = np.linspace(*rng.uniform(0.0, 20.0, 2), n)
+    feed = np.linspace(*rng.uniform(-180.0, 180.0, 2), n)
+    frames = [_tilted(p, t, f) for p, t, f in zip(tips, tilt, feed, strict=True)]
+    T, R = np.stack([f[0] for f in frames]), np.stack([f[1] for f in frames])
+    kinds = rng.choice(
+        [MotionKind.path.value, MotionKind.approach.value, MotionKind.plunge.value], n
+    )
+    strip = G.Strip(float(rng.uniform(0.5, 5.0)), -4.0, float(rng.choice([4.0, -3.5])))
+    solid = _solid(shank_r=float(rng.choice([3.0, 5.0])))
+    sw = G.sweep(T, kinds, R, solid)
+    _same(G.find_gouge(BLOCK, sw, solid, strip), oracle.find_gouge(BLOCK, sw, solid, strip))

@@ -576,8 +576,8 @@ def _triangle_may_gouge(sw, bounds, grp, V, solid: ToolSolid, strip: Strip, tol:
     off = np.linalg.norm(y - wg, axis=1) * far + e_v[grp]
     straight = off < t
     shift = _dot(sw.tip[j] - sw.ref_tip[j], y)
-    v_lo = np.where(straight, np.maximum(v_lo, w_lo + shift - off), v_lo - e_v[grp])
-    v_hi = np.where(straight, np.minimum(v_hi, w_hi + shift + off), v_hi + e_v[grp])
+    v_lo = np.where(straight, np.maximum(v_lo - e_v[grp], w_lo + shift - off), v_lo - e_v[grp])
+    v_hi = np.where(straight, np.minimum(v_hi + e_v[grp], w_hi + shift + off), v_hi + e_v[grp])
     beside = (v_hi > strip.v_hi_mm + t) | (v_lo < strip.v_lo_mm - t)
     return keep & (~cutting[grp] | above | beside)
 
