@@ -191,3 +191,9 @@ CONTAINS_DIRECTIONS = (
 CONTAINS_EDGE_TOL = 1e-9
 #: Largest number of point-face pairs the containment test evaluates at once (memory bound).
 CONTAINS_MAX_PAIRS = 1 << 20
+
+# --- Fast gouge check (rmp.motion.gouge pruning) ---------------------------------------------
+#: Added to every bound of how far a group of poses moves a point's coordinates (mm) when the
+#: gouge check leaves out the poses that cannot gouge: covers the rounding of computing a
+#: coordinate from another pose of the group (~1e-12 mm at a few metres), with room to spare.
+GOUGE_PRUNE_SLACK_MM = 1e-6
