@@ -3,9 +3,10 @@
     python benchmarks/run_all.py [--quick] [--out FILE]
 
 ``--quick`` (about 2 minutes) runs fewer repeats and seeds and leaves out the 200-edge job and
-the batch, load, family and compensation benchmarks; without it everything runs (much longer),
-and the output of the benchmarks that only print (``bench_batch``, ``bench_load``,
-``bench_planners``, ``bench_planners_synthetic``, ``bench_compensation``) follows the table.
+the batch, load, family, compensation, gouge and collision benchmarks; without it everything
+runs (much longer), and the output of the benchmarks that only print (``bench_batch``,
+``bench_load``, ``bench_planners``, ``bench_planners_synthetic``, ``bench_compensation``,
+``bench_gouge``, ``bench_collisions``) follows the table.
 The load average of the machine is printed before and after: on a busy machine wall times
 are inflated (the CPU-time figures less so). ``benchmarks/README.md`` lists every benchmark.
 """
@@ -32,6 +33,8 @@ import bench_resource  # noqa: E402
 PRINTING = [
     ("bench_batch.py", ["--repeats", "3"]),
     ("bench_compensation.py", []),
+    ("bench_gouge.py", ["--repeat", "5"]),
+    ("bench_collisions.py", ["--repeat", "3"]),
     ("bench_load.py", ["--jobs", "20", "60"]),
     ("bench_planners_synthetic.py", ["--seeds", "5", "--big-seeds", "2"]),
     ("bench_planners.py", ["--jobs", "50"]),

@@ -12,6 +12,7 @@ Windows the first two apply.
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -41,6 +42,9 @@ def signal_name(signum: int) -> str:
         return f"signal {signum}"
 
 
+#: Delay (s) before a signal swallowed where it could not raise is sent again.
+REDELIVER_S = 0.002
+
 _state = {"depth": 0, "pending": None, "received": None}
 
 
@@ -58,6 +62,25 @@ def received() -> int | None:
     return _state["received"]
 
 
+def _redeliver_hook(previous):
+    """An ``sys.unraisablehook`` that sends a :class:`Terminated` swallowed where exceptions
+    cannot propagate (a weakref callback of the import system, a ``__del__``) to the process
+    again, so its handler raises it in the code that runs next instead of Python printing
+    "Exception ignored in …" with a traceback and the run going on. The signal is sent from a
+    timer thread a moment later (``REDELIVER_S``): sent from the hook itself, its handler would
+    run inside the hook, where it cannot raise either."""
+
+    def hook(args) -> None:
+        if isinstance(args.exc_value, Terminated):
+            resend = threading.Timer(REDELIVER_S, signal.raise_signal, (args.exc_value.signum,))
+            resend.daemon = True
+            resend.start()
+            return
+        previous(args)
+
+    return hook
+
+
 @contextmanager
 def signals_end_run() -> Iterator[None]:
     """Make SIGINT, SIGTERM and SIGHUP raise :class:`Terminated` in the block (main thread only)."""
@@ -69,9 +92,11 @@ def signals_end_run() -> Iterator[None]:
     for signum in ending_signals():
         if signal.getsignal(signum) is not signal.SIG_IGN:
             old[signum] = signal.signal(signum, _handler)
+    old_hook, sys.unraisablehook = sys.unraisablehook, _redeliver_hook(sys.unraisablehook)
     try:
         yield
     finally:
+        sys.unraisablehook = old_hook
         for signum, handler in old.items():
             signal.signal(signum, handler)
 
