@@ -118,15 +118,25 @@ def random_contour(rng: np.random.Generator, n_edges: int, convex: bool) -> np.n
     return np.column_stack([r * np.cos(angles), r * np.sin(angles)])
 
 
-def random_placement(rng: np.random.Generator) -> dict[str, float]:
-    """A workpiece frame on the table (x 1750-2850, y 850-2150 mm, z 700), any turn about z and
-    the machined face inclined 0-45° (a tilt about the workpiece's y axis)."""
+#: How far (mm) a tilted block is lifted above the table beyond the depth its low side dips:
+#: the spindle body beside the low side stays clear of the table (cost-map collision layer).
+TILT_CLEARANCE_MM = 150.0
+
+
+def random_placement(rng: np.random.Generator, block_radius_mm: float = 150.0) -> dict[str, float]:
+    """A workpiece frame over the table (x 1750-2850, y 850-2150 mm), any turn about z and the
+    machined face inclined 0-45° (a tilt about the workpiece's y axis). An untilted block sits on
+    the table top (z 700); a tilted one is held above it (a fixture), by the depth its low side
+    dips (``block_radius_mm`` · sin tilt) plus ``TILT_CLEARANCE_MM`` · sin tilt, so neither the
+    block nor the tool beside its low side meets the table."""
+    ry = float(rng.uniform(0.0, 45.0))
+    lift = (block_radius_mm + TILT_CLEARANCE_MM) * np.sin(np.deg2rad(ry))
     return {
         "x": float(rng.uniform(1750.0, 2850.0)),
         "y": float(rng.uniform(850.0, 2150.0)),
-        "z": 700.0,
+        "z": 700.0 + float(lift),
         "rx": 0.0,
-        "ry": float(rng.uniform(0.0, 45.0)),
+        "ry": ry,
         "rz": float(rng.uniform(-180.0, 180.0)),
     }
 
@@ -199,7 +209,7 @@ def job_family(root: Path, n_jobs: int = 50, seed: int = 0) -> list[Path]:
         convex = bool(i % 2 == 0 or n_edges < 5)
         boss = bool(i % 4 in (1, 2))
         contour = random_contour(rng, n_edges, convex)
-        placement = random_placement(rng)
+        placement = random_placement(rng, float(np.linalg.norm(contour, axis=1).max()) + 60.0)
         name = f"fam{i:02d}_{'boss' if boss else 'pocket'}{n_edges}"
         jobs.append(write_contour_job(root / name, name, contour, boss, placement))
     return jobs
