@@ -1,7 +1,8 @@
 """A run imports only what it uses: checked in fresh interpreters through ``sys.modules``.
 
 ``rmp plan --no-plots --quiet`` needs neither plotting (matplotlib) nor the terminal library
-(rich), pydantic, the batch runner, multiprocessing, the KRL reader or the verifier; reading a
+(rich), pydantic, trimesh, scipy, the batch runner, multiprocessing, the KRL reader or the
+verifier (the gouge check clips and subdivides the surface in numpy); reading a
 job (STL, feature edges, selection, tool-centre path) needs neither trimesh nor scipy;
 ``rmp --help`` and ``rmp --version`` import neither numpy nor ``importlib.metadata``.
 """
@@ -46,7 +47,7 @@ def test_plan_without_plots_imports_only_what_it_uses(tmp_path):
     )
     assert (tmp_path / "costmap.csv").is_file()
     assert "rmp.pipeline" in mods and "numpy" in mods  # the run did run
-    assert not _top(mods) & {"matplotlib", "pydantic", "rich"}
+    assert not _top(mods) & {"matplotlib", "pydantic", "rich", "trimesh", "scipy", "rtree"}
     unused = {"rmp.batch", "rmp.krl.reader", "rmp.verify", "rmp.output.plots", "rmp.output.scene"}
     assert not mods & (unused | {"multiprocessing"})
 

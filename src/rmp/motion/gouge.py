@@ -25,8 +25,8 @@ a small triangle of the surface whose corners bound it away from every gouge of 
 (:func:`_triangle_may_gouge`) holds none at any pose of the run; only the sample points that
 survive are tested exactly. The verdict and the gouge are those of testing every chunk (the
 chunk-by-chunk oracle of the tests). From the workpiece mesh only ``vertices``, ``faces``,
-``bounds`` and ``contains`` are used; trimesh is loaded only to clip and subdivide the surface
-near the tool.
+``bounds`` and ``contains`` are used; the surface near the tool is clipped and subdivided in
+numpy (:mod:`rmp.motion.triangles`), so a check does not import trimesh.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ from rmp.errors import InputError
 from rmp.job.model import Cutter, Job
 from rmp.motion.build import RmpStates, feed_frames_of, lift
 from rmp.motion.kinds import CUTTING, KIND_DTYPE, MotionKind, is_kind
+from rmp.motion.triangles import clip_to_box, subdivide_to_size
 from rmp.process import feed_frame
 from rmp.rmpspace import RmpSpace
 from rmp.tolerances import GOUGE_PRUNE_SLACK_MM, GOUGE_SAMPLE_MM, GOUGE_TOL_MM
@@ -234,21 +235,6 @@ def _grid_corners(n: int) -> np.ndarray:
 _CORNERS = _grid_corners(COARSE_STEPS)
 
 
-def _clip(vertices, faces, lo: np.ndarray, hi: np.ndarray):
-    """The triangles ``faces`` clipped to the box ``lo, hi (3,)``: (vertices, faces)."""
-    import trimesh.intersections  # loaded when a check runs, not with rmp
-
-    v, f = np.asarray(vertices, float), np.asarray(faces, int)
-    for i in range(3):
-        for sign, at in ((1.0, lo), (-1.0, hi)):
-            if len(f) == 0:
-                return v, f
-            normal = np.zeros(3)
-            normal[i] = sign
-            v, f = trimesh.intersections.slice_faces_plane(v, f, normal, at)[:2]
-    return v, f
-
-
 def _meet(lo_a, hi_a, lo_b, hi_b) -> np.ndarray:
     """Closed boxes ``a`` and ``b`` meet (touching counts); all (..., 3) broadcast."""
     out = (lo_a[..., 0] <= hi_b[..., 0]) & (hi_a[..., 0] >= lo_b[..., 0])
@@ -277,7 +263,8 @@ def _near_triangles(mesh, lo, hi, step_mm: float):
     sample spacing (``step_mm``, or coarser so that at most ``MAX_SAMPLES`` are taken).
 
     The triangles whose bounding box meets a box, clipped to the boxes' common bounding box
-    (trimesh's plane slicing) and subdivided (trimesh) to edges of at most ``COARSE_STEPS``
+    (:func:`~rmp.motion.triangles.clip_to_box`) and subdivided
+    (:func:`~rmp.motion.triangles.subdivide_to_size`) to edges of at most ``COARSE_STEPS``
     spacings. Uses only the mesh's ``vertices`` and ``faces``.
     """
     vertices, faces = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, int)
@@ -285,20 +272,16 @@ def _near_triangles(mesh, lo, hi, step_mm: float):
     near = _overlapping(tri.min(axis=1), tri.max(axis=1), lo, hi)
     if near.size == 0:
         return np.zeros((0, 3, 3)), step_mm
-    v, f = _clip(vertices, faces[near], lo.min(axis=0), hi.max(axis=0))
-    if len(f) == 0:
+    tri = clip_to_box(tri[near], lo.min(axis=0), hi.max(axis=0))
+    if tri.shape[0] == 0:
         return np.zeros((0, 3, 3)), step_mm
-    import trimesh.remesh
-
     # halving the edges down to c = COARSE_STEPS·step makes at most 4·(ℓ/c)² triangles of a
     # triangle of longest edge ℓ, each with a grid of (n + 1)(n + 2)/2 samples (n = COARSE_STEPS)
-    tri = v[f]
     longest2 = (np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2) ** 2).max(axis=1).sum()
     grid = (COARSE_STEPS + 1) * (COARSE_STEPS + 2) / 2
     bound = np.sqrt(4.0 * grid * longest2 / (COARSE_STEPS**2 * MAX_SAMPLES))
     step_mm = max(step_mm, float(bound))
-    v, f = trimesh.remesh.subdivide_to_size(v, f, max_edge=COARSE_STEPS * step_mm, max_iter=60)
-    return np.asarray(v, float)[f], step_mm
+    return subdivide_to_size(tri, COARSE_STEPS * step_mm, max_iter=60), step_mm
 
 
 class SurfaceSamples:
@@ -396,7 +379,7 @@ def _penetration(sw: Swept, j, P, solid: ToolSolid, strip: Strip, tol: float):
 
 
 def _buried(mesh, sw: Swept, solid: ToolSolid) -> bool:
-    """The tool starts inside the workpiece: the top of its shank at the first pose (trimesh's
+    """The tool starts inside the workpiece: the top of its shank at the first pose (the mesh's
     containment test). Later poses cannot get there unnoticed: the surface they cross on the
     way lies inside the shank of a pose, sampled no more than a spacing apart."""
     top = sw.tip[:1] - solid.length_mm * sw.axis[:1]
