@@ -62,7 +62,7 @@ def test_ompl_imports_exactly_where_the_marker_installs_it():
 def test_every_other_dependency_installs_everywhere():
     others = {name: req for name, req in REQUIREMENTS.items() if name != "ompl"}
     assert set(others) == {
-        "numpy", "typer", "trimesh", "lxml", "rich", "matplotlib", "python-fcl", "scipy", "rtree",
+        "numpy", "typer", "trimesh", "lxml", "rich", "matplotlib", "python-fcl", "scipy",
     }  # fmt: skip
     assert all(req.marker is None for req in others.values())
 

@@ -202,15 +202,3 @@ class Mesh:
             backward[s : s + step] = np.count_nonzero(inside & (t < 0), axis=1)
             clear[s : s + step] = ~np.any(near | on_plane, axis=1)
         return forward, backward, clear
-
-    @cached_property
-    def triangles_tree(self):
-        """An R-tree of the faces' bounding boxes (``rtree.index.Index``, ids = face indices)."""
-        from rtree import index
-
-        prop = index.Property()
-        prop.dimension = 3
-        box = np.hstack([self.triangles.min(axis=1), self.triangles.max(axis=1)])
-        return index.Index(
-            ((i, tuple(b), None) for i, b in enumerate(box.tolist())), properties=prop
-        )
