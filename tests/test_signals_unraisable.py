@@ -87,3 +87,34 @@ def test_the_hook_is_restored_and_other_unraisables_still_reach_it():
     finally:
         sys.unraisablehook = before
     assert seen == [ValueError]
+
+
+def _swallowing_import():
+    """A library's optional import that catches everything, the signal's exception included."""
+    try:
+        signal.raise_signal(signal.SIGTERM)
+        _busy(1.0)
+    except BaseException:  # noqa: BLE001 - what some libraries do around optional imports
+        return "swallowed"
+    return "not interrupted"
+
+
+def test_a_signal_swallowed_by_except_baseexception_stops_the_next_deferred_block():
+    from rmp.signals import deferred
+
+    committed = []
+    with pytest.raises(Terminated) as info:
+        with signals_end_run():
+            assert _swallowing_import() == "swallowed"
+            with deferred():
+                committed.append("output moved into place")
+    assert info.value.signum == signal.SIGTERM
+    assert committed == []
+
+
+def test_a_run_whose_signal_was_swallowed_does_not_end_as_done():
+    with pytest.raises(Terminated):
+        with signals_end_run():
+            assert _swallowing_import() == "swallowed"
+    with signals_end_run():  # the next run starts clean
+        pass

@@ -45,7 +45,7 @@ def signal_name(signum: int) -> str:
 #: Delay (s) before a signal swallowed where it could not raise is sent again.
 REDELIVER_S = 0.002
 
-_state = {"depth": 0, "pending": None, "received": None}
+_state = {"depth": 0, "pending": None, "received": None, "raised": None}
 
 
 def _handler(signum, frame) -> None:
@@ -54,7 +54,18 @@ def _handler(signum, frame) -> None:
         if _state["pending"] is None:
             _state["pending"] = signum
         return
+    _state["raised"] = signum  # until the Terminated reaches signals_end_run
     raise Terminated(signum)
+
+
+def raise_if_swallowed() -> None:
+    """Raise :class:`Terminated` again for an ending signal whose exception never reached
+    :func:`signals_end_run`: swallowed by a library's ``except BaseException`` (some optional
+    imports do that) or where Python cannot raise. :func:`deferred` calls it on entry, so no
+    output is committed after such a signal, and :func:`signals_end_run` at its end, so the run
+    never ends as if done."""
+    if _state["raised"] is not None:
+        raise Terminated(_state["raised"])
 
 
 def received() -> int | None:
@@ -93,8 +104,13 @@ def signals_end_run() -> Iterator[None]:
         if signal.getsignal(signum) is not signal.SIG_IGN:
             old[signum] = signal.signal(signum, _handler)
     old_hook, sys.unraisablehook = sys.unraisablehook, _redeliver_hook(sys.unraisablehook)
+    _state["raised"] = None
     try:
         yield
+        raise_if_swallowed()
+    except Terminated:
+        _state["raised"] = None
+        raise
     finally:
         sys.unraisablehook = old_hook
         for signum, handler in old.items():
@@ -104,6 +120,7 @@ def signals_end_run() -> Iterator[None]:
 @contextmanager
 def deferred() -> Iterator[None]:
     """Hold ending signals until the block is done, then raise :class:`Terminated` for the first."""
+    raise_if_swallowed()
     _state["depth"] += 1
     try:
         yield
