@@ -303,6 +303,17 @@ def _write_plots(
         getattr(plots, name)(*args, **kwargs)
 
 
+def _import_plotting() -> None:
+    """Import matplotlib and trimesh (for the plots and scene.glb drawn in this process) before
+    the output folder is made: an import is a second or so in which an ending signal can be
+    lost inside the import machinery or a library's ``except BaseException``, and the writing
+    phase runs none."""
+    from rmp.output import plots, scene
+
+    del plots
+    scene.import_trimesh()
+
+
 def _write_scene(tmp, job, settings, program, before, plotter=None) -> None:
     """``scene.glb``: the cell, the path by deviation and the bodies at start, middle, end and
     the pose of least clearance; written by ``plotter`` (a plotting process) when given."""
@@ -448,6 +459,8 @@ def write_outputs(
             job, space, costmap, plans, program, before, compensated
         )
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES, *PASS_FILE_PATTERNS]
+    if settings.plots and plotter is None:
+        _import_plotting()
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
         if settings.plots:  # first: a plotter draws them while the other files are written
             plot_args = (tmp, job, settings, costmap, plans, program, loads, before, compensated)
