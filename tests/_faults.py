@@ -28,7 +28,17 @@ def start(*args, env=None, hold_s: float | None = None) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        preexec_fn=_default_ending_signals if os.name == "posix" else None,
     )
+
+
+def _default_ending_signals() -> None:
+    """In the child: SIGINT and SIGHUP to their default handling, whatever the test run
+    inherited. A run keeps a signal ignored when it starts (``nohup`` ignores SIGHUP, a
+    background job without job control SIGINT), so a test run started that way would
+    otherwise see its runs ignore the signals these tests send."""
+    for signum in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
 
 
 def temps(parent: Path) -> list[Path]:
