@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from rmp.motion.collisions import MAX_SAMPLES, MIN_STEP_MM, MoveHit
+from rmp.motion.collisions import MAX_SAMPLES, MIN_STEP_MM, first_hit_of_samples
 from rmp.resource import ik_for_status, invert_pose, status_turn
-from rmp.resource.collision import CollisionScene, first_hits, joint_reach
+from rmp.resource.collision import CollisionScene, joint_reach
 from rmp.resource.rotations import rot_axis
 from rmp.tolerances import ZERO_ROTATION_RAD
 
@@ -81,12 +81,4 @@ def first_move_hit(scene: CollisionScene, T_flange_tcp, q_home, q, T_tcp, comman
     if scene.empty:
         return None
     samples, moves = move_samples(scene, T_flange_tcp, q_home, q, T_tcp, commands)
-    hits = first_hits(scene, samples)
-    bad = np.flatnonzero(hits >= 0)
-    if bad.size == 0:
-        return None
-    j = int(bad[0])
-    move = int(moves[j])
-    in_move = np.flatnonzero(moves == move)
-    fraction = (j - in_move[0] + 1) / len(in_move)
-    return MoveHit(move if move < len(q) else -1, scene.pair_label(hits[j]), float(fraction))
+    return first_hit_of_samples(scene, samples, moves, len(q))

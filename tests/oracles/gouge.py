@@ -1,6 +1,7 @@
 """The gouge check as it was first written: the surface near the motion found with trimesh's
 triangle R-tree, and the tool tested against it chunk by chunk, :data:`CHUNK_POSES` poses at a
-time (:mod:`rmp.motion.gouge` prunes the chunks first). Test oracle."""
+time (:mod:`rmp.motion.gouge` prunes the chunks first). Test oracle of the pruning: the
+per-pose test (``_penetration``) and the buried-tool test are the check's own, shared."""
 
 from __future__ import annotations
 
@@ -19,7 +20,9 @@ from rmp.motion.gouge import (
     Swept,
     ToolSolid,
     _boxes,
+    _buried,
     _grid,
+    _penetration,
 )
 from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM
 
@@ -114,38 +117,6 @@ class SurfaceSamples:
         x, y, z = P.T
         keep = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
         return P[keep & (z >= lo[2]) & (z <= hi[2])]
-
-
-def _penetration(sw: Swept, j, P, solid: ToolSolid, strip: Strip, tol: float):
-    """Where the points ``P (n, 3)`` lie inside the tool of the poses ``j (C,)`` beyond the
-    strip: pose index, point index, depth (mm) and height above the tip of the pose and of
-    the strip's pose, of each such pair.
-
-    The depth is how far the point lies inside the tool surface or outside the strip, the
-    smaller (for a pose that cuts nothing, inside the tool).
-    """
-    tip, axis, R = sw.tip[j], sw.axis[j], sw.ref_R[j]
-    ref = sw.ref_tip[j]
-    h = np.einsum("ck,ck->c", tip, axis)[:, None] - axis @ P.T
-    d2 = (P * P).sum(axis=1)[None] - 2.0 * tip @ P.T + (tip * tip).sum(axis=1)[:, None]
-    inside = solid.radius_at(h) - np.sqrt(np.maximum(d2 - h * h, 0.0))
-    h_ref = np.einsum("ck,ck->c", ref, R[:, :, 2])[:, None] - R[:, :, 2] @ P.T
-    v = R[:, :, 1] @ P.T - np.einsum("ck,ck->c", ref, R[:, :, 1])[:, None]
-    above = np.maximum(h_ref - strip.depth_mm, 0.0)
-    beside = np.maximum(np.maximum(strip.v_lo_mm - v, v - strip.v_hi_mm), 0.0)
-    outside = np.where(sw.cutting[j][:, None], np.hypot(above, beside), np.inf)
-    c, n = np.nonzero((h > tol) & (h < solid.length_mm) & (inside > tol) & (outside > tol))
-    depth = np.minimum(inside[c, n], outside[c, n])
-    return j[c], n, depth, h[c, n], h_ref[c, n]
-
-
-def _buried(mesh, sw: Swept, solid: ToolSolid) -> bool:
-    """The tool starts inside the workpiece: the top of its shank at the first pose (trimesh's
-    containment test). Later poses cannot get there unnoticed: the surface they cross on the
-    way lies inside the shank of a pose, sampled no more than a spacing apart."""
-    top = sw.tip[:1] - solid.length_mm * sw.axis[:1]
-    lo, hi = mesh.bounds
-    return bool(np.all((top >= lo) & (top <= hi)) and mesh.contains(top)[0])
 
 
 def find_gouge(

@@ -146,6 +146,12 @@ def first_move_hit(scene: CollisionScene, T_flange_tcp, q_home, q, T_tcp, comman
     if scene.empty:
         return None
     samples, moves = move_samples(scene, T_flange_tcp, q_home, q, T_tcp, commands)
+    return first_hit_of_samples(scene, samples, moves, len(q))
+
+
+def first_hit_of_samples(scene: CollisionScene, samples, moves, n_points: int):
+    """The first colliding sample of joint ``samples (S, 6)`` of the moves ``moves (S,)``
+    (move ``n_points`` is the way back home) as a :class:`MoveHit`; None when all are clear."""
     hits = first_hits(scene, samples)
     bad = np.flatnonzero(hits >= 0)
     if bad.size == 0:
@@ -154,7 +160,7 @@ def first_move_hit(scene: CollisionScene, T_flange_tcp, q_home, q, T_tcp, comman
     move = int(moves[j])
     in_move = np.flatnonzero(moves == move)
     fraction = (j - in_move[0] + 1) / len(in_move)
-    return MoveHit(move if move < len(q) else -1, scene.pair_label(hits[j]), float(fraction))
+    return MoveHit(move if move < n_points else -1, scene.pair_label(hits[j]), float(fraction))
 
 
 def _where(motion, hit: MoveHit) -> str:
