@@ -3,7 +3,8 @@
 ``rmp plan --no-plots --quiet`` needs neither plotting (matplotlib) nor the terminal library
 (rich), pydantic, trimesh, scipy, the batch runner, multiprocessing, the KRL reader or the
 verifier (the gouge check clips and subdivides the surface in numpy); reading a
-job (STL, feature edges, selection, tool-centre path) needs neither trimesh nor scipy;
+job (STL, feature edges, selection, tool-centre path) needs neither trimesh nor scipy, and
+neither does a run with plots (scene.glb is written in numpy);
 ``rmp --help`` and ``rmp --version`` import neither numpy nor ``importlib.metadata``.
 """
 
@@ -60,6 +61,19 @@ def test_reading_a_job_imports_neither_trimesh_nor_scipy():
     )
     assert "rmp.product.toolpath" in mods
     assert not _top(mods) & {"trimesh", "scipy", "matplotlib"}
+
+
+def test_plan_with_plots_imports_neither_trimesh_nor_scipy(tmp_path):
+    mods = _modules_after(
+        "import os\n"
+        "os.environ['RMP_THREADS'] = '1'\n"  # no plotting process: all is drawn in this one
+        "from rmp.cli import main\n"
+        f"code = main(['plan', {str(PAPER_JOB)!r}, '-q', '-o', {str(tmp_path)!r}])\n"
+        "assert code == 0, code"
+    )
+    assert (tmp_path / "scene.glb").is_file() and (tmp_path / "costmap.png").is_file()
+    assert {"rmp.output.scene", "rmp.output.plots", "matplotlib"} <= mods | _top(mods)
+    assert not _top(mods) & {"trimesh", "scipy"}
 
 
 def test_help_and_version_import_no_numpy():

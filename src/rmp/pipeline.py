@@ -304,14 +304,13 @@ def _write_plots(
 
 
 def _import_plotting() -> None:
-    """Import matplotlib and trimesh (for the plots and scene.glb drawn in this process) before
+    """Import matplotlib and the scene writer (for the plots and scene.glb drawn here) before
     the output folder is made: an import is a second or so in which an ending signal can be
     lost inside the import machinery or a library's ``except BaseException``, and the writing
     phase runs none."""
     from rmp.output import plots, scene
 
-    del plots
-    scene.import_trimesh()
+    del plots, scene
 
 
 def _write_scene(tmp, job, settings, program, before, plotter=None) -> None:

@@ -34,7 +34,6 @@ def _serve(conn, parent_end) -> None:
         signal.signal(signum, signal.SIG_DFL)
     from rmp.output import plots, scene
 
-    scene.import_trimesh()  # matplotlib and trimesh imported while the run computes
     modules = {"plots": plots, "scene": scene}
     while True:
         try:

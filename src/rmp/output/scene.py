@@ -4,34 +4,27 @@ robot and tool at a few poses, as a glTF 2.0 binary any 3D viewer opens.
 Named nodes: ``table``, ``fixture:<name>``, ``workpiece``, ``path`` (the TCP path, each segment
 coloured by the TCP deviation from blue, the least, to red, the most) and ``robot@start``,
 ``robot@middle``, ``robot@end``, ``robot@closest`` (the pose of least clearance), each holding
-one mesh per body (``robot@start/spindle body`` …). Everything hangs below the node ``cell``,
-which turns the cell world (mm, z up) into glTF's metres with y up.
+one mesh per body (``robot@start/spindle body`` …). Everything hangs below the node ``cell``
+(itself below the root ``world``), which turns the cell world (mm, z up) into glTF's metres
+with y up.
 
-:func:`scene_parts` gathers what the scene shows as plain arrays (no trimesh), so that
-:func:`write_scene_glb` can run in the plotting process (:mod:`rmp.output.plot_worker`), which
-imports trimesh while the run computes.
+:func:`scene_parts` gathers what the scene shows as plain arrays, which the plotting process
+(:mod:`rmp.output.plot_worker`) can be sent; :func:`write_scene_glb` turns them into meshes
+(:mod:`rmp.output.meshes`) and writes the glTF binary (:mod:`rmp.output.glb`), both in numpy.
+Colours are per vertex (``COLOR_0``, every vertex of a body its body's colour), the path's
+segments glTF lines with a colour per segment.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rmp.output import glb, meshes
 from rmp.resource.collision import CollisionScene, parent_frames
 from rmp.resource.solids import Solid
-
-if TYPE_CHECKING:  # pragma: no cover - types only
-    import trimesh
-
-
-def import_trimesh():
-    """trimesh, imported when a scene is built (its import, scipy's included, is slow)."""
-    import trimesh
-
-    return trimesh
 
 
 @dataclass(frozen=True)
@@ -95,67 +88,65 @@ COLOURS = {
 }
 
 
-def solid_mesh(solid: Solid) -> trimesh.Trimesh:
-    """A triangle mesh of ``solid`` in its parent frame."""
-    trimesh = import_trimesh()
+def solid_mesh(solid: Solid) -> tuple[np.ndarray, np.ndarray]:
+    """A closed triangle mesh of ``solid`` in its parent frame: vertices (V, 3), faces (F, 3)
+    (:mod:`rmp.output.meshes`: a cylinder a 32-gon prism, a capsule 16 × 16)."""
     d = np.asarray(solid.dims_mm, float)
-    T = np.asarray(solid.T_parent_solid, float)
     if solid.shape == "box":
-        return trimesh.creation.box(extents=d, transform=T)
-    if solid.shape == "cylinder":
-        return trimesh.creation.cylinder(radius=d[0], height=d[1], transform=T, sections=32)
-    if solid.shape == "capsule":
-        mesh = trimesh.creation.capsule(height=d[1], radius=d[0], count=[16, 16])
-        return mesh.apply_transform(T)
-    return trimesh.Trimesh(solid.vertices, solid.faces, process=False).apply_transform(T)
+        vertices, faces = meshes.box_mesh(d)
+    elif solid.shape == "cylinder":
+        vertices, faces = meshes.cylinder_mesh(d[0], d[1])
+    elif solid.shape == "capsule":
+        vertices, faces = meshes.capsule_mesh(d[0], d[1])
+    else:
+        vertices, faces = solid.vertices, solid.faces
+    return meshes.transform_points(solid.T_parent_solid, vertices), np.asarray(faces, np.int64)
 
 
-def _coloured(mesh: trimesh.Trimesh, rgba) -> trimesh.Trimesh:
-    mesh.visual.face_colors = np.broadcast_to(np.asarray(rgba, np.uint8), (len(mesh.faces), 4))
-    return mesh
+def _coloured(vertices: np.ndarray, faces: np.ndarray, rgba) -> glb.Primitive:
+    """The triangles ``faces (F, 3)`` through ``vertices (V, 3)``, every vertex ``rgba``."""
+    colours = np.broadcast_to(np.asarray(rgba, np.uint8), (len(vertices), 4))
+    return glb.Primitive(vertices, colours, faces)
 
 
-def _path_geometry(points: np.ndarray, deviation: np.ndarray) -> trimesh.path.Path3D:
-    """The polyline through ``points (N, 3)``, segment i coloured by ``deviation[i + 1]``."""
-    trimesh = import_trimesh()
+def path_colours(deviation: np.ndarray) -> np.ndarray:
+    """RGBA (N, 4) uint8 of each path point by its ``deviation (N,)``: blue the least, red the
+    most (linear in between; all blue when the deviation is constant)."""
     dev = np.asarray(deviation, float)
     lo, hi = float(np.nanmin(dev)), float(np.nanmax(dev))
     t = np.clip((dev - lo) / (hi - lo) if hi > lo else np.zeros_like(dev), 0.0, 1.0)
-    colours = np.column_stack([255 * t, 60 + 0 * t, 255 * (1 - t), 255 + 0 * t]).astype(np.uint8)
-    entities = [
-        trimesh.path.entities.Line([i, i + 1], color=colours[i + 1]) for i in range(len(points) - 1)
+    return np.column_stack([255 * t, 60 + 0 * t, 255 * (1 - t), 255 + 0 * t]).astype(np.uint8)
+
+
+def _path_lines(points: np.ndarray, deviation: np.ndarray) -> glb.Primitive:
+    """The polyline through ``points (N, 3)`` as N − 1 line segments, segment i (vertices 2i,
+    2i + 1) coloured by ``deviation[i + 1]``."""
+    p = np.asarray(points, float)
+    ends = np.stack([p[:-1], p[1:]], axis=1).reshape(-1, 3)
+    return glb.Primitive(ends, np.repeat(path_colours(deviation)[1:], 2, axis=0))
+
+
+def scene_tree(parts: SceneParts) -> glb.Node:
+    """The node tree of ``parts`` (the nodes in the module docstring) below the root ``world``;
+    vertices in the robot base frame (mm)."""
+    children = [
+        glb.Node(name, mesh=_coloured(*solid_mesh(solid), COLOURS[kind]))
+        for name, kind, solid in parts.obstacles
     ]
-    return trimesh.path.Path3D(entities=entities, vertices=np.asarray(points, float))
-
-
-def build_scene(parts: SceneParts) -> trimesh.Scene:
-    """The trimesh scene of ``parts`` (the nodes in the module docstring)."""
-    scene = import_trimesh().Scene()
-    scene.graph.update(frame_to="cell", frame_from=scene.graph.base_frame, matrix=GLTF_FROM_WORLD)
-    scene.graph.update(frame_to="base", frame_from="cell", matrix=parts.T_world_base)
-    for name, kind, solid in parts.obstacles:
-        mesh = _coloured(solid_mesh(solid), COLOURS[kind])
-        scene.add_geometry(mesh, node_name=name, geom_name=name, parent_node_name="base")
     if len(parts.path_base_mm) > 1:
-        path = _path_geometry(parts.path_base_mm, parts.deviation_mm)
-        scene.add_geometry(path, node_name="path", geom_name="path", parent_node_name="base")
+        children.append(glb.Node("path", mesh=_path_lines(parts.path_base_mm, parts.deviation_mm)))
     for pose in parts.poses:
-        scene.graph.update(frame_to=pose, frame_from="base", matrix=np.eye(4))
+        bodies = []
         for _, name, colour, body, T in (b for b in parts.bodies if b[0] == pose):
-            mesh = solid_mesh(body).apply_transform(T)
-            scene.add_geometry(
-                _coloured(mesh, COLOURS[colour]), node_name=name, geom_name=name,
-                parent_node_name=pose,
-            )  # fmt: skip
-    return scene
-
-
-def write_scene(path: Path, scene: trimesh.Scene) -> None:
-    """Write ``scene`` as a binary glTF (``.glb``)."""
-    Path(path).write_bytes(scene.export(file_type="glb"))
+            vertices, faces = solid_mesh(body)
+            vertices = meshes.transform_points(T, vertices)
+            bodies.append(glb.Node(name, mesh=_coloured(vertices, faces, COLOURS[colour])))
+        children.append(glb.Node(pose, children=tuple(bodies)))
+    base = glb.Node("base", parts.T_world_base, tuple(children))
+    return glb.Node("world", children=(glb.Node("cell", GLTF_FROM_WORLD, (base,)),))
 
 
 def write_scene_glb(path, parts: SceneParts) -> Path:
     """Write the scene of ``parts`` to ``path`` (``scene.glb``)."""
-    write_scene(Path(path), build_scene(parts))
+    Path(path).write_bytes(glb.glb_bytes((scene_tree(parts),)))
     return Path(path)
