@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import re
 import tomllib
 
@@ -61,10 +62,18 @@ def test_ompl_imports_exactly_where_the_marker_installs_it():
 
 def test_every_other_dependency_installs_everywhere():
     others = {name: req for name, req in REQUIREMENTS.items() if name != "ompl"}
-    assert set(others) == {
-        "numpy", "typer", "trimesh", "lxml", "rich", "matplotlib", "python-fcl", "scipy",
-    }  # fmt: skip
+    assert set(others) == {"numpy", "typer", "lxml", "rich", "matplotlib", "python-fcl"}
     assert all(req.marker is None for req in others.values())
+
+
+def test_trimesh_and_scipy_are_only_for_the_tests():
+    test_extra = {Requirement(text).name for text in PROJECT["optional-dependencies"]["test"]}
+    assert {"trimesh", "scipy"} <= test_extra and not {"trimesh", "scipy"} & set(REQUIREMENTS)
+    for path in (REPO / "src").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            names += [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            assert not {n.split(".")[0] for n in names} & {"trimesh", "scipy"}, path
 
 
 def test_requires_python_is_the_tested_range():
