@@ -12,6 +12,8 @@ writer) beside it, and the CPU time of importing trimesh (with scipy) that it ne
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
 import statistics
 import sys
@@ -36,8 +38,9 @@ def scene_parts_of(job: str, out: Path):
 
     scene.write_scene_glb = capture
     try:
-        code = main(["plan", str(REPO / "jobs" / job / "job.aml"), "--planner", "grid", "-q",
-                     "-o", str(out)])  # fmt: skip
+        with contextlib.redirect_stderr(io.StringIO()):  # the run's warnings
+            code = main(["plan", str(REPO / "jobs" / job / "job.aml"), "--planner", "grid", "-q",
+                         "-o", str(out)])  # fmt: skip
     finally:
         scene.write_scene_glb = real
     if code != 0:
