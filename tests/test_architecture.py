@@ -17,7 +17,15 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: Lowest first. A module belongs to the first entry its dotted name starts with.
 LAYERS = [
-    ("rmp", "rmp.errors", "rmp.tolerances", "rmp._ompl", "rmp.signals", "rmp.filenames"),
+    (
+        "rmp",
+        "rmp.errors",
+        "rmp.tolerances",
+        "rmp._ompl",
+        "rmp.signals",
+        "rmp.filenames",
+        "rmp.threads",
+    ),
     ("rmp.planner_choice",),
     ("rmp.io",),
     ("rmp.resource",),
@@ -31,7 +39,7 @@ LAYERS = [
     ("rmp.krl",),
     ("rmp.verify",),
     ("rmp.output",),
-    ("rmp.pipeline", "rmp.pipeline_passes"),
+    ("rmp.pipeline", "rmp.pipeline_passes", "rmp.pipeline_drawing"),
     ("rmp.batch",),
     ("rmp.console",),
     ("rmp.commands",),

@@ -76,7 +76,7 @@ def test_failure_while_writing_leaves_the_old_outputs(planned_job, tmp_path, mon
     def broken(*args, **kwargs):
         raise RuntimeError("disk full while plotting")
 
-    monkeypatch.setattr("rmp.output.plots.plot_deviation", broken)
+    monkeypatch.setattr("rmp.output.plots.deviation_png", broken)
     changed = dict(planned_job, costmap_seconds=0.2)
     with pytest.raises(RuntimeError, match="disk full"):
         write_outputs(out_dir=out, **changed)

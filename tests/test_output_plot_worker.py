@@ -75,7 +75,7 @@ def test_a_failing_plot_is_an_internal_error_without_outputs(cli, tmp_path, monk
     def broken(*args, **kwargs):
         raise ValueError("no ink")
 
-    monkeypatch.setattr(plots, "plot_deviation", broken)  # the forked child inherits it
+    monkeypatch.setattr(plots, "deviation_png", broken)  # the forked child inherits it
     res = _plan(cli, tmp_path / "out", "2")
     assert res.returncode == 1
     assert "plotting failed in the plotting process: ValueError: no ink" in res.stderr
@@ -88,7 +88,7 @@ def test_a_dying_plot_process_is_an_internal_error(cli, tmp_path, monkeypatch):
     def die(*args, **kwargs):
         os._exit(9)
 
-    monkeypatch.setattr(plots, "plot_costmap", die)
+    monkeypatch.setattr(plots, "costmap_png", die)
     res = _plan(cli, tmp_path / "out", "2")
     assert res.returncode == 1
     assert "plotting process ended unexpectedly" in res.stderr

@@ -24,9 +24,8 @@ import numpy as np
 from rmp import __version__, planning
 from rmp.errors import InfeasibleTaskError, InputError, naming
 from rmp.job import Job, load_job
-from rmp.job.scene import collision_scene
 from rmp.krl import RobotProgram, krl_file_patterns, program_from_motion, write_krl
-from rmp.motion import CUTTING, ON_PATH, Motion, PathLoads, build_motion, is_kind, path_loads
+from rmp.motion import CUTTING, Motion, PathLoads, build_motion, is_kind, path_loads
 from rmp.motion.collisions import check_motion_collisions
 from rmp.motion.compensation import (
     CompensatedMotion,
@@ -44,8 +43,9 @@ from rmp.output import (
     write_path_csv,
     write_summary,
 )
-from rmp.output.plot_worker import PlotWorker, plot_worker
+from rmp.output.plot_worker import plot_worker
 from rmp.output.tables import path_csv_text
+from rmp.pipeline_drawing import Drawing
 from rmp.pipeline_passes import (
     PASS_COSTMAP,
     PASS_FILE_PATTERNS,
@@ -65,8 +65,6 @@ from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 FIXED_FILES = (
     "costmap.csv", "path.csv", "summary.json", "costmap.png", "deviation.png", "scene.glb",
 )  # fmt: skip
-#: Most motion points whose clearance the scene measures to find the closest pose.
-SCENE_CLEARANCE_SAMPLES = 60
 
 
 class NoProgress:
@@ -123,7 +121,8 @@ def plan_job(
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     reporting = (progress or (lambda name: NoProgress()))(job.name)
     with naming(job.path), plot_worker(settings.plots) as plotter, reporting as reporter:
-        runs = run_passes(job, settings, reporter)
+        drawing = Drawing(job, settings, plotter)
+        runs = run_passes(job, settings, reporter, on_planned=drawing.plans_made)
         reporter.stage("writing program and files")
         motion = join_motions([r.motion for r in runs])
         check_motion_collisions(job, motion, settings.collision_clearance_mm)  # all passes
@@ -132,15 +131,16 @@ def plan_job(
         summary = write_outputs(
             job, Path(out_dir), settings, first.costmap, first.costmap_seconds, first.plans,
             motion, compensated=compensated, space=first.space,
-            passes=runs if job.process.entry.new_style else None, plotter=plotter,
+            passes=runs if job.process.entry.new_style else None, drawing=drawing,
         )  # fmt: skip
     return summary, Path(out_dir)
 
 
-def run_passes(job: Job, settings: Settings, reporter) -> list[PassRun]:
+def run_passes(job: Job, settings: Settings, reporter, on_planned=None) -> list[PassRun]:
     """Cost map, plans and motion of every depth pass in order (one pass for most jobs).
 
-    An entry or exit the job cannot have (``entry_refusals``) is refused before any map."""
+    An entry or exit the job cannot have (``entry_refusals``) is refused before any map.
+    ``on_planned(costmap, plans)`` is called once pass 1 is planned."""
     refusals = entry_refusals(job)
     if refusals:
         raise InputError(refusals[0], job.process.path or job.path)
@@ -167,6 +167,8 @@ def run_passes(job: Job, settings: Settings, reporter) -> list[PassRun]:
         )
         costmap_seconds = time.perf_counter() - t0
         plans = run_planners(job_i, costmap, settings, reporter)
+        if i == 0 and on_planned is not None:
+            on_planned(costmap, plans)
         motion = build_motion(job_i, space, costmap, plans.planned, settings)
         check_gouges(job_i, motion)
         runs.append(PassRun(i, job_i, space, costmap, costmap_seconds, plans, motion))
@@ -217,17 +219,6 @@ def _with_baselines(costmap, common: dict, planned, optimum, fallback) -> Plans:
     return Plans(planned, optimum, baseline, fallback=fallback, executable=executable)
 
 
-def _baseline_on_map(costmap: CostMap, baseline: PlannedPath) -> tuple[np.ndarray, np.ndarray]:
-    """Deviation (n_k, 3) and validity (n_k,) of the baseline's states on the map (NaN where
-    its rotation is off the grid)."""
-    j = np.asarray(baseline.j, int)
-    rows = np.arange(j.size)
-    col = np.clip(j, 0, None)
-    dx = np.where((j >= 0)[:, None], np.asarray(costmap.dx_mm, float)[rows, col], np.nan)
-    valid = (j >= 0) & np.asarray(costmap.valid, bool)[rows, col]
-    return dx, valid
-
-
 def _warnings(job: Job, plans: Plans) -> list[str]:
     out = [str(w) for w in job.warnings]
     out += [str(w) for w in job.process.warnings]
@@ -272,74 +263,6 @@ def _write_tables(tmp, costmap, program, loads, compensated, passes=None) -> lis
         text = with_pass_columns(path_csv_text(**columns), which[cut], program.kind[cut])
         (tmp / "path.csv").write_bytes(text.encode("ascii"))
     return [*files, "path.csv"]
-
-
-def _write_plots(
-    tmp, job, settings, costmap, plans, program, loads, before, compensated, plotter=None
-) -> None:
-    """Draw costmap.png and deviation.png into ``tmp``: here, or handed to ``plotter`` (a
-    :class:`~rmp.output.plot_worker.PlotWorker`; its ``wait`` then ends the drawing)."""
-    labels = tuple(job.product.labels) or tuple(job.product.edge_ids)
-    title = f"{job.name}: {settings.planner} / {settings.objective}"
-    planned, baseline = plans.planned, plans.baseline
-    on_path = is_kind(program.kind, ON_PATH)
-    base_dx, base_valid = _baseline_on_map(costmap, baseline)
-    residual = None if compensated is None else compensated.residual_mm[on_path]
-    calls = [
-        ("plot_costmap", (tmp / "costmap.png", costmap, planned.k, planned.dalpha_deg,
-                          baseline.k, baseline.dalpha_deg),
-         {"edge_labels": labels, "title": title}),
-        ("plot_deviation", (tmp / "deviation.png", program.k[on_path], before.dx_mm[on_path],
-                            baseline.k, base_dx),
-         {"costmap": costmap, "edge_labels": labels, "title": title,
-          "baseline_valid": base_valid, "residual_mm": residual}),
-    ]  # fmt: skip
-    if plotter is not None:
-        plotter.submit(calls)
-        return
-    from rmp.output import plots
-
-    for name, args, kwargs in calls:
-        getattr(plots, name)(*args, **kwargs)
-
-
-def _import_plotting() -> None:
-    """Import matplotlib and trimesh (for the plots and scene.glb drawn in this process) before
-    the output folder is made: an import is a second or so in which an ending signal can be
-    lost inside the import machinery or a library's ``except BaseException``, and the writing
-    phase runs none."""
-    from rmp.output import plots, scene
-
-    del plots
-    scene.import_trimesh()
-
-
-def _write_scene(tmp, job, settings, program, before, plotter=None) -> None:
-    """``scene.glb``: the cell, the path by deviation and the bodies at start, middle, end and
-    the pose of least clearance; written by ``plotter`` (a plotting process) when given."""
-    from rmp.output.scene import scene_parts
-    from rmp.resource.collision import clearances
-
-    collision = collision_scene(job, settings.collision_clearance_mm)
-    cut = np.flatnonzero(is_kind(program.kind, CUTTING))
-    on_path = is_kind(program.kind, ON_PATH)
-    q = np.asarray(program.q, float)
-    poses = {
-        "robot@start": q[cut[0]],
-        "robot@middle": q[cut[len(cut) // 2]],
-        "robot@end": q[cut[-1]],
-    }
-    every = np.unique(np.linspace(0, len(q) - 1, min(len(q), SCENE_CLEARANCE_SAMPLES)).astype(int))
-    poses["robot@closest"] = q[every[int(np.argmin(clearances(collision, q[every])))]]
-    path = np.asarray(program.T_base_tcp, float)[on_path, :3, 3]
-    deviation = np.linalg.norm(np.asarray(before.dx_mm, float)[on_path], axis=1)
-    parts = scene_parts(collision, job.cell.T_world_base, poses, path, deviation)
-    if plotter is not None:
-        plotter.submit([("write_scene_glb", (tmp / "scene.glb", parts), {})])
-        return
-    from rmp.output.scene import write_scene_glb
-
-    write_scene_glb(tmp / "scene.glb", parts)
 
 
 def _deviation_block(job: Job, program: RobotProgram, loads: PathLoads) -> dict:
@@ -431,15 +354,15 @@ def write_outputs(
     compensated: CompensatedMotion | None = None,
     space: RmpSpace | None = None,
     passes: list[PassRun] | None = None,
-    plotter: PlotWorker | None = None,
+    drawing: Drawing | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
     summary. With ``compensated`` the program holds its pre-deflected targets. The program's
     header names the planner that made the path (the grid after a fallback). ``passes`` (a
     job using the entry and pass parameters) adds the per-pass cost maps, the ``pass``/``kind``
     columns of ``path.csv`` and the summary's ``entry`` and ``passes``; ``costmap``/``plans``
-    are then pass 1's. With ``plotter`` the plots are drawn by that process while the other
-    files are written."""
+    are then pass 1's. ``drawing`` draws the plots and scene.glb (by default here, when the
+    settings ask for plots)."""
     run = motion if compensated is None else compensated.motion
     made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
     program = program_from_motion(
@@ -458,21 +381,15 @@ def write_outputs(
         extra["compensation"] = _compensation_block(
             job, space, costmap, plans, program, before, compensated
         )
+    drawing = drawing or Drawing(job, settings)
+    drawing.motion_known(costmap, plans, program, before, compensated)
+    drawing.prepare()
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES, *PASS_FILE_PATTERNS]
-    if settings.plots and plotter is None:
-        _import_plotting()
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
-        if settings.plots:  # first: a plotter draws them while the other files are written
-            plot_args = (tmp, job, settings, costmap, plans, program, loads, before, compensated)
-            _write_plots(*plot_args, plotter=plotter)
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
         files += _write_tables(tmp, costmap, program, loads, compensated, passes)
-        if settings.plots:
-            _write_scene(tmp, job, settings, program, before, plotter=plotter)
-            files += ["costmap.png", "deviation.png", "scene.glb"]
+        files += drawing.write(tmp)
         files.append("summary.json")
         summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)
         write_summary(tmp / "summary.json", summary)
-        if plotter is not None:
-            plotter.wait()
     return summary

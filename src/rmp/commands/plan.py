@@ -86,31 +86,34 @@ def plan(
         raise InputError(f"must be at least 100, got {max_lines}", "--max-lines")
     if workers < 1:
         raise InputError(f"must be at least 1, got {workers}", "--workers")
-    from rmp.planner_choice import choose_planner
+    from rmp.output.plot_worker import started_early
 
-    notice = choose_planner(planner.value).notice()  # trrt without OMPL: InputError, exit 2
-    if notice is not None:
-        from rmp.console import print_warning
+    with started_early(len(jobs) == 1 and not no_plots):  # it imports while this run does
+        from rmp.planner_choice import choose_planner
 
-        print_warning(notice)
-    interactive = sys.stderr.isatty() and not quiet
-    options = PlanOptions(
-        planner=planner.value,
-        objective=objective.value,
-        seed=seed,
-        time_limit_s=time_limit,
-        epsilon=epsilon,
-        rate_deg_per_mm=rate,
-        dk=dk,
-        dalpha_step_deg=dalpha_step,
-        compute_optimum=not no_optimum,
-        cells_dir=cells,
-        plots=not no_plots,
-        max_lines=max_lines,
-        progress=interactive,
-        compensate=compensate,
-    )
-    from rmp.commands.report import run_jobs
+        notice = choose_planner(planner.value).notice()  # trrt without OMPL: InputError, exit 2
+        if notice is not None:
+            from rmp.console import print_warning
 
-    code = run_jobs([Path(j) for j in jobs], out, options, workers, json_out, quiet)
+            print_warning(notice)
+        interactive = sys.stderr.isatty() and not quiet
+        options = PlanOptions(
+            planner=planner.value,
+            objective=objective.value,
+            seed=seed,
+            time_limit_s=time_limit,
+            epsilon=epsilon,
+            rate_deg_per_mm=rate,
+            dk=dk,
+            dalpha_step_deg=dalpha_step,
+            compute_optimum=not no_optimum,
+            cells_dir=cells,
+            plots=not no_plots,
+            max_lines=max_lines,
+            progress=interactive,
+            compensate=compensate,
+        )
+        from rmp.commands.report import run_jobs
+
+        code = run_jobs([Path(j) for j in jobs], out, options, workers, json_out, quiet)
     raise typer.Exit(code)

@@ -3,43 +3,46 @@
 
 A leaf: it writes what it is given (the cost map, the program's points and the loads along
 them) and computes no physics of its own.
+
+The names below are imported from their modules when first used, so that importing one module
+of the package (:mod:`rmp.output.plot_worker`, which a run starts before anything else) does
+not import the others.
 """
 
-from rmp.output.outdir import atomic_output_dir, output_dir_lock
-from rmp.output.summary import (
-    SUMMARY_SCHEMA,
-    build_summary,
-    costmap_stats,
-    improvement_pct,
-    optimality_gap,
-    summary_text,
-    validate_summary,
-    write_summary,
-)
-from rmp.output.tables import (
-    COSTMAP_COLUMNS,
-    PATH_COLUMNS,
-    costmap_csv_text,
-    path_csv_text,
-    write_costmap_csv,
-    write_path_csv,
-)
+from __future__ import annotations
 
-__all__ = [
-    "COSTMAP_COLUMNS",
-    "PATH_COLUMNS",
-    "SUMMARY_SCHEMA",
-    "atomic_output_dir",
-    "build_summary",
-    "costmap_csv_text",
-    "costmap_stats",
-    "improvement_pct",
-    "output_dir_lock",
-    "optimality_gap",
-    "path_csv_text",
-    "summary_text",
-    "validate_summary",
-    "write_costmap_csv",
-    "write_path_csv",
-    "write_summary",
-]
+import importlib
+
+#: Public name → the module of rmp.output defining it.
+_EXPORTS = {
+    "atomic_output_dir": "outdir",
+    "output_dir_lock": "outdir",
+    "SUMMARY_SCHEMA": "summary",
+    "build_summary": "summary",
+    "costmap_stats": "summary",
+    "improvement_pct": "summary",
+    "optimality_gap": "summary",
+    "summary_text": "summary",
+    "validate_summary": "summary",
+    "write_summary": "summary",
+    "COSTMAP_COLUMNS": "tables",
+    "PATH_COLUMNS": "tables",
+    "costmap_csv_text": "tables",
+    "path_csv_text": "tables",
+    "write_costmap_csv": "tables",
+    "write_path_csv": "tables",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'rmp.output' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"rmp.output.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})

@@ -1,59 +1,102 @@
 """Plots drawn beside the run: a child process imports matplotlib while the cost map and the
-plan are computed, then draws the PNGs while the run writes its other files.
+plan are computed, then draws the PNGs and ``scene.glb`` as soon as their data exist.
+
+The child has two lanes: after its imports (and a first drawing that loads the fonts,
+:func:`rmp.output.plots.warm_up`) it forks once, and each of the two processes serves the
+calls sent on its own pipe, so ``costmap.png`` (sent when the plan is made) and
+``deviation.png`` (sent with the motion) are drawn at the same time on a 2-core machine. Every
+call returns the file's bytes, which the run writes into its atomic output folder itself: the
+plotting processes write no file, and the outputs are the same bytes as drawn in the run's
+own process (the same functions on the same data).
 
 Started by :func:`plot_worker` where ``fork`` exists, the run may use two threads
-(:func:`rmp.rmpspace.parallel.worker_threads`), is not a batch worker and the machine has a
+(:func:`rmp.threads.worker_threads`), is not a batch worker and the machine has a
 core idle besides the run's own (:func:`worker_wanted`): otherwise the plots are drawn in this
-process. The PNGs are the same either way: the child runs the same drawing
-functions (:mod:`rmp.output.plots`) on the same data. A failure of the child (an exception, or
-the child dying) is raised by :meth:`PlotWorker.wait`, inside the run's atomic output folder,
-so no output is left behind.
+process. A failure of a lane (an exception, or the process dying) is raised by
+:meth:`Ticket.result`, inside the run's atomic output folder, so no output is left behind.
 """
 
 from __future__ import annotations
 
 import os
+import queue
 import signal
 import sys
+import threading
 import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 #: The drawing functions a worker may be asked to run: name → its module in rmp.output.
-CALLS = {"plot_costmap": "plots", "plot_deviation": "plots", "write_scene_glb": "scene"}
+CALLS = {"costmap_png": "plots", "deviation_png": "plots", "scene_glb": "scene"}
 PLOTS = tuple(CALLS)
+#: Lanes of a worker: processes drawing at the same time.
+LANES = 2
 #: Idle cores (:func:`idle_cores`) the machine must have, besides this run, for a worker.
 IDLE_CORES_NEEDED = 1.0
 
 
-def _serve(conn, parent_end) -> None:
-    """The child: import the plots, then run each batch of calls received; reply per batch.
-    It ends when the parent says so or its end of the pipe closes (the parent died)."""
-    parent_end.close()  # else the pipe stays open after the parent's death
+def _serve(conns, parent_ends, second_pid) -> None:
+    """The child: import the plots, warm up, fork the second lane, then each lane runs the
+    batches of calls received on its pipe and replies with their results. A lane ends when
+    the parent says so or its end of the pipe closes (the parent died)."""
+    for end in parent_ends:  # else a pipe stays open after the parent's death
+        end.close()
     for signum in (signal.SIGINT, signal.SIGTERM):  # the parent ends the run, not the child
         signal.signal(signum, signal.SIG_DFL)
     from rmp.output import plots, scene
 
     scene.import_trimesh()  # matplotlib and trimesh imported while the run computes
-    modules = {"plots": plots, "scene": scene}
+    plots.warm_up()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    lane = 1 if pid == 0 else 0
+    conns[1 - lane].close()
+    if lane == 0:
+        second_pid.value = pid
+    _lane({"plots": plots, "scene": scene}, conns[lane])
+    if lane == 1:
+        os._exit(0)  # the fork is no multiprocessing process: no exit handlers
+    os.waitpid(pid, 0)
+
+
+def _lane(modules: dict, conn) -> None:
+    """Run each batch of calls received on ``conn``; reply ``("ok", results)`` or
+    ``("error", message, traceback text)`` per batch, until None or the pipe's end."""
     while True:
         try:
             calls = conn.recv()
-        except EOFError:
+        except (EOFError, OSError):
             return
         if calls is None:
             return
         try:
-            for name, args, kwargs in calls:
-                getattr(modules[CALLS[name]], name)(*args, **kwargs)
-            conn.send(None)
+            results = [getattr(modules[CALLS[name]], name)(*a, **kw) for name, a, kw in calls]
+            conn.send(("ok", results))
         except BaseException as exc:  # the parent raises it (the traceback with RMP_DEBUG=1)
             detail = traceback.format_exc(limit=8) if os.environ.get("RMP_DEBUG") == "1" else ""
-            conn.send((f"{type(exc).__name__}: {exc}", detail))
+            try:
+                conn.send(("error", f"{type(exc).__name__}: {exc}", detail))
+            except OSError:
+                return
+
+
+class Ticket:
+    """A batch of calls submitted to a :class:`PlotWorker`; :meth:`result` waits for it."""
+
+    def __init__(self, worker: PlotWorker, lane: int, index: int) -> None:
+        self._worker, self.lane, self._index = worker, lane, index
+
+    def result(self) -> list:
+        """The results of the batch's calls (bytes); RuntimeError if the lane failed."""
+        return self._worker._result(self.lane, self._index)
 
 
 class PlotWorker:
-    """A child process drawing plots: :meth:`submit` the calls, :meth:`wait` for their end."""
+    """A child process drawing plots: :meth:`submit` the calls, then :meth:`Ticket.result`.
+
+    A thread per lane sends the batches, so a run never waits for a child still importing."""
 
     def __init__(self) -> None:
         for stream in (sys.stdout, sys.stderr):  # the child must not write them out again
@@ -62,68 +105,101 @@ class PlotWorker:
         import multiprocessing
 
         ctx = multiprocessing.get_context("fork")
-        self._conn, child = ctx.Pipe()
+        pipes = [ctx.Pipe() for _ in range(LANES)]
+        self._conns = [parent for parent, _ in pipes]
+        self._second = ctx.Value("i", 0, lock=False)
+        children = [child for _, child in pipes]
         self._proc = ctx.Process(
-            target=_serve, args=(child, self._conn), daemon=True, name="rmp-plots"
-        )
+            target=_serve, args=(children, self._conns, self._second), daemon=True,
+            name="rmp-plots",
+        )  # fmt: skip
         self._proc.start()
-        child.close()
-        self._pending = 0
+        for child in children:
+            child.close()
+        self._senders: list[threading.Thread | None] = [None] * LANES
+        self._outbox = [queue.Queue() for _ in range(LANES)]
+        self._submitted = [0] * LANES
+        self._replies: list[list] = [[] for _ in range(LANES)]
+        self._failed: str | None = None
 
-    def submit(self, calls: list[tuple[str, tuple, dict]]) -> None:
-        """Ask the child to run ``calls``, each ``(name in PLOTS, args, kwargs)``."""
+    def submit(self, calls: list[tuple[str, tuple, dict]], lane: int = 0) -> Ticket:
+        """Send ``calls``, each ``(name in PLOTS, args, kwargs)``, to ``lane`` (in the order
+        submitted, by the lane's sending thread)."""
         if any(name not in PLOTS for name, _, _ in calls):
             raise ValueError(f"a plot worker runs only {', '.join(PLOTS)}")
-        try:
-            self._conn.send(calls)
-        except OSError:  # the child is gone (a broken pipe): what a reply would have said
-            self._ended()
-        self._pending += 1
+        if self._senders[lane] is None:
+            self._senders[lane] = threading.Thread(
+                target=self._send, args=(lane,), daemon=True, name=f"rmp-plots-send-{lane}"
+            )  # fmt: skip
+            self._senders[lane].start()
+        self._outbox[lane].put(calls)
+        self._submitted[lane] += 1
+        return Ticket(self, lane, self._submitted[lane] - 1)
 
-    def wait(self) -> None:
-        """Wait until the submitted plots are written; RuntimeError if the child failed."""
-        while self._pending:
-            self._pending -= 1
-            self._receive()
+    def _send(self, lane: int) -> None:
+        """The sending thread of ``lane``: each batch in turn, then the None that ends it."""
+        while True:
+            calls = self._outbox[lane].get()
+            try:
+                self._conns[lane].send(calls)
+            except OSError:  # the child is gone (a broken pipe): the reply's receipt says so
+                return
+            if calls is None:
+                return
 
-    def _receive(self) -> None:
-        """The child's reply to one batch; RuntimeError if it failed."""
-        try:
-            error = self._conn.recv()
-        except (EOFError, OSError):
-            self._pending = 0
-            self._proc.join(1.0)
-            raise RuntimeError(
-                f"the plotting process ended unexpectedly (exit code {self._proc.exitcode})"
-            ) from None
-        if error is not None:  # batches still pending: close() ends the child at once
-            message, detail = error
+    def _result(self, lane: int, index: int) -> list:
+        """The reply to batch ``index`` of ``lane`` (receiving the replies before it)."""
+        replies = self._replies[lane]
+        while len(replies) <= index:
+            try:
+                replies.append(self._conns[lane].recv())
+            except (EOFError, OSError):
+                self._failed = "ended"
+                self._proc.join(1.0)
+                code = self._proc.exitcode if lane == 0 else None  # lane 1: not our child
+                known = "" if code is None else f" (exit code {code})"
+                raise RuntimeError(f"the plotting process ended unexpectedly{known}") from None
+        reply = replies[index]
+        if reply[0] != "ok":
+            self._failed = "error"
+            _, message, detail = reply
             if detail:
                 sys.stderr.write(detail)
             raise RuntimeError(f"plotting failed in the plotting process: {message}")
+        return reply[1]
 
-    def _ended(self):
-        """Raise that the child ended unexpectedly (RuntimeError, with its exit code)."""
-        self._pending = 0
-        self._proc.join(1.0)
-        raise RuntimeError(
-            f"the plotting process ended unexpectedly (exit code {self._proc.exitcode})"
-        ) from None
+    def _pending(self) -> bool:
+        return any(len(r) < n for r, n in zip(self._replies, self._submitted, strict=True))
 
     def close(self) -> None:
-        """End the child (at once when it is still drawing: the run has failed then)."""
-        if self._pending and self._proc.is_alive():
+        """End the lanes (at once when one is still drawing or failed: the run has failed)."""
+        if (self._pending() or self._failed) and self._proc.is_alive():
+            if self._second.value:  # the child reaps its fork: the pid is still that fork's
+                _kill(self._second.value)
             self._proc.terminate()
         else:
-            try:
-                self._conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
+            for lane, conn in enumerate(self._conns):
+                if self._senders[lane] is not None:
+                    self._outbox[lane].put(None)
+                    self._senders[lane].join(5.0)
+                    continue
+                try:
+                    conn.send(None)
+                except OSError:
+                    pass
         self._proc.join(5.0)
         if self._proc.is_alive():
             self._proc.kill()
             self._proc.join()
-        self._conn.close()
+        for conn in self._conns:
+            conn.close()
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        pass
 
 
 def idle_cores(cores: int) -> float:
@@ -143,7 +219,7 @@ def worker_wanted(plots: bool) -> bool:
         return False
     import multiprocessing
 
-    from rmp.rmpspace.parallel import worker_threads
+    from rmp.threads import worker_threads
 
     if "fork" not in multiprocessing.get_all_start_methods():
         return False
@@ -153,10 +229,34 @@ def worker_wanted(plots: bool) -> bool:
     return cores >= 2 and idle_cores(cores) >= IDLE_CORES_NEEDED
 
 
+#: The worker :func:`started_early` started, until a run takes it (:func:`plot_worker`).
+_early: list[PlotWorker] = []
+
+
+@contextmanager
+def started_early(plots: bool) -> Iterator[None]:
+    """Start the plotting process now, at the start of a command that will plan one job with
+    ``plots`` (when :func:`worker_wanted`): it imports matplotlib while the run imports and
+    computes. The run's :func:`plot_worker` takes it; one no run took is ended here."""
+    if plots and not _early and worker_wanted(True):
+        _early.append(PlotWorker())
+    try:
+        yield
+    finally:
+        while _early:
+            _early.pop().close()
+
+
 @contextmanager
 def plot_worker(plots: bool) -> Iterator[PlotWorker | None]:
-    """A :class:`PlotWorker` for the run (None where plots are drawn in this process)."""
-    worker = PlotWorker() if worker_wanted(plots) else None
+    """A :class:`PlotWorker` for the run (None where plots are drawn in this process): the one
+    :func:`started_early`, else a new one."""
+    worker = _early.pop() if _early else None
+    if worker is None and worker_wanted(plots):
+        worker = PlotWorker()
+    elif worker is not None and not plots:
+        worker.close()
+        worker = None
     try:
         yield worker
     finally:

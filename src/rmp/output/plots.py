@@ -7,6 +7,7 @@ The figures are made as :class:`matplotlib.figure.Figure` on their own Agg canva
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import matplotlib
@@ -148,24 +149,50 @@ def _edge_decorations(ax, costmap, edge_labels, top_labels: bool = True) -> list
     return _edge_labels(ax, _edge_spans(costmap), edge_labels)
 
 
-def plot_costmap(path, costmap, plan_k, plan_dalpha_deg, *args, **kwargs) -> Path:
-    """Write ``costmap.png`` (:func:`costmap_figure` has the parameters)."""
-    return _save(costmap_figure(costmap, plan_k, plan_dalpha_deg, *args, **kwargs), path)
+def costmap_png(costmap, plan_k, plan_dalpha_deg, *args, **kwargs) -> bytes:
+    """The bytes of ``costmap.png`` (:func:`costmap_figure` has the parameters)."""
+    return _png(costmap_figure(costmap, plan_k, plan_dalpha_deg, *args, **kwargs))
 
 
-def plot_deviation(path, k, dx_mm, *args, **kwargs) -> Path:
-    """Write ``deviation.png`` (:func:`deviation_figure` has the parameters)."""
-    return _save(deviation_figure(k, dx_mm, *args, **kwargs), path)
+def deviation_png(k, dx_mm, *args, **kwargs) -> bytes:
+    """The bytes of ``deviation.png`` (:func:`deviation_figure` has the parameters)."""
+    return _png(deviation_figure(k, dx_mm, *args, **kwargs))
 
 
-def _save(fig, path) -> Path:
-    out = Path(path)
+def plot_costmap(path, *args, **kwargs) -> Path:
+    """Write ``costmap.png`` to ``path`` (:func:`costmap_figure` has the parameters)."""
+    Path(path).write_bytes(costmap_png(*args, **kwargs))
+    return Path(path)
+
+
+def plot_deviation(path, *args, **kwargs) -> Path:
+    """Write ``deviation.png`` to ``path`` (:func:`deviation_figure` has the parameters)."""
+    Path(path).write_bytes(deviation_png(*args, **kwargs))
+    return Path(path)
+
+
+def _png(fig) -> bytes:
+    """``fig`` as PNG bytes (then cleared)."""
+    out = io.BytesIO()
     fig.savefig(
         out, format="png", metadata=PNG_METADATA,
         pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL},
     )  # fmt: skip
     fig.clear()
-    return out
+    return out.getvalue()
+
+
+def warm_up() -> None:
+    """Draw a small figure with text once: the first drawing of a process loads the font and
+    fills the glyph caches (about 0.1 s), which a plotting process does before its data come.
+    Later figures are drawn the same, pixel for pixel."""
+    fig, ax = _figure(figsize=(2, 1.5), dpi=40)
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="δα 0123456789")
+    ax.set_xlabel("k (mm) δx |δx|")
+    ax.legend(fontsize=9)
+    ax.text(0.5, 0.5, "edge 1", fontsize=8, rotation=90.0)
+    _tight_layout(fig)
+    _png(fig)
 
 
 def _collision_states(costmap) -> np.ndarray:

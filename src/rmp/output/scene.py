@@ -155,7 +155,12 @@ def write_scene(path: Path, scene: trimesh.Scene) -> None:
     Path(path).write_bytes(scene.export(file_type="glb"))
 
 
+def scene_glb(parts: SceneParts) -> bytes:
+    """The bytes of ``scene.glb`` showing ``parts``."""
+    return build_scene(parts).export(file_type="glb")
+
+
 def write_scene_glb(path, parts: SceneParts) -> Path:
     """Write the scene of ``parts`` to ``path`` (``scene.glb``)."""
-    write_scene(Path(path), build_scene(parts))
+    Path(path).write_bytes(scene_glb(parts))
     return Path(path)

@@ -9,40 +9,23 @@ block computed exactly as on one thread, so the map is the same bytes either way
 
 from __future__ import annotations
 
-import os
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from itertools import islice
 
-from rmp.errors import InputError
+from rmp.threads import DEFAULT_MAX_THREADS, THREADS_ENV, worker_threads
+
+__all__ = [
+    "DEFAULT_MAX_THREADS",
+    "PARALLEL_MIN_STATES",
+    "THREADS_ENV",
+    "map_threads",
+    "worker_threads",
+]
 
 #: Fewest map states for which the blocks run on several threads.
 PARALLEL_MIN_STATES = 1_000_000
-#: Environment variable limiting the threads of a run (``1``: everything on one thread).
-THREADS_ENV = "RMP_THREADS"
-#: Most threads used by default (the cores the process may run on, at most this many).
-DEFAULT_MAX_THREADS = 4
-
-
-def worker_threads() -> int:
-    """Threads a run may use: ``RMP_THREADS`` when set (a positive integer), otherwise the
-    cores this process may run on (``os.sched_getaffinity``), at most
-    :data:`DEFAULT_MAX_THREADS`."""
-    text = os.environ.get(THREADS_ENV, "").strip()
-    if text:
-        try:
-            n = int(text)
-        except ValueError:
-            n = 0
-        if n < 1:
-            raise InputError(f"{THREADS_ENV} must be a positive integer, got {text!r}")
-        return n
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        cores = os.cpu_count() or 1
-    return max(1, min(cores, DEFAULT_MAX_THREADS))
 
 
 def map_threads(fn: Callable, items: Iterable, n_states: int) -> Iterator:
