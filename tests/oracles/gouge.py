@@ -21,9 +21,9 @@ from rmp.motion.gouge import (
     ToolSolid,
     _boxes,
     _buried,
-    _grid,
     _penetration,
 )
+from rmp.motion.triangles import barycentric_grid
 from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM
 
 
@@ -83,7 +83,7 @@ class SurfaceSamples:
         boxes = zip(lo, hi, strict=True)
         used = np.isin(keys, np.concatenate([self._cells(a, b) for a, b in boxes]))
         small, keys = small[used], keys[used]
-        self.points = _grid(small, COARSE_STEPS)  # edges ≤ COARSE_STEPS spacings
+        self.points = barycentric_grid(small, COARSE_STEPS)  # edges ≤ COARSE_STEPS spacings
         self.order = np.argsort(keys, kind="stable")
         self.keys = keys[self.order]
 

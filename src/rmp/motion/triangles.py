@@ -4,7 +4,9 @@ The gouge check samples the workpiece surface near the swept tool: the triangles
 tool's boxes, clipped to the boxes' common box and halved until no edge is longer than a few
 sample spacings. The rules are those of trimesh's ``slice_faces_plane`` and
 ``subdivide_to_size`` (same triangles, same corners, same order, same bits; tested against
-them), on plain triangle arrays: a run does not import trimesh for it.
+them), on plain triangle arrays: a run does not import trimesh for it. Also the barycentric
+sample grid of triangles (:func:`barycentric_grid`), box overlaps (:func:`boxes_meet`) and the
+ragged index runs (:func:`ragged`) the gouge check builds on.
 """
 
 from __future__ import annotations
@@ -104,3 +106,27 @@ def subdivide_to_size(T: np.ndarray, max_edge: float, max_iter: int = 10) -> np.
         kids = [(v0, m01, m20), (m01, v1, m12), (m20, m12, v2), (m01, m12, m20)]
         cur = np.stack([np.stack(k, axis=1) for k in kids], axis=1).reshape(-1, 3, 3)
     return np.concatenate(done)
+
+
+def barycentric_grid(tri: np.ndarray, n: int, which=slice(None)) -> np.ndarray:
+    """Points on triangles ``(F, 3, 3)`` at barycentric steps 1/n (edges included): (F, G, 3)
+    (only the points ``which`` of the G)."""
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    keep = i + j <= n
+    u, w = (i[keep] / n)[which], (j[keep] / n)[which]
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    return tri[:, None, 0] + u[None, :, None] * e1[:, None] + w[None, :, None] * e2[:, None]
+
+
+def boxes_meet(lo_a, hi_a, lo_b, hi_b) -> np.ndarray:
+    """Closed boxes ``a`` and ``b`` meet (touching counts); all (..., 3) broadcast."""
+    out = (lo_a[..., 0] <= hi_b[..., 0]) & (hi_a[..., 0] >= lo_b[..., 0])
+    for i in (1, 2):
+        out &= (lo_a[..., i] <= hi_b[..., i]) & (hi_a[..., i] >= lo_b[..., i])
+    return out
+
+
+def ragged(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Owner (S,) and index within its owner (S,) of ``n (K,)`` consecutive runs."""
+    owner = np.repeat(np.arange(n.size), n)
+    return owner, np.arange(owner.size) - np.repeat(np.cumsum(n) - n, n)
