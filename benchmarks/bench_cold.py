@@ -4,7 +4,8 @@
 
 Each run is a fresh interpreter (``python -m rmp.cli``), so the figures include importing. Prints
 the median wall time, the median CPU time (user + system of the run and of its plotting process,
-less sensitive to a busy machine) and the peak memory (max RSS of the run's own process) of
+less sensitive to a busy machine), the peak memory (max RSS of the run's own process) and the
+share of runs that drew in a plotting process of
 
 - ``rmp --help`` (goal: no heavy import),
 - ``rmp plan job.aml`` with its plots (goal ≤ 1.0 s wall),
@@ -37,14 +38,15 @@ try:
     code = main(sys.argv[1:])
 finally:
     ru, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = ru.ru_utime + ru.ru_stime + ch.ru_utime + ch.ru_stime  # with the plotting process
-    sys.stderr.write(f"\\nRUSAGE {cpu} {ru.ru_maxrss}\\n")
+    child = ch.ru_utime + ch.ru_stime  # the plotting process, when the run started one
+    sys.stderr.write(f"\\nRUSAGE {ru.ru_utime + ru.ru_stime + child} {ru.ru_maxrss} {child}\\n")
 sys.exit(code)
 """
 
 
-def run_once(args: list[str], bytecode: bool = True) -> tuple[float, float, float]:
-    """Wall s, CPU s and max RSS MiB of one ``rmp`` process with ``args``."""
+def run_once(args: list[str], bytecode: bool = True) -> tuple[float, float, float, float]:
+    """Wall s, CPU s, max RSS MiB of one ``rmp`` process with ``args``, and 1.0 when it drew
+    its plots in a plotting process (0.0 when not: no child CPU time)."""
     env = dict(os.environ)
     if bytecode:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
@@ -55,30 +57,32 @@ def run_once(args: list[str], bytecode: bool = True) -> tuple[float, float, floa
     wall = time.perf_counter() - t
     if proc.returncode != 0:
         raise SystemExit(f"rmp {' '.join(args)} exited {proc.returncode}: {proc.stderr[-500:]}")
-    cpu, rss = proc.stderr.rsplit("RUSAGE ", 1)[1].split()
-    return wall, float(cpu), float(rss) / 1024.0
+    cpu, rss, child = proc.stderr.rsplit("RUSAGE ", 1)[1].split()
+    return wall, float(cpu), float(rss) / 1024.0, float(float(child) > 0.0)
 
 
 def measure(
     job: Path, repeats: int, bytecode: bool = True
-) -> dict[str, tuple[float, float, float]]:
-    """Median (wall s, CPU s, max RSS MiB) per setting, the settings interleaved."""
+) -> dict[str, tuple[float, float, float, float]]:
+    """Median (wall s, CPU s, max RSS MiB) per setting, the settings interleaved, and the
+    share of its runs that drew in a plotting process."""
     with tempfile.TemporaryDirectory() as tmp:
         settings = {
             "rmp --help": ["--help"],
             "rmp plan (plots)": ["plan", str(job), "--out", f"{tmp}/a", "--quiet"],
             "rmp plan --no-plots": ["plan", str(job), "--out", f"{tmp}/b", "--quiet", "--no-plots"],
         }
-        runs: dict[str, list[tuple[float, float, float]]] = {name: [] for name in settings}
+        runs: dict[str, list[tuple[float, float, float, float]]] = {n: [] for n in settings}
         for args in settings.values():  # warm-up: caches of the files, fonts and bytecode
             run_once(args, bytecode)
         for _ in range(repeats):
             for name, args in settings.items():
                 runs[name].append(run_once(args, bytecode))
     return {
-        name: tuple(statistics.median(r[i] for r in rs) for i in range(3))
+        name: (*(statistics.median(r[i] for r in rs) for i in range(3)), statistics.mean(
+            r[3] for r in rs))
         for name, rs in runs.items()
-    }
+    }  # fmt: skip
 
 
 def main() -> None:
@@ -90,9 +94,11 @@ def main() -> None:
     job = REPO / "jobs" / args.job / "job.aml"
     res = measure(job, args.repeats, not args.no_bytecode)
     print(f"{args.job}, median of {args.repeats}, load average {os.getloadavg()[0]:.2f}")
-    print(f"{'command':24s} {'wall s':>8s} {'CPU s':>8s} {'max RSS MiB':>12s}")
-    for name, (wall, cpu, rss) in res.items():
-        print(f"{name:24s} {wall:8.3f} {cpu:8.3f} {rss:12.0f}")
+    print(f"{'command':24s} {'wall s':>8s} {'CPU s':>8s} {'max RSS MiB':>12s} {'plot proc':>10s}")
+    for name, (wall, cpu, rss, child) in res.items():
+        print(f"{name:24s} {wall:8.3f} {cpu:8.3f} {rss:12.0f} {child:10.0%}")
+    print("plot proc: the share of runs that drew in a plotting process (rmp starts one only")
+    print("when the 1-minute load average leaves a core idle besides the run's own)")
 
 
 if __name__ == "__main__":

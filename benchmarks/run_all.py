@@ -71,13 +71,14 @@ def load() -> str:
 
 def cold(table: Table, repeats: int) -> None:
     res = bench_cold.measure(bench_cold.REPO / "jobs" / "paper_square" / "job.aml", repeats)
-    wall, cpu, _ = res["rmp --help"]
+    wall, cpu, *_ = res["rmp --help"]
     table.add("rmp --help, wall (median)", "info", f"{wall:.3f} s", None)
-    wall, cpu, rss = res["rmp plan (plots)"]
+    wall, cpu, rss, child = res["rmp plan (plots)"]
     table.add("rmp plan paper_square, plots, wall", "<= 1.0 s", f"{wall:.3f} s", wall <= 1.0)
     table.add("  the same, CPU time", "info", f"{cpu:.3f} s", None)
     table.add("  the same, peak memory", "info", f"{rss:.0f} MB", None)
-    wall, cpu, _ = res["rmp plan --no-plots"]
+    table.add("  runs drawing in a plotting process", "info", f"{child:.0%}", None)
+    wall, cpu, *_ = res["rmp plan --no-plots"]
     table.add("rmp plan paper_square --no-plots, wall", "<= 0.6 s", f"{wall:.3f} s", wall <= 0.6)
     table.add("  the same, CPU time", "info", f"{cpu:.3f} s", None)
 
