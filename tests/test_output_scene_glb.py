@@ -126,16 +126,16 @@ def shipped_parts(tmp_path_factory):
     from rmp.cli import main
 
     got = {}
-    real = scene.write_scene_glb
+    real = scene.scene_glb
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("RMP_THREADS", "1")  # no plotting process: the parts are written here
         for name in ("paper_square", "clamped_plate"):
 
-            def capture(path, parts, name=name):
+            def capture(parts, name=name):
                 got[name] = parts
-                return real(path, parts)
+                return real(parts)
 
-            mp.setattr(scene, "write_scene_glb", capture)
+            mp.setattr(scene, "scene_glb", capture)
             out = tmp_path_factory.mktemp(name)
             job = JOBS / name / "job.aml"
             assert main(["plan", str(job), "--planner", "grid", "-q", "-o", str(out)]) == 0

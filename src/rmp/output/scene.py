@@ -146,7 +146,12 @@ def scene_tree(parts: SceneParts) -> glb.Node:
     return glb.Node("world", children=(glb.Node("cell", GLTF_FROM_WORLD, (base,)),))
 
 
+def scene_glb(parts: SceneParts) -> bytes:
+    """The bytes of ``scene.glb`` showing ``parts``."""
+    return glb.glb_bytes((scene_tree(parts),))
+
+
 def write_scene_glb(path, parts: SceneParts) -> Path:
     """Write the scene of ``parts`` to ``path`` (``scene.glb``)."""
-    Path(path).write_bytes(glb.glb_bytes((scene_tree(parts),)))
+    Path(path).write_bytes(scene_glb(parts))
     return Path(path)
