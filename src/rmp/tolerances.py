@@ -154,6 +154,9 @@ GOUGE_TOL_MM = 0.05
 #: COAXIAL_OFFSET_TOL_MM.
 COAXIAL_COS_TOL = 1e-9
 COAXIAL_OFFSET_TOL_MM = 1e-6
+#: A body-obstacle pair whose bounding spheres are further apart than a state's least distance
+#: so far plus this (mm) is not measured (FCL's distance is far more accurate than this).
+CLEARANCE_BOUND_SLACK_MM = 1.0
 #: A rotation smaller than this (rad) between two LIN targets is none (no axis to slerp about).
 ZERO_ROTATION_RAD = 1e-12
 

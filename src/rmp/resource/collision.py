@@ -20,7 +20,7 @@ import numpy as np
 from rmp.resource.chain import link_frames
 from rmp.resource.robot import Robot
 from rmp.resource.solids import Solid, world_aabbs
-from rmp.tolerances import COAXIAL_COS_TOL, COAXIAL_OFFSET_TOL_MM
+from rmp.tolerances import CLEARANCE_BOUND_SLACK_MM, COAXIAL_COS_TOL, COAXIAL_OFFSET_TOL_MM
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,22 +250,49 @@ def first_hits(scene: CollisionScene, q: np.ndarray, T_base_flange=None) -> np.n
     return narrow_phase(scene, parents, broad_phase(scene, parents))
 
 
+def bounding_radius(solid: Solid) -> float:
+    """Radius (mm) of a sphere about the solid's frame origin that holds the solid."""
+    return float(np.linalg.norm(solid.half_extents()))
+
+
+def clearance_bounds(scene: CollisionScene, parents: np.ndarray) -> np.ndarray:
+    """Lower bounds (N, B, M) of the distance of body b to obstacle m at the parent frames
+    ``parents (N, 8, 4, 4)``: the gap between their bounding spheres (:func:`bounding_radius`;
+    +inf for the pairs not tested, ``scene.allowed``)."""
+    T = parents[:, scene.links] @ np.stack([b.T_parent_solid for b in scene.bodies])
+    r_b = np.array([bounding_radius(b) for b in scene.bodies])
+    c_o = np.array([o.solid.T_parent_solid[:3, 3] for o in scene.obstacles]).reshape(-1, 3)
+    r_o = np.array([bounding_radius(o.solid) for o in scene.obstacles])
+    gap = np.linalg.norm(T[:, :, None, :3, 3] - c_o[None, None], axis=-1)
+    gap -= r_b[None, :, None] + r_o[None, None, :]
+    return np.where(scene.allowed[None], gap, np.inf)
+
+
 def clearances(scene: CollisionScene, q: np.ndarray) -> np.ndarray:
     """The least distance (N,) of the (not grown) bodies to the obstacles over the tested pairs
-    at joint values ``q (N, 6)``, mm (FCL distance; 0 where they touch or overlap)."""
+    at joint values ``q (N, 6)``, mm (FCL distance; 0 where they touch or overlap).
+
+    The pairs of a state are measured nearest bound first (:func:`clearance_bounds`); a pair
+    whose bound exceeds the state's least distance so far by ``CLEARANCE_BOUND_SLACK_MM``
+    cannot be the least, and is not measured (the same numbers as measuring every pair)."""
     import fcl
 
     out = np.full(len(q), np.inf)
     if scene.empty:
         return out
     parents = parent_frames(scene.robot, q)
+    bound = clearance_bounds(scene, parents)
     obst = [_fcl_object(o.solid, o.solid.T_parent_solid) for o in scene.obstacles]
-    for b, body in enumerate(scene.bodies):
-        obj = _fcl_object(body, np.eye(4))
-        for n in range(len(q)):
-            T = parents[n, body.link] @ body.T_parent_solid
-            obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
-            for m in np.flatnonzero(scene.allowed[b]):
-                d = fcl.distance(obj, obst[m], fcl.DistanceRequest(), fcl.DistanceResult())
-                out[n] = min(out[n], max(float(d), 0.0))
+    objs = [_fcl_object(body, np.eye(4)) for body in scene.bodies]
+    n_obst = len(scene.obstacles)
+    for n in range(len(q)):
+        flat = bound[n].ravel()
+        for pair in np.argsort(flat, kind="stable"):
+            if not flat[pair] <= out[n] + CLEARANCE_BOUND_SLACK_MM:  # +inf: not a tested pair
+                break
+            b, m = divmod(int(pair), n_obst)
+            T = parents[n, scene.links[b]] @ scene.bodies[b].T_parent_solid
+            objs[b].setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+            d = fcl.distance(objs[b], obst[m], fcl.DistanceRequest(), fcl.DistanceResult())
+            out[n] = min(out[n], max(float(d), 0.0))
     return out
