@@ -174,7 +174,7 @@ def _start_values(problem: Problem, jg: JunctionGeometry, st: _Static, f: np.nda
     cc = problem.corner_cost[jg.index]
     enter = np.maximum(cc[problem.col_corner] - spec.node[jg.row], 0.0)
     lin = spec.eps * problem.corner_step_deg * (ua + v_lo)
-    return f + (enter - st.up[ua] - lin)[None, :], f + (enter + st.down[ua] + lin)[None, :]
+    return f + (enter - st.up[ua] - lin), f + (enter + st.down[ua] + lin)
 
 
 def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) -> _Best:
@@ -201,18 +201,22 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
 
 
 def _one_winding(st: _Static, per_end: _Best, n_e: int) -> _Best:
-    """Per exit the best of its ends, lexicographically (value, shorter turn, lower j)."""
-    out = _Best.empty(per_end.value.shape[0], n_e)  # one winding: row 0
+    """Per exit the best of its ends, lexicographically (value, shorter turn, lower j); row by
+    row (one winding, or the members of a batch DP: each row's source is itself)."""
+    n_r = per_end.value.shape[0]
+    out = _Best.empty(n_r, n_e)
     e_of, j_of = st.e_of, st.j_of
-    v, s = per_end.value[0], per_end.swept[0]
-    order = np.lexsort((j_of, np.abs(s), v, e_of))
-    first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
-    e = e_of[first]
-    out.value[0, e], out.column[0, e], out.swept[0, e] = (
-        v[first],
-        per_end.column[0, first],
-        s[first],
-    )
+    for r in range(n_r):
+        v, s = per_end.value[r], per_end.swept[r]
+        order = np.lexsort((j_of, np.abs(s), v, e_of))
+        first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
+        e = e_of[first]
+        out.value[r, e], out.column[r, e], out.swept[r, e] = (
+            v[first],
+            per_end.column[r, first],
+            s[first],
+        )
+        out.winding[r, e] = r
     return out
 
 
@@ -258,9 +262,11 @@ def separable_step(problem: Problem, jg: JunctionGeometry, f: np.ndarray, spec, 
 
 
 def _reachable_exits(jg: JunctionGeometry, spec) -> np.ndarray:
-    """The exits that reach an allowed column of row ``i + 1`` within their window."""
-    n_a = spec.mask.shape[1]
-    allowed = prefix_sum(spec.mask[jg.row + 1])
+    """The exits that reach an allowed column of row ``i + 1`` within their window (of any
+    member of a batch DP)."""
+    n_a = spec.mask.shape[-1]
+    row = spec.mask[jg.row + 1]
+    allowed = prefix_sum(row if row.ndim == 1 else row.any(axis=0))
     lo = np.clip(jg.exit_col - jg.window, 0, n_a)
     hi = np.clip(jg.exit_col + jg.window + 1, 0, n_a)
     return np.flatnonzero(allowed[hi] - allowed[lo] > 0)
@@ -359,7 +365,7 @@ def corner_step(problem, jg, f, spec, dk, windings_on, exit_ok=None):
         np.copyto(val, cand, where=better)
         np.copyto(e_best, e[None, :], where=better)
     if spec.mode == "sum":
-        val = val + c1[None, :]
+        val = val + c1
     elif spec.mode == "max":
-        val = np.maximum(val, c1[None, :])
+        val = np.maximum(val, c1)
     return val, (e_best, from_n, from_a, from_s)

@@ -44,6 +44,8 @@ class DPSpec:
     ``mode`` is ``"sum"`` (node costs added), ``"max"`` (node and corner costs maxed) or
     ``"work"`` (Eq. 12); ``node`` shape (n_k, n_a) (the corner circles' costs are the map's);
     ``mask`` the allowed states (n_k, n_a); ``cap`` forbids corner sweeps costlier than it.
+    A ``mask`` of shape (n_k, n_b, n_a) is a batch of ``n_b`` DPs on the same node costs, one
+    per member, run side by side (no rotation limit: the winding axis is the member axis).
     """
 
     mode: str
@@ -70,6 +72,7 @@ class _Trace:
     f_last: np.ndarray
     n_lo: int
     dead_row: int | None
+    batch: bool = False
 
 
 def _winding_range(problem: Problem, start: int, limit: float | None) -> tuple[int, int]:
@@ -206,11 +209,11 @@ def _hold(f, spec, k, i0, i1):
     """Rows ``i0 + 1 .. i1`` at the column of row ``i0`` (window 0): f at row i1 (n_w, n_a)."""
     rows = spec.node[i0 : i1 + 1]
     if spec.mode == "sum":
-        return f + rows[1:].sum(axis=0)[None, :]
+        return f + rows[1:].sum(axis=0)
     if spec.mode == "max":
-        return np.maximum(f, rows[1:].max(axis=0)[None, :])
+        return np.maximum(f, rows[1:].max(axis=0))
     rise = np.maximum(np.diff(rows, axis=0), 0.0).sum(axis=0)
-    return f + (rise + spec.eps * float(k[i1] - k[i0]))[None, :]
+    return f + (rise + spec.eps * float(k[i1] - k[i0]))
 
 
 def run_dp(
@@ -220,19 +223,30 @@ def run_dp(
     rotation_limit_deg: float | None = None,
     stop_when_dead: bool = False,
 ) -> _Trace:
-    """Forward pass from column ``start`` at row 0; keeps what backtracking needs."""
+    """Forward pass from column ``start`` at row 0; keeps what backtracking needs.
+
+    A batch ``spec`` (mask (n_k, n_b, n_a)) runs its members as the rows of ``f`` (n_b, n_a);
+    every step is row by row, so each member gets the numbers of its own run.
+    """
     n_k, n_a = problem.n_k, problem.n_a
+    batch = spec.mask.ndim == 3
+    if batch and rotation_limit_deg is not None:
+        raise ValueError("a batch of DPs takes no rotation limit")
     n_lo, n_hi = _winding_range(problem, start, rotation_limit_deg)
     windings = np.arange(n_lo, n_hi + 1)
-    n_w = windings.shape[0]
+    n_w = spec.mask.shape[1] if batch else windings.shape[0]
     windings_on = rotation_limit_deg is not None
     k = np.asarray(problem.costmap.k, dtype=float)
     step = problem.costmap.dalpha_step_deg
-    offsets = np.zeros((n_k, n_w, n_a), dtype=np.int16)
+    w_max = int(problem.window.max(initial=0))
+    offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
     corner = {}
     f = np.full((n_w, n_a), np.inf)
-    if spec.mask[0, start]:
-        f[-n_lo, start] = spec.node[0, start] if spec.mode != "work" else 0.0
+    first = spec.node[0][..., start] if spec.mode != "work" else 0.0
+    if batch:
+        f[:, start] = np.where(spec.mask[0, :, start], first, np.inf)
+    elif spec.mask[0, start]:
+        f[-n_lo, start] = first
     dead = None if np.isfinite(f).any() else 0
     for i0, i1, kind in runs(problem):
         if dead is not None and stop_when_dead:
@@ -245,7 +259,7 @@ def run_dp(
                 exit_ok = _exit_rotation_ok(problem, jg, windings, start, rotation_limit_deg)
             f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
             corner[jj] = choice
-            allowed = spec.mask[i1][None, :]
+            allowed = spec.mask[i1]
         elif kind == "edge":
             w = int(problem.window[i0])
             dk = k[i1] - k[i0]
@@ -253,17 +267,17 @@ def run_dp(
             if spec.mode == "work":
                 extra = _cached_work_extra(problem, spec, i0, w, dk, step)
             f, offsets[i1] = _edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step, extra)
-            allowed = spec.mask[i1][None, :]
+            allowed = spec.mask[i1]
         else:
             f = _hold(f, spec, k, i0, i1)
-            allowed = np.logical_and.reduce(spec.mask[i0 + 1 : i1 + 1], axis=0)[None, :]
+            allowed = np.logical_and.reduce(spec.mask[i0 + 1 : i1 + 1], axis=0)
         if windings_on:  # one segment: the same rotation bound on every row of a run
             f = np.where(_rotation_ok(problem, i1, windings, start, rotation_limit_deg), f, np.inf)
         before = f if (stop_when_dead and kind == "hold") else None
         f = np.where(allowed, f, np.inf)
         if stop_when_dead and dead is None and not np.isfinite(f).any():
             dead = i1 if before is None else _first_dead(spec, before, i0, i1)
-    return _Trace(offsets=offsets, corner=corner, f_last=f, n_lo=n_lo, dead_row=dead)
+    return _Trace(offsets, corner, f_last=f, n_lo=n_lo, dead_row=dead, batch=batch)
 
 
 def _first_dead(spec, f_held, i0, i1) -> int:
@@ -273,14 +287,15 @@ def _first_dead(spec, f_held, i0, i1) -> int:
     return int(i0 + 1 + np.flatnonzero(~cum.any(axis=1))[0])
 
 
-def backtrack(problem: Problem, trace: _Trace, goal: int) -> DPResult | None:
-    """The optimal path into column ``goal`` of the last row, or None if unreachable."""
+def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DPResult | None:
+    """The optimal path into column ``goal`` of the last row, or None if unreachable;
+    ``member`` of a batch trace (``run_dp``)."""
     n_k = problem.n_k
-    col = trace.f_last[:, goal]
+    col = trace.f_last[member : member + 1, goal] if trace.batch else trace.f_last[:, goal]
     if not np.isfinite(col).any():
         return None
-    n = int(np.argmin(col))
-    value = float(col[n])
+    n = member if trace.batch else int(np.argmin(col))
+    value = float(trace.f_last[n, goal])
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     cols = np.zeros(n_k, dtype=np.int64)
     wind = np.zeros(n_k, dtype=np.int64)
@@ -312,7 +327,7 @@ def backtrack(problem: Problem, trace: _Trace, goal: int) -> DPResult | None:
         value=value,
         columns=cols,
         corners=tuple(reversed(turns)),
-        windings=wind + trace.n_lo,
+        windings=np.zeros(n_k, dtype=np.int64) if trace.batch else wind + trace.n_lo,
     )
 
 
@@ -349,14 +364,49 @@ def solve_objective(
         return DPResult(res.value / problem.n_k, res.columns, res.corners, res.windings)
     if objective == "work":
         return res
+    return _min_mean_of_bottleneck(problem, res, spec.mask, start, goal, rotation_limit_deg)
+
+
+def solve_objective_batch(
+    problem: Problem,
+    objective: str,
+    eps: float,
+    start: int,
+    goal: int,
+    masks: np.ndarray,
+) -> list[DPResult | None]:
+    """``solve_objective`` (no rotation limit) restricted to each of ``masks`` (n_b, n_k, n_a):
+    one batch DP (``run_dp``) for all of them, the same result for each as its own run.
+
+    For ``max`` the bottleneck pass is batched and each member's capped second pass is its own.
+    """
+    mode = objective_spec(problem, objective, eps).mode
+    member_masks = problem.valid[:, None, :] & np.moveaxis(np.asarray(masks, dtype=bool), 0, 1)
+    spec = DPSpec(mode=mode, node=problem.cost, mask=member_masks, eps=eps)
+    trace = run_dp(problem, spec, start)
+    out = []
+    for b in range(member_masks.shape[1]):
+        res = backtrack(problem, trace, goal, member=b)
+        if res is None or objective == "work":
+            out.append(res)
+        elif objective == "mean":
+            out.append(DPResult(res.value / problem.n_k, res.columns, res.corners, res.windings))
+        else:
+            out.append(_min_mean_of_bottleneck(problem, res, spec.mask[:, b], start, goal, None))
+    return out
+
+
+def _min_mean_of_bottleneck(problem, res: DPResult, mask, start, goal, limit) -> DPResult:
+    """The ``max`` objective's second pass: the lowest-mean path among those whose bottleneck
+    is ``res.value`` (``M*``, within ``DP_CAP_REL``/``DP_CAP_ABS``), on the states of ``mask``."""
     cap = res.value * (1.0 + DP_CAP_REL) + DP_CAP_ABS
     capped = DPSpec(
         mode="sum",
         node=problem.cost,
-        mask=spec.mask & (problem.cost <= cap),
+        mask=mask & (problem.cost <= cap),
         cap=cap,
     )
-    second = backtrack(problem, run_dp(problem, capped, start, rotation_limit_deg), goal)
+    second = backtrack(problem, run_dp(problem, capped, start, limit), goal)
     if second is None:  # cannot happen: the min-max path satisfies the cap
         return res
     return DPResult(

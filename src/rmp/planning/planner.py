@@ -18,7 +18,15 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.planning.baseline import baseline_path, constant_orientation_path
 from rmp.planning.feasibility import blocking_of
-from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, runs, solve_objective
+from rmp.planning.grid import (
+    DPSpec,
+    backtrack,
+    complete_corners,
+    run_dp,
+    runs,
+    solve_objective,
+    solve_objective_batch,
+)
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
 from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
@@ -169,14 +177,31 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     return cols, corners
 
 
+def _tube(problem, columns, half_width_deg: float) -> np.ndarray:
+    """The states within ±``half_width_deg`` of the path ``columns`` (n_k,), (n_k, n_a) bool."""
+    w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
+    return np.abs(np.arange(problem.n_a)[None, :] - np.asarray(columns)[:, None]) <= w
+
+
 def refine_in_tube(problem, columns, objective, eps, start, goal, limit, half_width_deg):
     """The best grid path within ±``half_width_deg`` of the path ``columns`` (n_k,): the exact
     DP (``grid.solve_objective``) on the states of that tube. ``columns`` itself lies in the
     tube, so a feasible path is always found; returns ``(columns (n_k,), corners)``."""
-    w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
-    tube = np.abs(np.arange(problem.n_a)[None, :] - np.asarray(columns)[:, None]) <= w
+    tube = _tube(problem, columns, half_width_deg)
     res = solve_objective(problem, objective, eps, start, goal, limit, tube)
     return None if res is None else (res.columns, res.corners)
+
+
+def refine_in_tubes(problem, paths, objective, eps, start, goal, limit, half_width_deg):
+    """``refine_in_tube`` of every path of ``paths`` (each (n_k,) columns), one batch DP for
+    all of them without a rotation limit (``grid.solve_objective_batch``: the same result for
+    each path); a list of ``(columns (n_k,), corners)`` or None."""
+    if limit is not None or len(paths) < 2:
+        args = (objective, eps, start, goal, limit, half_width_deg)
+        return [refine_in_tube(problem, cols, *args) for cols in paths]
+    tubes = np.stack([_tube(problem, cols, half_width_deg) for cols in paths])
+    found = solve_objective_batch(problem, objective, eps, start, goal, tubes)
+    return [None if res is None else (res.columns, res.corners) for res in found]
 
 
 def _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg) -> None:
@@ -324,21 +349,25 @@ def _best_tree(task: _Task, run, refine_deg=None):
         m = task.metrics(alpha[columns], corners)
         return m.value(task.objective) if m.valid else float("inf")
 
+    rows_of = [trrt.resample_rows(problem, s.k, s.coordinate, run.offsets) for s in run.solutions]
+    args = (task.objective, task.eps, task.start, task.goal, task.limit)
+    snapped = [snap_to_grid(problem, rows, *args) for rows in rows_of]
+    solved = [n for n, sn in enumerate(snapped) if sn is not None]
+    refined = {n: snapped[n] for n in solved}
+    if refine_deg is not None:
+        paths = [snapped[n][0] for n in solved]
+        for n, found in zip(
+            solved, refine_in_tubes(problem, paths, *args, refine_deg), strict=True
+        ):
+            refined[n] = found or snapped[n]
     best, best_value, values, unrefined = None, None, [], []
-    for n, sol in enumerate(run.solutions):
-        rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
-        snapped = snap_to_grid(
-            problem, rows, task.objective, task.eps, task.start, task.goal, task.limit
-        )
-        if snapped is None:
+    for n, rows in enumerate(rows_of):
+        if snapped[n] is None:
             values.append(float("nan"))
             unrefined.append(float("nan"))
             continue
-        columns, corners = snapped
-        unrefined.append(score(columns, corners))
-        if refine_deg is not None:
-            args = (task.objective, task.eps, task.start, task.goal, task.limit, refine_deg)
-            columns, corners = refine_in_tube(problem, columns, *args) or snapped
+        unrefined.append(score(*snapped[n]))
+        columns, corners = refined[n]
         value = score(columns, corners)
         values.append(value)
         if best is None or value < best_value:
