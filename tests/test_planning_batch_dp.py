@@ -49,7 +49,7 @@ def test_batch_dp_gives_every_mask_the_result_of_its_own_dp(objective):
         problem = prepare(cm, 2.0)
         masks = rng.random((5, problem.n_k, problem.n_a)) > 0.25
         masks[0] = True  # one member with the whole map: the grid optimum
-        batch = solve_objective_batch(problem, objective, EPS, start, goal, masks)
+        batch = solve_objective_batch(problem, objective, EPS, start, goal, masks.swapaxes(0, 1))
         for mask, res in zip(masks, batch, strict=True):
             one = solve_objective(problem, objective, EPS, start, goal, None, mask)
             _same(one, res)
@@ -73,3 +73,13 @@ def test_tube_refinement_of_many_paths_equals_one_by_one():
             if want is not None:
                 np.testing.assert_array_equal(got[0], want[0])
                 assert got[1] == want[1]
+
+
+def test_median_is_numpys_median():
+    from rmp.planning.median import median
+
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 3, 10, 11, 1000, 1001):
+        v = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4)
+        v[rng.random(n) < 0.3] = v[0]  # ties
+        assert median(v) == float(np.median(v))

@@ -375,13 +375,14 @@ def solve_objective_batch(
     goal: int,
     masks: np.ndarray,
 ) -> list[DPResult | None]:
-    """``solve_objective`` (no rotation limit) restricted to each of ``masks`` (n_b, n_k, n_a):
-    one batch DP (``run_dp``) for all of them, the same result for each as its own run.
+    """``solve_objective`` (no rotation limit) restricted to each member ``b`` of ``masks``
+    (n_k, n_b, n_a; member b is ``masks[:, b]``, ``run_dp``'s layout): one batch DP for all of
+    them, the same result for each as its own run.
 
     For ``max`` the bottleneck pass is batched and each member's capped second pass is its own.
     """
     mode = objective_spec(problem, objective, eps).mode
-    member_masks = problem.valid[:, None, :] & np.moveaxis(np.asarray(masks, dtype=bool), 0, 1)
+    member_masks = np.logical_and(masks, problem.valid[:, None, :])
     spec = DPSpec(mode=mode, node=problem.cost, mask=member_masks, eps=eps)
     trace = run_dp(problem, spec, start)
     out = []

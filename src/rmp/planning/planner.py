@@ -27,6 +27,7 @@ from rmp.planning.grid import (
     solve_objective,
     solve_objective_batch,
 )
+from rmp.planning.median import median
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
 from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
@@ -136,7 +137,7 @@ def _nearest_columns(problem: Problem, t: np.ndarray, start: int, goal: int) -> 
     held = [(i0, i1) for i0, i1, kind in runs(problem) if kind == "hold"]
     for i0, i1 in held:
         seg = t[i0 : i1 + 1]
-        lo = int(np.clip(np.floor(np.median(seg)), 0, n_a - 1))
+        lo = int(np.clip(np.floor(median(seg)), 0, n_a - 1))
         hi = min(lo + 1, n_a - 1)
         cols[i0 : i1 + 1] = hi if np.abs(hi - seg).sum() < np.abs(lo - seg).sum() else lo
     cols[0], cols[-1] = start, goal
@@ -178,9 +179,12 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
 
 
 def _tube(problem, columns, half_width_deg: float) -> np.ndarray:
-    """The states within ±``half_width_deg`` of the path ``columns`` (n_k,), (n_k, n_a) bool."""
+    """The states within ±``half_width_deg`` of the path ``columns`` (n_k,), (n_k, n_a) bool:
+    ``|j - columns| ≤ w`` as ``j - columns + w ∈ [0, 2w]`` (unsigned: one comparison)."""
     w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
-    return np.abs(np.arange(problem.n_a)[None, :] - np.asarray(columns)[:, None]) <= w
+    d = np.arange(problem.n_a, dtype=np.int32)[None, :] - np.asarray(columns, np.int32)[:, None]
+    d += w
+    return d.view(np.uint32) <= 2 * w
 
 
 def refine_in_tube(problem, columns, objective, eps, start, goal, limit, half_width_deg):
@@ -199,7 +203,9 @@ def refine_in_tubes(problem, paths, objective, eps, start, goal, limit, half_wid
     if limit is not None or len(paths) < 2:
         args = (objective, eps, start, goal, limit, half_width_deg)
         return [refine_in_tube(problem, cols, *args) for cols in paths]
-    tubes = np.stack([_tube(problem, cols, half_width_deg) for cols in paths])
+    tubes = np.empty((problem.n_k, len(paths), problem.n_a), dtype=bool)
+    for b, cols in enumerate(paths):
+        tubes[:, b] = _tube(problem, cols, half_width_deg)
     found = solve_objective_batch(problem, objective, eps, start, goal, tubes)
     return [None if res is None else (res.columns, res.corners) for res in found]
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
+from rmp.planning.median import median
 from rmp.planning.prefix_sums import prefix_sum
 from rmp.rmpspace.costmap import CostMap
 from rmp.tolerances import GRID_SNAP, GRID_UNIFORM_REL, WINDOW_FLOOR
@@ -104,7 +105,7 @@ def default_epsilon(costmap: CostMap) -> float:
     """
     values = np.asarray(costmap.cost_mm)[np.asarray(costmap.valid, dtype=bool)]
     values = values[np.isfinite(values)]
-    scale = float(np.median(values)) if values.size else 1.0
+    scale = median(values) if values.size else 1.0
     return EPSILON_RELATIVE * (scale if scale > 0 else 1.0)
 
 

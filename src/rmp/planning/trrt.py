@@ -66,6 +66,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp._ompl import base, geometric, util
+from rmp.planning.median import median
 from rmp.planning.problem import Problem
 from rmp.planning.trrt_map import MapModel, along_turn_deg, frame_offsets, full_circle
 from rmp.tolerances import TRRT_BOUNDS_DEG
@@ -444,7 +445,7 @@ def coordinate_scale(problem: Problem, settings: TRRTSettings) -> float:
     per_k = problem.rate_deg_per_mm * np.asarray(cm.mm_per_k)
     if cm.turn_deg_per_k is not None:  # the frame's turn widens the limit (rate_limit_deg)
         per_k = per_k + np.abs(np.asarray(cm.turn_deg_per_k, dtype=float))
-    rate = float(np.median(per_k))
+    rate = median(per_k)
     return max(1.0 / rate, 0.25) if rate > 0 else 1.0
 
 

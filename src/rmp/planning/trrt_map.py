@@ -88,8 +88,8 @@ class MapModel:
         self.usable = problem.valid
         if self.turning:  # dead ends (leads_to_goal) where the frame turns along arcs
             self.usable = problem.valid & leads_to_goal(problem, self.goal)
-        pref = prefix_sum(~self.usable, dtype=np.int32)
-        lower_pref = pref[:-1].copy()
+        bad = ~self.usable
+        lower_bad = bad[:-1].copy()
         self.corner_lower = {}
         for jg in problem.junctions:
             # the corner seen from the next edge: δα of edge m+1 is the turn θ = δα + shift
@@ -97,9 +97,23 @@ class MapModel:
             u = ((alpha + jg.shift_deg - self.c0) / self.c_step) % self.n_c
             cost, ok = on_corner_circle(cc, cv, u, TRRT_GRID)
             self.corner_lower[jg.row] = cost
-            lower_pref[jg.row] = prefix_sum(~ok, dtype=np.int32)
-        self.row_pref, self.lower_pref = pref, lower_pref
+            lower_bad[jg.row] = ~ok
+        self.row_pref = prefix_sum(bad, dtype=np.int32)
+        self.lower_pref = prefix_sum(lower_bad, dtype=np.int32)
         self.corner_pref = prefix_sum(np.tile(~problem.corner_valid, 3), dtype=np.int32)
+        self._interval_tables(lower_bad | bad[1:])
+
+    def _interval_tables(self, bad: np.ndarray) -> None:
+        """``interval_pref`` (n_k - 1, n_a + 1): prefix counts of ``bad`` (n_k - 1, n_a), the
+        columns of each row interval unusable in its lower row or in its upper row (a straight
+        motion crossing columns ``j0..j1`` of interval r is valid there when the range count is
+        0); ``interval_sat`` (n_k, n_a + 1): their running sums over the intervals, so the count
+        of a box of intervals and columns is four entries."""
+        big = bad.size >= np.iinfo(np.int32).max
+        self.interval_pref = prefix_sum(bad, dtype=np.int64 if big else np.int32)
+        sat = np.zeros((bad.shape[0] + 1, bad.shape[1] + 1), dtype=self.interval_pref.dtype)
+        np.cumsum(self.interval_pref, axis=0, out=sat[1:])
+        self.interval_sat = sat
 
     def _frames(self, problem: Problem, offsets) -> None:
         """Offsets of the planner coordinate per segment, per row and per row interval."""
@@ -216,6 +230,9 @@ class MapModel:
         if f2 <= TRRT_ON_ROW and r2 > r1:
             r2 -= 1  # k2 on a row: the last interval is the one below it
         slope = (a2 - a1) / (k2 - k1)
+        a_end = a1 + slope * (k2 - k1)  # the end as the intervals see it
+        if self._box_usable(r1, r2, a1, a_end):
+            return True
         if r2 - r1 >= 8:  # long segments: all intervals at once
             rs = np.arange(r1, r2 + 1)
             ka = self.k_arr[rs]
@@ -227,20 +244,27 @@ class MapModel:
             hi = (np.maximum(aa, ab) - self.a0) / self.step
             j0 = np.maximum(np.floor(lo + TRRT_GRID).astype(np.int64), 0)
             j1 = np.minimum(np.ceil(hi - TRRT_GRID).astype(np.int64), self.n_a - 1) + 1
-            low, row = self.lower_pref, self.row_pref
-            return not (
-                np.any(low[rs, j1] - low[rs, j0]) or np.any(row[rs + 1, j1] - row[rs + 1, j0])
-            )
-        low, row = self.lower_pref, self.row_pref
+            pref = self.interval_pref
+            return not np.any(pref[rs, j1] - pref[rs, j0])
+        pref = self.interval_pref
         for r in range(r1, r2 + 1):
             ka = k1 if r == r1 else self.k[r]
             kb = k2 if r == r2 else self.k[r + 1]
             aa = a1 + slope * (ka - k1)
             ab = a1 + slope * (kb - k1)
             j0, j1 = self._cols(aa, ab) if aa <= ab else self._cols(ab, aa)
-            if low[r, j1 + 1] != low[r, j0] or row[r + 1, j1 + 1] != row[r + 1, j0]:
+            if pref[r, j1 + 1] != pref[r, j0]:
                 return False
         return True
+
+    def _box_usable(self, r1: int, r2: int, a1: float, a2: float) -> bool:
+        """Every column between those of ``a1`` and ``a2`` is usable in every interval
+        ``r1..r2`` (``interval_sat``): a box around the cells of any motion of those ends."""
+        j0, j1 = self._cols(a1, a2) if a1 <= a2 else self._cols(a2, a1)
+        sat = self.interval_sat
+        j1 += 1
+        r2 += 1
+        return bool(sat[r2, j1] - sat[r1, j1] - sat[r2, j0] + sat[r1, j0] == 0)
 
     def corner_ok(self, n: int, a_from: float, theta: float) -> bool:
         """A valid in-place turn from ``a_from`` to ``theta`` (ending frame) exists."""
@@ -322,8 +346,7 @@ class MapModel:
         hi = (np.maximum(aa, ab) - self.a0) / self.step
         j0 = np.maximum(np.floor(lo + TRRT_GRID).astype(np.int64), 0)
         j1 = np.minimum(np.ceil(hi - TRRT_GRID).astype(np.int64), self.n_a - 1) + 1
-        low, row = self.lower_pref, self.row_pref
-        return not (np.any(low[rs, j1] - low[rs, j0]) or np.any(row[rs + 1, j1] - row[rs + 1, j0]))
+        return not np.any(self.interval_pref[rs, j1] - self.interval_pref[rs, j0])
 
     def row_samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The valid grid states of every row in planner coordinates, for the state sampler:
@@ -352,14 +375,16 @@ class MapModel:
         order = np.lexsort((t_l, rows_l))
         return rows_l[order], t_l[order]
 
-    def sampler_tables(self, scale: float) -> tuple[list, list, list, list]:
-        """:meth:`row_samples` as Python lists for a sampler, ``t`` times ``scale``: the row k,
-        ``t``, ``start`` and ``count``. Made once per scale: every search of a T-RRT run
-        allocates a sampler, and all of them read the same (read-only) tables."""
+    def sampler_tables(self, scale: float) -> tuple[list, memoryview, list, list]:
+        """:meth:`row_samples` for a sampler's scalar reads, ``t`` times ``scale``: the row k,
+        ``t`` (a memoryview of the float64 array: Python floats without a list of millions
+        of them), ``start`` and ``count`` (lists). Made once per scale: every search of a
+        T-RRT run allocates a sampler, and all of them read the same (read-only) tables."""
         if scale not in self._sampler_cache:
             t, start, count = self.row_samples()
-            lists = (list(self.k), (t * scale).tolist(), start.tolist(), count.tolist())
-            self._sampler_cache[scale] = lists
+            t_scaled = memoryview(np.ascontiguousarray(t * scale))
+            tables = (list(self.k), t_scaled, start.tolist(), count.tolist())
+            self._sampler_cache[scale] = tables
         return self._sampler_cache[scale]
 
 
