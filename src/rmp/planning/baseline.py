@@ -91,19 +91,33 @@ def _constant_ok(cm: CostMap, a: np.ndarray) -> np.ndarray:
     return ok
 
 
+#: Candidate orientations tested at once by ``_first_executable`` (in the order of preference).
+CANDIDATES_PER_CHUNK = 16
+
+
+def _first_executable(cm: CostMap, phi: np.ndarray, order: np.ndarray):
+    """The first candidate of ``order`` whose constant orientation is executable and its rows
+    (n_k,), or None: candidates are independent, so they are tested a chunk at a time in
+    ``order`` and the search stops at the first chunk that has one."""
+    for s in range(0, order.shape[0], CANDIDATES_PER_CHUNK):
+        chunk = order[s : s + CANDIDATES_PER_CHUNK]
+        a = _constant_rows(cm, phi[chunk])
+        ok = np.flatnonzero(_constant_ok(cm, a))
+        if ok.size:
+            return int(chunk[ok[0]]), a[ok[0]]
+    return None
+
+
 def constant_orientation_path(costmap: CostMap):
     """The constant-orientation baseline: ``(φ, dalpha (n_k,), corners)``, or None when no
     start column gives an executable constant orientation (rows and zero turns valid)."""
     cm = costmap
     phi = np.asarray(cm.dalpha_deg, dtype=float)
-    a = _constant_rows(cm, phi)
     order = np.lexsort((np.arange(phi.shape[0]), np.abs(phi)))
-    ok = _constant_ok(cm, a)
-    chosen = [c for c in order if ok[c]]
-    if not chosen:
+    found = _first_executable(cm, phi, order)
+    if found is None:
         return None
-    c = chosen[0]
-    rows = a[c]
+    c, rows = found
     # the exit of a corner, in the next segment's frame: row + 1 less the frame's turn into it
     turn = np.zeros(cm.n_k) if cm.turn_deg_per_k is None else np.asarray(cm.turn_deg_per_k)
     into = np.concatenate([[0.0], turn[1:] * np.diff(np.asarray(cm.k, dtype=float))])

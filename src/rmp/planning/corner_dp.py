@@ -205,18 +205,16 @@ def _one_winding(st: _Static, per_end: _Best, n_e: int) -> _Best:
     row (one winding, or the members of a batch DP: each row's source is itself)."""
     n_r = per_end.value.shape[0]
     out = _Best.empty(n_r, n_e)
-    e_of, j_of = st.e_of, st.j_of
-    for r in range(n_r):
-        v, s = per_end.value[r], per_end.swept[r]
-        order = np.lexsort((j_of, np.abs(s), v, e_of))
-        first = order[np.flatnonzero(np.r_[True, np.diff(e_of[order]) != 0])]
-        e = e_of[first]
-        out.value[r, e], out.column[r, e], out.swept[r, e] = (
-            v[first],
-            per_end.column[r, first],
-            s[first],
-        )
-        out.winding[r, e] = r
+    v, s = per_end.value, per_end.swept
+    e_of = np.broadcast_to(st.e_of, v.shape)
+    order = np.lexsort((np.broadcast_to(st.j_of, v.shape), np.abs(s), v, e_of))  # per row
+    e_sorted = np.sort(st.e_of)  # every row's exits in its order (the first key)
+    first = order[:, np.flatnonzero(np.r_[True, np.diff(e_sorted) != 0])]
+    e = st.e_of[first[0]]
+    out.value[:, e] = np.take_along_axis(v, first, axis=1)
+    out.column[:, e] = np.take_along_axis(per_end.column, first, axis=1)
+    out.swept[:, e] = np.take_along_axis(s, first, axis=1)
+    out.winding[:, e] = np.arange(n_r)[:, None]
     return out
 
 
