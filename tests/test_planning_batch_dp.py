@@ -83,3 +83,27 @@ def test_median_is_numpys_median():
         v = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4)
         v[rng.random(n) < 0.3] = v[0]  # ties
         assert median(v) == float(np.median(v))
+
+
+def test_snapping_many_targets_equals_one_by_one():
+    """``snap_all`` (the tracking DPs side by side) against ``snap_to_grid`` of each target:
+    targets off the valid states, so most need the tracking DP."""
+    from rmp.planning.planner import snap_all, snap_to_grid
+
+    for seed in range(6):
+        cm = two_edge_map(seed)
+        problem = prepare(cm, 2.0)
+        start, goal = start_goal(cm)
+        rng = np.random.default_rng(seed)
+        alpha = np.asarray(cm.dalpha_deg, dtype=float)
+        targets = [rng.uniform(alpha[0], alpha[-1]) + np.zeros(problem.n_k) for _ in range(5)]
+        targets += [alpha[solve_objective(problem, "work", EPS, start, goal).columns] + 7.3]
+        for objective in ("work", "max"):
+            args = (objective, EPS, start, goal, None)
+            many = snap_all(problem, targets, *args)
+            for target, got in zip(targets, many, strict=True):
+                want = snap_to_grid(problem, target, *args)
+                assert (want is None) == (got is None)
+                if want is not None:
+                    np.testing.assert_array_equal(got[0], want[0])
+                    assert got[1] == want[1]

@@ -149,25 +149,31 @@ WORK_EXTRA_CACHE_STATES = 4_000_000
 def _edge_step(f, w, c0, c1, spec, dk, step, extra=None):
     """One in-edge step: for each column the best predecessor within ``±w`` columns.
 
-    Loops over the 2w + 1 offsets (vectorised over windings and columns); ties keep the first,
-    i.e. the lowest predecessor column. ``extra``: ``_work_extra`` of the step (work mode),
-    computed here when None.
+    Loops over the 2w + 1 offsets (vectorised over windings and columns; an offset's candidates
+    are the columns whose predecessor is on the grid); ties keep the first, i.e. the lowest
+    predecessor column. ``extra``: ``_work_extra`` of the step (work mode), computed here when
+    None. Returns f of row ``i + 1`` (n_w, n_a) and the offsets, meaningful where f is finite
+    (the only states backtracking visits).
     """
     n_w, n_a = f.shape
-    fp = np.full((n_w, n_a + 2 * w), np.inf)
-    fp[:, w : w + n_a] = f
     work = spec.mode == "work"
     if work and extra is None:
         extra = _work_extra(w, c0, c1, spec.eps, dk, step)
     best = np.full((n_w, n_a), np.inf)
-    off = np.zeros((n_w, n_a), dtype=np.int16)
+    off = np.full((n_w, n_a), -w, dtype=np.int16)
     for n, o in enumerate(range(-w, w + 1)):
-        cand = fp[:, w + o : w + o + n_a]
-        if work:
-            cand = cand + extra[n]
-        better = cand < best
-        np.copyto(best, cand, where=better)
-        np.copyto(off, o, where=better)
+        lo, hi = max(-o, 0), n_a - max(o, 0)  # columns j whose predecessor j + o exists
+        if lo >= hi:
+            continue
+        src = f[:, lo + o : hi + o]
+        cand = src + extra[n, lo:hi] if work else src
+        if n == 0:
+            best[:, lo:hi] = cand
+            continue
+        cur = best[:, lo:hi]
+        better = cand < cur
+        np.copyto(cur, cand, where=better)
+        np.copyto(off[:, lo:hi], o, where=better)
     if spec.mode == "sum":
         best += c1
     elif spec.mode == "max":

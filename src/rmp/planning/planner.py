@@ -156,18 +156,32 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     constraints. Corner turns are then the best ones for ``objective`` with the rows fixed (a
     DP over windings under a rotation limit). Returns ``(columns (n_k,), corners)``.
     """
+    return snap_all(problem, [target_deg], objective, eps, start, goal, limit)[0]
+
+
+#: Largest batch of tracking DPs (members × rows × columns) ``snap_all`` runs at once; each
+#: member carries its own node costs (8 B a state).
+SNAP_BATCH_STATES = 4_000_000
+
+
+def snap_all(problem, targets, objective, eps, start, goal, limit):
+    """``snap_to_grid`` of every target of ``targets`` (each (n_k,) degrees), in order; the
+    tracking DPs of the targets whose nearest grid path is not feasible run side by side
+    (``_tracking_paths``). A list of ``(columns (n_k,), corners)`` or None."""
     cm = problem.costmap
-    t = (np.asarray(target_deg, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
-    cols = _nearest_columns(problem, t, start, goal)
-    corners = None
-    if limit is None and cols[0] == start and _rows_feasible(problem, cols):
-        corners = complete_corners(problem, cols, objective, eps)
-    if corners is None:
-        tracking = np.abs(np.arange(problem.n_a)[None, :] - t[:, None])
-        spec = DPSpec(mode="sum", node=tracking, mask=problem.valid)
-        near = backtrack(problem, run_dp(problem, spec, start, limit), goal)
+    out, pending = [], []
+    for n, target in enumerate(targets):
+        t = (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+        cols = _nearest_columns(problem, t, start, goal)
+        corners = None
+        if limit is None and cols[0] == start and _rows_feasible(problem, cols):
+            corners = complete_corners(problem, cols, objective, eps)
+        out.append(None if corners is None else (cols, corners))
+        if corners is None:
+            pending.append((n, t))
+    for n, near in _tracking_paths(problem, pending, start, goal, limit):
         if near is None:
-            return None
+            continue
         cols = near.columns
         if limit is None:
             corners = complete_corners(problem, cols, objective, eps)
@@ -175,7 +189,30 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
             only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
             only[np.arange(problem.n_k), cols] = True
             corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
-    return cols, corners
+        out[n] = (cols, corners)
+    return out
+
+
+def _tracking_paths(problem, pending, start, goal, limit):
+    """``(n, DPResult or None)`` of the path of least Σ |j_i - t_i| for every ``(n, t)`` of
+    ``pending`` (t (n_k,) in column units): one batch DP (``grid.run_dp``) for up to
+    ``SNAP_BATCH_STATES`` states of members without a rotation limit, else one DP each."""
+    n_k, n_a = problem.n_k, problem.n_a
+    size = 1 if limit is not None else max(SNAP_BATCH_STATES // (n_k * n_a), 1)
+    cols = np.arange(n_a)
+    for g in range(0, len(pending), size):
+        group = pending[g : g + size]
+        if len(group) == 1:
+            n, t = group[0]
+            spec = DPSpec(mode="sum", node=np.abs(cols[None, :] - t[:, None]), mask=problem.valid)
+            yield n, backtrack(problem, run_dp(problem, spec, start, limit), goal)
+            continue
+        t = np.stack([t for _, t in group], axis=1)  # (n_k, n_b)
+        mask = np.broadcast_to(problem.valid[:, None, :], (n_k, len(group), n_a))
+        spec = DPSpec(mode="sum", node=np.abs(cols[None, None, :] - t[:, :, None]), mask=mask)
+        trace = run_dp(problem, spec, start)
+        for b, (n, _) in enumerate(group):
+            yield n, backtrack(problem, trace, goal, member=b)
 
 
 def _tube(problem, columns, half_width_deg: float) -> np.ndarray:
@@ -357,7 +394,7 @@ def _best_tree(task: _Task, run, refine_deg=None):
 
     rows_of = [trrt.resample_rows(problem, s.k, s.coordinate, run.offsets) for s in run.solutions]
     args = (task.objective, task.eps, task.start, task.goal, task.limit)
-    snapped = [snap_to_grid(problem, rows, *args) for rows in rows_of]
+    snapped = snap_all(problem, rows_of, *args)
     solved = [n for n, sn in enumerate(snapped) if sn is not None]
     refined = {n: snapped[n] for n in solved}
     if refine_deg is not None:
