@@ -146,23 +146,25 @@ def _cached_work_extra(problem: Problem, spec: DPSpec, i0: int, w: int, dk: floa
 WORK_EXTRA_CACHE_STATES = 4_000_000
 
 
-def _edge_step(f, w, c0, c1, spec, dk, step, extra=None):
+def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None):
     """One in-edge step: for each column the best predecessor within ``±w`` columns.
 
     Loops over the 2w + 1 offsets (vectorised over windings and columns; an offset's candidates
     are the columns whose predecessor is on the grid); ties keep the first, i.e. the lowest
     predecessor column. ``extra``: ``_work_extra`` of the step (work mode), computed here when
-    None. Returns f of row ``i + 1`` (n_w, n_a) and the offsets, meaningful where f is finite
-    (the only states backtracking visits).
+    None. ``span = (j0, j1)``: only columns ``j0 .. j1 - 1`` of row ``i + 1`` are computed (the
+    others are inf: the caller masks them). Returns f of row ``i + 1`` (n_w, n_a) and the
+    offsets, meaningful where f is finite (the only states backtracking visits).
     """
     n_w, n_a = f.shape
+    j0, j1 = (0, n_a) if span is None else span
     work = spec.mode == "work"
     if work and extra is None:
         extra = _work_extra(w, c0, c1, spec.eps, dk, step)
     best = np.full((n_w, n_a), np.inf)
     off = np.full((n_w, n_a), -w, dtype=np.int16)
     for n, o in enumerate(range(-w, w + 1)):
-        lo, hi = max(-o, 0), n_a - max(o, 0)  # columns j whose predecessor j + o exists
+        lo, hi = max(-o, j0), min(n_a - o, j1)  # columns j whose predecessor j + o exists
         if lo >= hi:
             continue
         src = f[:, lo + o : hi + o]
@@ -171,9 +173,8 @@ def _edge_step(f, w, c0, c1, spec, dk, step, extra=None):
             best[:, lo:hi] = cand
             continue
         cur = best[:, lo:hi]
-        better = cand < cur
-        np.copyto(cur, cand, where=better)
-        np.copyto(off[:, lo:hi], o, where=better)
+        np.copyto(off[:, lo:hi], o, where=cand < cur)
+        np.minimum(cur, cand, out=cur)  # the candidate where it is lower: the same value
     if spec.mode == "sum":
         best += c1
     elif spec.mode == "max":
@@ -254,6 +255,7 @@ def run_dp(
     elif spec.mask[0, start]:
         f[-n_lo, start] = first
     dead = None if np.isfinite(f).any() else 0
+    spans = _allowed_spans(spec.mask)
     for i0, i1, kind in runs(problem):
         if dead is not None and stop_when_dead:
             break
@@ -272,7 +274,8 @@ def run_dp(
             extra = None
             if spec.mode == "work":
                 extra = _cached_work_extra(problem, spec, i0, w, dk, step)
-            f, offsets[i1] = _edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step, extra)
+            c0, c1 = spec.node[i0], spec.node[i1]
+            f, offsets[i1] = _edge_step(f, w, c0, c1, spec, dk, step, extra, spans[i1])
             allowed = spec.mask[i1]
         else:
             f = _hold(f, spec, k, i0, i1)
@@ -284,6 +287,17 @@ def run_dp(
         if stop_when_dead and dead is None and not np.isfinite(f).any():
             dead = i1 if before is None else _first_dead(spec, before, i0, i1)
     return _Trace(offsets, corner, f_last=f, n_lo=n_lo, dead_row=dead, batch=batch)
+
+
+def _allowed_spans(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Per row the columns ``j0 .. j1 - 1`` from the first to the last allowed state of any
+    member, ``mask`` (n_k, n_a) or (n_k, n_b, n_a); ``(0, 0)`` for a row without one."""
+    live = mask if mask.ndim == 2 else mask.any(axis=1)
+    n_a = live.shape[1]
+    some = live.any(axis=1)
+    j0 = np.where(some, live.argmax(axis=1), 0)
+    j1 = np.where(some, n_a - live[:, ::-1].argmax(axis=1), 0)
+    return list(zip(j0.tolist(), j1.tolist(), strict=True))
 
 
 def _first_dead(spec, f_held, i0, i1) -> int:
@@ -303,11 +317,9 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
     n = member if trace.batch else int(np.argmin(col))
     value = float(trace.f_last[n, goal])
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    cols = np.zeros(n_k, dtype=np.int64)
-    wind = np.zeros(n_k, dtype=np.int64)
-    cols[-1], wind[-1] = goal, n
-    turns = []
-    c = goal
+    turns, held = [], []  # held: (rows of the run, its column, its winding), last run first
+    offsets = trace.offsets
+    c, n_end = goal, n
     for i0, i1, kind in reversed(runs(problem)):
         if kind == "corner":
             jj = int(problem.junction_at[i0])
@@ -327,8 +339,11 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
             )
             c = a
         elif kind == "edge":
-            c = c + int(trace.offsets[i1][n, c])
-        cols[i0:i1], wind[i0:i1] = c, n  # a hold run keeps the column of its last row
+            c += offsets.item(i1, n, c)
+        held.append((i1 - i0, c, n))  # a hold run keeps the column of its last row
+    length, c_run, n_run = (np.asarray(v[::-1], dtype=np.int64) for v in zip(*held, strict=True))
+    cols = np.append(np.repeat(c_run, length), goal)
+    wind = np.append(np.repeat(n_run, length), n_end)
     return DPResult(
         value=value,
         columns=cols,

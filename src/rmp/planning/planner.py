@@ -30,7 +30,7 @@ from rmp.planning.grid import (
 from rmp.planning.median import median
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
-from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
+from rmp.planning.problem import Problem, check_map, default_epsilon, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
 from rmp.settings import PLANNERS
 from rmp.tolerances import GRID_SNAP, WINDOW_FLOOR
@@ -45,10 +45,13 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Task:
-    """What every planner of one ``plan`` call shares: the prepared map, the objective, ε, the
-    rotation limit, the start and goal columns (None for the baseline) and the start time."""
+    """What every planner of one ``plan`` call shares: the map and the rate limit, the prepared
+    map (None for the baselines: they only score a path), the objective, ε, the rotation limit,
+    the start and goal columns (None for the baselines) and the start time."""
 
-    problem: Problem
+    costmap: CostMap
+    rate_deg_per_mm: float
+    problem: Problem | None
     objective: str
     eps: float
     limit: float | None
@@ -58,8 +61,8 @@ class _Task:
 
     def metrics(self, a: np.ndarray, corners):
         """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits."""
-        cm = self.problem.costmap
-        return path_metrics(cm, a, corners, self.eps, self.problem.rate_deg_per_mm, self.limit)
+        cm, rate = self.costmap, self.rate_deg_per_mm
+        return path_metrics(cm, a, corners, self.eps, rate, self.limit)
 
     def infeasible(self, fallback: str) -> InfeasibleTaskError:
         """The error naming the first blocked band (``fallback`` when no band blocks)."""
@@ -82,7 +85,7 @@ class PlannerGaveUp(InfeasibleTaskError):
 def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
     """The ``PlannedPath`` of rows ``a`` (n_k,) and ``corners``, scored by the evaluator."""
     seconds = time.perf_counter() - task.t0  # the plan, not its final scoring
-    cm = task.problem.costmap
+    cm = task.costmap
     a = np.asarray(a, dtype=float)
     m = task.metrics(a, corners)
     return PlannedPath(
@@ -103,7 +106,7 @@ def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
         violations=m.violations,
         invalid_rows=m.invalid_rows,
         epsilon=task.eps,
-        rate_deg_per_mm=task.problem.rate_deg_per_mm,
+        rate_deg_per_mm=task.rate_deg_per_mm,
         rotation_limit_deg=task.limit,
         seconds=seconds,
         seed=seed,
@@ -305,14 +308,17 @@ def plan(
         choose_planner("trrt")  # InputError without OMPL
         from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
-    problem = prepare(costmap, rate_deg_per_mm)
-    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+    rate = float(rate_deg_per_mm)
     if planner == "none":
-        task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
+        check_map(costmap, rate_deg_per_mm)
+        eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+        task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
         a, corners = baseline_path(costmap, objective, eps)
         return _finish(task, "none", a, corners, None, {})
+    problem = prepare(costmap, rate_deg_per_mm)
+    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
     start, goal = start_goal(costmap)
-    task = _Task(problem, objective, eps, rotation_limit_deg, start, goal, t0)
+    task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
         return _plan_grid(task)
     return _plan_trrt(task, seed, time_limit_s, settings)
@@ -470,8 +476,9 @@ def executable_baseline(
     if found is None:
         return None
     phi, a, corners = found
-    problem = prepare(costmap, rate_deg_per_mm)
+    check_map(costmap, rate_deg_per_mm)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
-    task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
+    rate = float(rate_deg_per_mm)
+    task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
     path = _finish(task, "constant", a, corners, None, {"dalpha_start_deg": phi})
     return path if path.valid else None

@@ -234,6 +234,15 @@ def _corner_tables(cm: CostMap, alpha: np.ndarray, step: float):
     return c_alpha, c_step, col_corner, corner_cost, corner_valid
 
 
+def check_map(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> None:
+    """The checks of ``prepare`` alone (the same ``InputError``), for the planners that only
+    score a path on the map (the baselines)."""
+    if not (np.isfinite(rate_deg_per_mm) and rate_deg_per_mm > 0):
+        raise InputError(f"rotation rate limit must be positive, got {rate_deg_per_mm!r} deg/mm")
+    _check_costmap(costmap)
+    _corner_tables(costmap, np.asarray(costmap.dalpha_deg, dtype=float), costmap.dalpha_step_deg)
+
+
 def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
     """Check ``costmap`` and precompute rate windows and corner exits.
 
@@ -242,10 +251,8 @@ def prepare(costmap: CostMap, rate_deg_per_mm: float = 2.0) -> Problem:
     InputError
         Inconsistent shapes, non-uniform δα, misaligned corner circle, rate not positive.
     """
-    if not (np.isfinite(rate_deg_per_mm) and rate_deg_per_mm > 0):
-        raise InputError(f"rotation rate limit must be positive, got {rate_deg_per_mm!r} deg/mm")
+    check_map(costmap, rate_deg_per_mm)
     cm = costmap
-    _check_costmap(cm)
     alpha = np.asarray(cm.dalpha_deg, dtype=float)
     step = cm.dalpha_step_deg
     valid = np.asarray(cm.valid, dtype=bool)

@@ -200,34 +200,41 @@ class MapCosts:
     """State costs of planner states from the map model, less its lowest valid cost.
 
     ``inv`` undoes the coordinate scale (``coordinate_scale``); ``calls`` counts the map reads
-    (one per state cost, two per motion cost).
+    (one per state cost, two per motion cost). A read of a state seen before is answered from
+    ``seen`` (the same number: OMPL reads a new state's cost in the transition test and again
+    when the state joins the tree, and a tree state's cost in every motion from it).
     """
 
     def __init__(self, model: MapModel, inv: float):
         self._cost = model.cost
         self._floor = model.cost_floor
         self._inv = inv
+        self.seen: dict[tuple[float, float], float] = {}
         self.calls = 0
+
+    def _at(self, s) -> float:
+        key = (s[0], s[1])
+        c = self.seen.get(key)
+        if c is None:
+            c = self.seen[key] = self._cost(key[0], key[1] * self._inv)
+        return c
 
     def state(self, s) -> float:
         """The cost of state ``s`` above the floor."""
         self.calls += 1
-        return self._cost(s[0], s[1] * self._inv) - self._floor
+        return self._at(s) - self._floor
 
     def rise(self, s1, s2) -> float:
         """The positive cost variation from ``s1`` to ``s2`` (Eq. 12 without the length)."""
         self.calls += 2
-        inv = self._inv
-        r = self._cost(s2[0], s2[1] * inv) - self._cost(s1[0], s1[1] * inv)
+        r = self._at(s2) - self._at(s1)
         return r if r > 0.0 else 0.0
 
     def mean(self, s1, s2) -> float:
         """The mean cost above the floor of the motion's ends (the integral per unit length)."""
         self.calls += 2
-        inv, floor = self._inv, self._floor
-        c1 = self._cost(s1[0], s1[1] * inv) - floor
-        c2 = self._cost(s2[0], s2[1] * inv) - floor
-        return 0.5 * (c1 + c2)
+        floor = self._floor
+        return 0.5 * ((self._at(s1) - floor) + (self._at(s2) - floor))
 
 
 class WorkObjective(base.MechanicalWorkOptimizationObjective):

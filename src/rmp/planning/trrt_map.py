@@ -353,11 +353,13 @@ class MapModel:
         ``t`` (n_valid,) row by row (``δα + offset`` of the row's edge), ``start`` and ``count``
         (n_k,) of each row's run in ``t``."""
         valid = self.usable
-        rows, cols = np.nonzero(valid)
         alpha = self.a0 + self.step * np.arange(self.n_a)
-        t = alpha[cols] + np.asarray(self.off_row)[rows]
         count = valid.sum(axis=1)
-        if self.turning:
+        if not self.turning:  # row by row, as np.nonzero orders the states
+            t = (alpha[None, :] + np.asarray(self.off_row)[:, None])[valid]
+        else:
+            rows, cols = np.nonzero(valid)
+            t = alpha[cols] + np.asarray(self.off_row)[rows]
             t = t + self.turn_row[rows]
             if self.wrap:
                 rows, t = self._lifts(rows, t)
