@@ -146,7 +146,7 @@ def _cached_work_extra(problem: Problem, spec: DPSpec, i0: int, w: int, dk: floa
 WORK_EXTRA_CACHE_STATES = 4_000_000
 
 
-def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None):
+def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None, off=None):
     """One in-edge step: for each column the best predecessor within ``±w`` columns.
 
     Loops over the 2w + 1 offsets (vectorised over windings and columns; an offset's candidates
@@ -154,7 +154,8 @@ def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None):
     predecessor column. ``extra``: ``_work_extra`` of the step (work mode), computed here when
     None. ``span = (j0, j1)``: only columns ``j0 .. j1 - 1`` of row ``i + 1`` are computed (the
     others are inf: the caller masks them). Returns f of row ``i + 1`` (n_w, n_a) and the
-    offsets, meaningful where f is finite (the only states backtracking visits).
+    offsets, meaningful where f is finite (the only states backtracking visits), written into
+    ``off`` (n_w, n_a) when given.
     """
     n_w, n_a = f.shape
     j0, j1 = (0, n_a) if span is None else span
@@ -162,7 +163,10 @@ def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None):
     if work and extra is None:
         extra = _work_extra(w, c0, c1, spec.eps, dk, step)
     best = np.full((n_w, n_a), np.inf)
-    off = np.full((n_w, n_a), -w, dtype=np.int16)
+    if off is None:
+        off = np.full((n_w, n_a), -w, dtype=np.int16)
+    else:
+        off.fill(-w)
     for n, o in enumerate(range(-w, w + 1)):
         lo, hi = max(-o, j0), min(n_a - o, j1)  # columns j whose predecessor j + o exists
         if lo >= hi:
@@ -275,7 +279,7 @@ def run_dp(
             if spec.mode == "work":
                 extra = _cached_work_extra(problem, spec, i0, w, dk, step)
             c0, c1 = spec.node[i0], spec.node[i1]
-            f, offsets[i1] = _edge_step(f, w, c0, c1, spec, dk, step, extra, spans[i1])
+            f, _ = _edge_step(f, w, c0, c1, spec, dk, step, extra, spans[i1], offsets[i1])
             allowed = spec.mask[i1]
         else:
             f = _hold(f, spec, k, i0, i1)

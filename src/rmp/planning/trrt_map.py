@@ -23,6 +23,7 @@ import math
 from bisect import bisect_left
 
 import numpy as np
+import numpy.fft  # noqa: F401 (frame_offsets on a full circle; imported with the T-RRT, not in a plan)
 
 from rmp.planning.angles import wrap_deg
 from rmp.planning.corner_interpolation import on_corner_circle
