@@ -18,10 +18,19 @@ import numpy as np
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.planning.baseline import baseline_path, constant_orientation_path
 from rmp.planning.feasibility import blocking_of
-from rmp.planning.grid import DPSpec, backtrack, complete_corners, run_dp, runs, solve_objective
+from rmp.planning.grid import (
+    DPSpec,
+    backtrack,
+    complete_corners,
+    run_dp,
+    runs,
+    solve_objective,
+    solve_objective_batch,
+)
+from rmp.planning.median import median
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
-from rmp.planning.problem import Problem, default_epsilon, prepare, start_goal
+from rmp.planning.problem import Problem, check_map, default_epsilon, prepare, start_goal
 from rmp.rmpspace.costmap import CostMap
 from rmp.settings import PLANNERS
 from rmp.tolerances import GRID_SNAP, WINDOW_FLOOR
@@ -36,10 +45,13 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Task:
-    """What every planner of one ``plan`` call shares: the prepared map, the objective, ε, the
-    rotation limit, the start and goal columns (None for the baseline) and the start time."""
+    """What every planner of one ``plan`` call shares: the map and the rate limit, the prepared
+    map (None for the baselines: they only score a path), the objective, ε, the rotation limit,
+    the start and goal columns (None for the baselines) and the start time."""
 
-    problem: Problem
+    costmap: CostMap
+    rate_deg_per_mm: float
+    problem: Problem | None
     objective: str
     eps: float
     limit: float | None
@@ -49,8 +61,8 @@ class _Task:
 
     def metrics(self, a: np.ndarray, corners):
         """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits."""
-        cm = self.problem.costmap
-        return path_metrics(cm, a, corners, self.eps, self.problem.rate_deg_per_mm, self.limit)
+        cm, rate = self.costmap, self.rate_deg_per_mm
+        return path_metrics(cm, a, corners, self.eps, rate, self.limit)
 
     def infeasible(self, fallback: str) -> InfeasibleTaskError:
         """The error naming the first blocked band (``fallback`` when no band blocks)."""
@@ -73,7 +85,7 @@ class PlannerGaveUp(InfeasibleTaskError):
 def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
     """The ``PlannedPath`` of rows ``a`` (n_k,) and ``corners``, scored by the evaluator."""
     seconds = time.perf_counter() - task.t0  # the plan, not its final scoring
-    cm = task.problem.costmap
+    cm = task.costmap
     a = np.asarray(a, dtype=float)
     m = task.metrics(a, corners)
     return PlannedPath(
@@ -94,7 +106,7 @@ def _finish(task: _Task, planner: str, a, corners, seed, extra) -> PlannedPath:
         violations=m.violations,
         invalid_rows=m.invalid_rows,
         epsilon=task.eps,
-        rate_deg_per_mm=task.problem.rate_deg_per_mm,
+        rate_deg_per_mm=task.rate_deg_per_mm,
         rotation_limit_deg=task.limit,
         seconds=seconds,
         seed=seed,
@@ -128,7 +140,7 @@ def _nearest_columns(problem: Problem, t: np.ndarray, start: int, goal: int) -> 
     held = [(i0, i1) for i0, i1, kind in runs(problem) if kind == "hold"]
     for i0, i1 in held:
         seg = t[i0 : i1 + 1]
-        lo = int(np.clip(np.floor(np.median(seg)), 0, n_a - 1))
+        lo = int(np.clip(np.floor(median(seg)), 0, n_a - 1))
         hi = min(lo + 1, n_a - 1)
         cols[i0 : i1 + 1] = hi if np.abs(hi - seg).sum() < np.abs(lo - seg).sum() else lo
     cols[0], cols[-1] = start, goal
@@ -147,18 +159,32 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
     constraints. Corner turns are then the best ones for ``objective`` with the rows fixed (a
     DP over windings under a rotation limit). Returns ``(columns (n_k,), corners)``.
     """
+    return snap_all(problem, [target_deg], objective, eps, start, goal, limit)[0]
+
+
+#: Largest batch of tracking DPs (members × rows × columns) ``snap_all`` runs at once; each
+#: member carries its own node costs (8 B a state).
+SNAP_BATCH_STATES = 4_000_000
+
+
+def snap_all(problem, targets, objective, eps, start, goal, limit):
+    """``snap_to_grid`` of every target of ``targets`` (each (n_k,) degrees), in order; the
+    tracking DPs of the targets whose nearest grid path is not feasible run side by side
+    (``_tracking_paths``). A list of ``(columns (n_k,), corners)`` or None."""
     cm = problem.costmap
-    t = (np.asarray(target_deg, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
-    cols = _nearest_columns(problem, t, start, goal)
-    corners = None
-    if limit is None and cols[0] == start and _rows_feasible(problem, cols):
-        corners = complete_corners(problem, cols, objective, eps)
-    if corners is None:
-        tracking = np.abs(np.arange(problem.n_a)[None, :] - t[:, None])
-        spec = DPSpec(mode="sum", node=tracking, mask=problem.valid)
-        near = backtrack(problem, run_dp(problem, spec, start, limit), goal)
+    out, pending = [], []
+    for n, target in enumerate(targets):
+        t = (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+        cols = _nearest_columns(problem, t, start, goal)
+        corners = None
+        if limit is None and cols[0] == start and _rows_feasible(problem, cols):
+            corners = complete_corners(problem, cols, objective, eps)
+        out.append(None if corners is None else (cols, corners))
+        if corners is None:
+            pending.append((n, t))
+    for n, near in _tracking_paths(problem, pending, start, goal, limit):
         if near is None:
-            return None
+            continue
         cols = near.columns
         if limit is None:
             corners = complete_corners(problem, cols, objective, eps)
@@ -166,17 +192,62 @@ def snap_to_grid(problem, target_deg, objective, eps, start, goal, limit):
             only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
             only[np.arange(problem.n_k), cols] = True
             corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
-    return cols, corners
+        out[n] = (cols, corners)
+    return out
+
+
+def _tracking_paths(problem, pending, start, goal, limit):
+    """``(n, DPResult or None)`` of the path of least Σ |j_i - t_i| for every ``(n, t)`` of
+    ``pending`` (t (n_k,) in column units): one batch DP (``grid.run_dp``) for up to
+    ``SNAP_BATCH_STATES`` states of members without a rotation limit, else one DP each."""
+    n_k, n_a = problem.n_k, problem.n_a
+    size = 1 if limit is not None else max(SNAP_BATCH_STATES // (n_k * n_a), 1)
+    cols = np.arange(n_a)
+    for g in range(0, len(pending), size):
+        group = pending[g : g + size]
+        if len(group) == 1:
+            n, t = group[0]
+            spec = DPSpec(mode="sum", node=np.abs(cols[None, :] - t[:, None]), mask=problem.valid)
+            yield n, backtrack(problem, run_dp(problem, spec, start, limit), goal)
+            continue
+        t = np.stack([t for _, t in group], axis=1)  # (n_k, n_b)
+        mask = np.broadcast_to(problem.valid[:, None, :], (n_k, len(group), n_a))
+        spec = DPSpec(mode="sum", node=np.abs(cols[None, None, :] - t[:, :, None]), mask=mask)
+        trace = run_dp(problem, spec, start)
+        for b, (n, _) in enumerate(group):
+            yield n, backtrack(problem, trace, goal, member=b)
+
+
+def _tube(problem, columns, half_width_deg: float) -> np.ndarray:
+    """The states within ±``half_width_deg`` of the path ``columns`` (n_k,), (n_k, n_a) bool:
+    ``|j - columns| ≤ w`` as ``j - columns + w ∈ [0, 2w]`` (unsigned: one comparison)."""
+    w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
+    d = np.arange(problem.n_a, dtype=np.int32)[None, :] - np.asarray(columns, np.int32)[:, None]
+    d += w
+    return d.view(np.uint32) <= 2 * w
 
 
 def refine_in_tube(problem, columns, objective, eps, start, goal, limit, half_width_deg):
     """The best grid path within ±``half_width_deg`` of the path ``columns`` (n_k,): the exact
     DP (``grid.solve_objective``) on the states of that tube. ``columns`` itself lies in the
     tube, so a feasible path is always found; returns ``(columns (n_k,), corners)``."""
-    w = int(np.floor(half_width_deg / problem.costmap.dalpha_step_deg + WINDOW_FLOOR))
-    tube = np.abs(np.arange(problem.n_a)[None, :] - np.asarray(columns)[:, None]) <= w
+    tube = _tube(problem, columns, half_width_deg)
     res = solve_objective(problem, objective, eps, start, goal, limit, tube)
     return None if res is None else (res.columns, res.corners)
+
+
+def refine_in_tubes(problem, paths, objective, eps, start, goal, limit, half_width_deg):
+    """``refine_in_tube`` of every path of ``paths`` (each (n_k,) columns), one batch DP for
+    all of them without a rotation limit (``grid.solve_objective_batch``: the same result for
+    each path); a list of ``(columns (n_k,), corners)`` or None."""
+    if limit is not None or len(paths) < 2:
+        args = (objective, eps, start, goal, limit, half_width_deg)
+        return [refine_in_tube(problem, cols, *args) for cols in paths]
+    tubes = np.empty((problem.n_k, len(paths), problem.n_a), dtype=bool)
+    for b, cols in enumerate(paths):
+        tubes[:, b] = _tube(problem, cols, half_width_deg)
+    found = solve_objective_batch(problem, objective, eps, start, goal, tubes)
+    return [None if res is None else (res.columns, res.corners) for res in found]
 
 
 def _check_arguments(planner, objective, time_limit_s, epsilon, rotation_limit_deg) -> None:
@@ -237,14 +308,17 @@ def plan(
         choose_planner("trrt")  # InputError without OMPL
         from rmp.planning import trrt  # noqa: F401 (OMPL's import is no part of the plan time)
     t0 = time.perf_counter()
-    problem = prepare(costmap, rate_deg_per_mm)
-    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+    rate = float(rate_deg_per_mm)
     if planner == "none":
-        task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
+        check_map(costmap, rate_deg_per_mm)
+        eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
+        task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
         a, corners = baseline_path(costmap, objective, eps)
         return _finish(task, "none", a, corners, None, {})
+    problem = prepare(costmap, rate_deg_per_mm)
+    eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
     start, goal = start_goal(costmap)
-    task = _Task(problem, objective, eps, rotation_limit_deg, start, goal, t0)
+    task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
         return _plan_grid(task)
     return _plan_trrt(task, seed, time_limit_s, settings)
@@ -324,21 +398,25 @@ def _best_tree(task: _Task, run, refine_deg=None):
         m = task.metrics(alpha[columns], corners)
         return m.value(task.objective) if m.valid else float("inf")
 
+    rows_of = [trrt.resample_rows(problem, s.k, s.coordinate, run.offsets) for s in run.solutions]
+    args = (task.objective, task.eps, task.start, task.goal, task.limit)
+    snapped = snap_all(problem, rows_of, *args)
+    solved = [n for n, sn in enumerate(snapped) if sn is not None]
+    refined = {n: snapped[n] for n in solved}
+    if refine_deg is not None:
+        paths = [snapped[n][0] for n in solved]
+        for n, found in zip(
+            solved, refine_in_tubes(problem, paths, *args, refine_deg), strict=True
+        ):
+            refined[n] = found or snapped[n]
     best, best_value, values, unrefined = None, None, [], []
-    for n, sol in enumerate(run.solutions):
-        rows = trrt.resample_rows(problem, sol.k, sol.coordinate, run.offsets)
-        snapped = snap_to_grid(
-            problem, rows, task.objective, task.eps, task.start, task.goal, task.limit
-        )
-        if snapped is None:
+    for n, rows in enumerate(rows_of):
+        if snapped[n] is None:
             values.append(float("nan"))
             unrefined.append(float("nan"))
             continue
-        columns, corners = snapped
-        unrefined.append(score(columns, corners))
-        if refine_deg is not None:
-            args = (task.objective, task.eps, task.start, task.goal, task.limit, refine_deg)
-            columns, corners = refine_in_tube(problem, columns, *args) or snapped
+        unrefined.append(score(*snapped[n]))
+        columns, corners = refined[n]
         value = score(columns, corners)
         values.append(value)
         if best is None or value < best_value:
@@ -398,8 +476,9 @@ def executable_baseline(
     if found is None:
         return None
     phi, a, corners = found
-    problem = prepare(costmap, rate_deg_per_mm)
+    check_map(costmap, rate_deg_per_mm)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
-    task = _Task(problem, objective, eps, rotation_limit_deg, None, None, t0)
+    rate = float(rate_deg_per_mm)
+    task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
     path = _finish(task, "constant", a, corners, None, {"dalpha_start_deg": phi})
     return path if path.valid else None
