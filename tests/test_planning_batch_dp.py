@@ -76,7 +76,7 @@ def test_tube_refinement_of_many_paths_equals_one_by_one():
 
 
 def test_median_is_numpys_median():
-    from rmp.planning.median import median
+    from rmp.median import median
 
     rng = np.random.default_rng(1)
     for n in (1, 2, 3, 10, 11, 1000, 1001):

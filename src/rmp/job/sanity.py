@@ -26,6 +26,7 @@ import numpy as np
 
 from rmp.errors import InputError
 from rmp.io.units import unit_factor
+from rmp.median import median
 
 #: a path spanning fewer cutter diameters than this, with short edges, is implausible
 PATH_MIN_CUTTERS = 3.0
@@ -123,8 +124,8 @@ def check_path_size(
     _smaller_than_cutter(size, unit, d, reach, stl_path, path)
     pts = np.array([p for s in selected for p in (s.start, s.end)])  # (2n, 3)
     span = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
-    median = float(np.median([s.length_mm for s in selected]))
-    if span >= PATH_MIN_CUTTERS * d or median >= d / 2:
+    middle = median(np.array([s.length_mm for s in selected]))
+    if span >= PATH_MIN_CUTTERS * d or middle >= d / 2:
         return []
     grow = size / span  # part size / path span (span > 0: every edge is longer than 0)
     hint = _suggest(
@@ -133,5 +134,5 @@ def check_path_size(
     return [
         f"the machining path on {_stl(stl_path)} spans only {_mm(span)} mm with ModelUnit "
         f"{unit}, its edges mostly shorter than the radius of the {d:g} mm cutter (median "
-        f"{median:.4g} mm): {hint}"
+        f"{middle:.4g} mm): {hint}"
     ]

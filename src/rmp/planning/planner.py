@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
+from rmp.median import median
 from rmp.planning.baseline import baseline_path, constant_orientation_path
 from rmp.planning.feasibility import blocking_of
 from rmp.planning.grid import (
@@ -27,7 +28,6 @@ from rmp.planning.grid import (
     solve_objective,
     solve_objective_batch,
 )
-from rmp.planning.median import median
 from rmp.planning.objectives import best_turn, check_objective, path_metrics
 from rmp.planning.path import PlannedPath
 from rmp.planning.problem import Problem, check_map, default_epsilon, prepare, start_goal

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
-from rmp.planning.median import median
+from rmp.median import median
 from rmp.planning.prefix_sums import prefix_sum
 from rmp.rmpspace.costmap import CostMap
 from rmp.tolerances import GRID_SNAP, GRID_UNIFORM_REL, WINDOW_FLOOR

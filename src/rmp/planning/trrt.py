@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp._ompl import base, geometric, util
-from rmp.planning.median import median
+from rmp.median import median
 from rmp.planning.problem import Problem
 from rmp.planning.trrt_map import MapModel, along_turn_deg, frame_offsets, full_circle
 from rmp.tolerances import TRRT_BOUNDS_DEG

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rmp.errors import InputError
+from rmp.median import median
 from rmp.product.model import ProductModel, edge_rotation
 from rmp.tolerances import (
     CLOSED_PATH_MM,
@@ -153,7 +154,7 @@ def _check_fillets(lengths, theta, kinds, d, labels, path) -> None:
             j1 += 1
         idx = np.arange(j, j1 + 1)
         chord = 0.5 * (lengths[idx % n] + lengths[(idx + 1) % n])
-        radius = float(np.median(chord / (2 * np.sin(np.abs(theta[idx]) / 2))))
+        radius = median(chord / (2 * np.sin(np.abs(theta[idx]) / 2)))
         if radius < r:
             first, last = labels[j % n], labels[(j1 + 1) % n]
             raise OffsetError(

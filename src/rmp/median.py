@@ -1,5 +1,7 @@
-"""The median of finite values without ``np.median``: numpy 2 imports ``numpy.ma`` on the first
-call of ``np.median`` on floats (its NaN check), some 20 ms of a plan's time."""
+"""The median of finite values, ``np.median``'s number without its overhead: numpy 2 checks
+for masked arrays in ``np.median`` (importing ``numpy.ma`` on its first call, ~10-20 ms) and
+for NaN. A whole run imports ``numpy.ma`` anyway (``np.unique`` checks for masked arrays too),
+so this saves a plan's time when it is measured alone (the planner benchmarks), not a cold run."""
 
 from __future__ import annotations
 
