@@ -10,8 +10,6 @@ run's output folder.
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 
 from rmp.job import Job
@@ -19,7 +17,7 @@ from rmp.job.scene import collision_scene
 from rmp.krl import RobotProgram
 from rmp.motion import CUTTING, ON_PATH, PathLoads, is_kind
 from rmp.output.plot_data import map_view
-from rmp.output.plot_worker import CALLS, PlotWorker, Ticket
+from rmp.output.plot_worker import PlotWorker, Ticket, drawing_function
 from rmp.rmpspace import CostMap
 from rmp.settings import Settings
 
@@ -91,8 +89,7 @@ class Drawing:
         if name in self._tickets:
             return self._tickets[name].result()[0]
         function, args, kwargs = self._calls[name]
-        module = importlib.import_module(f"rmp.output.{CALLS[function]}")
-        return getattr(module, function)(*args, **kwargs)
+        return drawing_function(function)(*args, **kwargs)
 
 
 def _labels_title(job: Job, settings: Settings) -> tuple[tuple[str, ...], str]:

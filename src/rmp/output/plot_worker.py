@@ -18,6 +18,7 @@ process. A failure of a lane (an exception, or the process dying) is raised by
 
 from __future__ import annotations
 
+import importlib
 import os
 import queue
 import signal
@@ -44,10 +45,9 @@ def _serve(conns, parent_ends, second_pid) -> None:
         end.close()
     for signum in (signal.SIGINT, signal.SIGTERM):  # the parent ends the run, not the child
         signal.signal(signum, signal.SIG_DFL)
-    from rmp.output import plots, scene
+    from rmp.output import plots
 
-    # matplotlib imported, and its fonts loaded, while the run computes
-    plots.warm_up()
+    plots.warm_up()  # matplotlib imported, and its fonts loaded, while the run computes
     sys.stdout.flush()
     sys.stderr.flush()
     pid = os.fork()
@@ -55,15 +55,16 @@ def _serve(conns, parent_ends, second_pid) -> None:
     conns[1 - lane].close()
     if lane == 0:
         second_pid.value = pid
-    _lane({"plots": plots, "scene": scene}, conns[lane])
+    _lane(conns[lane])
     if lane == 1:
         os._exit(0)  # the fork is no multiprocessing process: no exit handlers
     os.waitpid(pid, 0)
 
 
-def _lane(modules: dict, conn) -> None:
+def _lane(conn) -> None:
     """Run each batch of calls received on ``conn``; reply ``("ok", results)`` or
-    ``("error", message, traceback text)`` per batch, until None or the pipe's end."""
+    ``("error", message, traceback text)`` per batch, until None or the pipe's end. A call's
+    module is imported when first called (the scene's by the lane that writes it)."""
     while True:
         try:
             calls = conn.recv()
@@ -72,7 +73,7 @@ def _lane(modules: dict, conn) -> None:
         if calls is None:
             return
         try:
-            results = [getattr(modules[CALLS[name]], name)(*a, **kw) for name, a, kw in calls]
+            results = [drawing_function(name)(*a, **kw) for name, a, kw in calls]
             conn.send(("ok", results))
         except BaseException as exc:  # the parent raises it (the traceback with RMP_DEBUG=1)
             detail = traceback.format_exc(limit=8) if os.environ.get("RMP_DEBUG") == "1" else ""
@@ -80,6 +81,11 @@ def _lane(modules: dict, conn) -> None:
                 conn.send(("error", f"{type(exc).__name__}: {exc}", detail))
             except OSError:
                 return
+
+
+def drawing_function(name: str):
+    """The drawing function ``name`` of :data:`CALLS`."""
+    return getattr(importlib.import_module(f"rmp.output.{CALLS[name]}"), name)
 
 
 class Ticket:
