@@ -23,30 +23,35 @@ def _map_arrays(cm) -> dict[str, np.ndarray]:
     return arrays
 
 
-def test_costmap_on_two_threads_is_the_same_bytes(monkeypatch):
+def test_costmap_on_two_workers_is_the_same_bytes(monkeypatch, tmp_path):
     """paper_square spans three row blocks: the blocks, and the joint-speed steps between
-    them, computed on two threads equal the map computed on one."""
+    them, computed in two worker processes equal the map computed in this one."""
     job = load_job(PAPER_JOB)
     space = RmpSpace.from_job(job)
     monkeypatch.setattr(parallel, "PARALLEL_MIN_STATES", 0)
-    used = set()
+    seen = tmp_path / "pids"
     real = build_costmap.__globals__["_evaluate_rows"]
 
     def spy(*args):
-        used.add(threading.current_thread().name)
+        with seen.open("a") as fh:  # the workers' writes reach this process through the file
+            fh.write(f"{os.getpid()}\n")
         return real(*args)
 
     monkeypatch.setitem(build_costmap.__globals__, "_evaluate_rows", spy)
     monkeypatch.setenv(parallel.THREADS_ENV, "1")
-    one = _map_arrays(build_costmap(job, space))
-    assert used == {threading.current_thread().name}
-    used.clear()
+    one = build_costmap(job, space)
+    assert set(seen.read_text().split()) == {str(os.getpid())}
+    seen.unlink()
     monkeypatch.setenv(parallel.THREADS_ENV, "2")
-    two = _map_arrays(build_costmap(job, space))
-    assert used and all(name.startswith("rmp-map") for name in used)  # the pool's threads
-    for name in one:
-        assert one[name].tobytes() == two[name].tobytes(), name
-    assert np.asarray(one["layer_joint_speed"]).size > 0
+    two = build_costmap(job, space)
+    pids = set(seen.read_text().split())
+    if hasattr(os, "fork"):
+        assert pids and str(os.getpid()) not in pids  # the worker processes
+    a, b = _map_arrays(one), _map_arrays(two)
+    for name in a:
+        assert a[name].tobytes() == b[name].tobytes(), name
+    assert np.asarray(a["layer_joint_speed"]).size > 0
+    assert one.collision_pair.tobytes() == two.collision_pair.tobytes()
 
 
 def test_small_maps_stay_on_this_thread(monkeypatch):

@@ -33,7 +33,7 @@ from rmp.resource import (
 from rmp.resource.timing import lin_joint_speeds
 from rmp.rmpspace.collision import GridCollisions, collision_fields, corner_collisions
 from rmp.rmpspace.costmap import CostMap
-from rmp.rmpspace.parallel import map_threads
+from rmp.rmpspace.parallel import block_workers, map_blocks, shared_empty
 from rmp.rmpspace.space import RmpSpace
 from rmp.settings import DEFAULT_CORNER_SPEED_DEG_S
 
@@ -262,6 +262,12 @@ def _evaluate_rows(
     return (T[:1].copy(), q[:1].copy()), (T[-1:].copy(), q[-1:].copy())
 
 
+def row_blocks(n_k: int, n_a: int) -> list[tuple[int, int]]:
+    """The blocks of map rows ``(r0, r1)`` evaluated at once (:data:`BLOCK_STATES` states)."""
+    rows = max(1, BLOCK_STATES // n_a)
+    return [(r0, min(n_k, r0 + rows)) for r0 in range(0, n_k, rows)]
+
+
 def _evaluate_grid(
     job: Job,
     space: RmpSpace,
@@ -275,29 +281,32 @@ def _evaluate_grid(
 ) -> _MapLayers:
     """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a block of rows at a time, and the
     speed of the same-column steps between rows (a step across two blocks from the last row of
-    one and the first of the next). The blocks are independent: on a large map they run on
-    :func:`~rmp.rmpspace.parallel.map_threads`' threads (each writing its own rows), with the
+    one and the first of the next). The blocks are independent: on a large map they run in
+    :func:`~rmp.rmpspace.parallel.map_blocks`' worker processes (each writing its own rows of
+    the shared layers), with the
     same result. ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4)
-    and joint values (r1 - r0, n_a, 6) of every block, on the block's thread (blocks on
-    different threads call it concurrently: it must only write the rows r0..r1 it is given)."""
+    and joint values (r1 - r0, n_a, 6) of every block, in the block's worker (blocks in
+    different workers call it concurrently: it must only write the rows r0..r1 it is given,
+    into arrays of :func:`~rmp.rmpspace.parallel.shared_empty`)."""
     n_k, n_a = len(k), len(dalpha)
+    blocks = row_blocks(n_k, n_a)
+    shared = block_workers(len(blocks), n_k * n_a) > 1
     out = _MapLayers(
-        np.empty((n_k, n_a)),
-        np.empty((n_k, n_a, 3)),
-        np.empty((n_k, n_a), bool),
-        np.empty((n_k, n_a), bool),
-        np.empty((n_k, n_a), bool),
-        np.zeros((max(n_k - 1, 0), n_a), bool),
+        shared_empty((n_k, n_a), float, shared),
+        shared_empty((n_k, n_a, 3), float, shared),
+        shared_empty((n_k, n_a), bool, shared),
+        shared_empty((n_k, n_a), bool, shared),
+        shared_empty((n_k, n_a), bool, shared),
+        shared_empty((max(n_k - 1, 0), n_a), bool, shared),
     )
-    rows_per_chunk = max(1, BLOCK_STATES // n_a)
-    blocks = [(r0, min(n_k, r0 + rows_per_chunk)) for r0 in range(0, n_k, rows_per_chunk)]
+    out.too_fast[:] = False
 
     def block(rows):
         return _evaluate_rows(
             job, space, k, dalpha, status, margin, ori_deg_s, out, on_block, *rows
         )
 
-    with closing(map_threads(block, blocks, n_k * n_a)) as results:
+    with closing(map_blocks(block, blocks, n_k * n_a)) as results:
         _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress)
     return out
 
@@ -425,7 +434,9 @@ def build_costmap(
     status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
     scene = collision_scene(job, grid.clearance_mm) if grid.collisions else None
-    rows = GridCollisions(scene, (len(k), len(dalpha)), job.cell.end_effector.T_flange_tcp)
+    shared = block_workers(len(row_blocks(len(k), len(dalpha))), len(k) * len(dalpha)) > 1
+    T_flange_tcp = job.cell.end_effector.T_flange_tcp
+    rows = GridCollisions(scene, (len(k), len(dalpha)), T_flange_tcp, shared)
     layers = _evaluate_grid(
         job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows
     )
@@ -436,7 +447,6 @@ def build_costmap(
     corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
         job, space, k, edge, junction_rows, grid.dalpha_step_deg, status, margin
     )
-    T_flange_tcp = job.cell.end_effector.T_flange_tcp
     corner_pair = corner_collisions(
         scene, space, T_flange_tcp, k[junction_rows], corner_alpha, status, corner_valid
     )

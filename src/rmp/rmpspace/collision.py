@@ -35,13 +35,14 @@ from rmp.resource.collision import (
     parent_frames,
 )
 from rmp.resource.rotations import invert_pose
+from rmp.rmpspace.parallel import shared_empty
 
 #: Stride of the coarse sub-grid (rows and columns).
 COARSE = 4
 #: No pair (a clear state).
 CLEAR = -1
-#: The exact tests place a scene's shared FCL objects: one thread at a time (the map's blocks
-#: judge their rows on the threads they are solved on).
+#: The exact tests place a scene's shared FCL objects: one thread at a time (where the map's
+#: blocks run on threads of one process).
 _FCL_LOCK = threading.Lock()
 
 
@@ -241,15 +242,25 @@ def pair_dtype(scene: CollisionScene | None) -> np.dtype:
 
 class GridCollisions:
     """The collision layer of a cost map, filled block by block as the map's rows are solved
-    (the ``on_block`` callback of the map builder, called on the blocks' threads: each call
-    writes its own rows): ``pair (n_k, n_a)`` of :func:`pair_dtype`, -1 clear."""
+    (the ``on_block`` callback of the map builder, called in the blocks' workers: each call
+    writes its own rows): ``pair (n_k, n_a)`` of :func:`pair_dtype`, -1 clear; with ``shared``
+    its arrays are in shared memory (:func:`~rmp.rmpspace.parallel.shared_empty`) for the
+    worker processes."""
 
-    def __init__(self, scene: CollisionScene | None, shape: tuple[int, int], T_flange_tcp):
+    def __init__(
+        self, scene: CollisionScene | None, shape: tuple[int, int], T_flange_tcp, shared=False
+    ):
         self.scene = scene
-        self.pair = np.full(shape, CLEAR, pair_dtype(scene))
-        self.tested = 0
-        self._lock = threading.Lock()
+        self.pair = shared_empty(shape, pair_dtype(scene), shared)
+        self.pair[:] = CLEAR
+        self._tested = shared_empty(shape[:1], np.int64, shared)  # tests of the block at r0
+        self._tested[:] = 0
         self.T_tcp_flange = invert_pose(np.asarray(T_flange_tcp, float))
+
+    @property
+    def tested(self) -> int:
+        """The exact tests run over the blocks judged so far."""
+        return int(self._tested.sum())
 
     def __call__(self, r0: int, r1: int, T: np.ndarray, q: np.ndarray, in_limits) -> None:
         """Judge map rows r0..r1: TCP frames ``T (r, n_a, 4, 4)``, joints ``q (r, n_a, 6)``."""
@@ -258,8 +269,7 @@ class GridCollisions:
         T_flange = FlangeFrames(T, self.T_tcp_flange)
         layer = collision_layer(self.scene, q, T_flange, np.asarray(in_limits, bool))
         self.pair[r0:r1] = layer.pair
-        with self._lock:
-            self.tested += layer.tested
+        self._tested[r0] = layer.tested
 
 
 def corner_collisions(

@@ -1,21 +1,34 @@
-"""Threads for the cost map: independent blocks of map rows evaluated side by side.
+"""Several cores for the cost map: independent blocks of map rows evaluated side by side.
 
-numpy releases the interpreter lock inside its array operations, so two threads running the
-state-cost chain on different blocks use two cores. Threads are used only on maps of at least
-:data:`PARALLEL_MIN_STATES` states (below that, starting them costs about what they save), and
-as many as :func:`worker_threads` allows. Results come back in the order of the blocks, each
-block computed exactly as on one thread, so the map is the same bytes either way.
+:func:`map_blocks` runs the blocks in forked worker processes that write into shared memory
+(:func:`shared_empty`): the state-cost chain works on cache-sized chunks whose array
+operations are too short for threads (numpy releases the interpreter lock inside each, but two
+threads then mostly wait for it). :func:`map_threads` runs blocks on threads, for work made of
+long array operations (and where ``fork`` does not exist). Both are used only on maps of at
+least :data:`PARALLEL_MIN_STATES` states (below that, starting them costs about what they
+save), with as many workers as :func:`worker_threads` allows. Results come back in the order of
+the blocks, each block computed exactly as in one process, so the map is the same bytes either
+way.
 """
 
 from __future__ import annotations
 
+import mmap
 import os
+import pickle
+import select
+import signal
+import struct
+import sys
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from itertools import islice
 
+import numpy as np
+
 from rmp.errors import InputError
+from rmp.signals import ending_signals
 
 #: Fewest map states for which the blocks run on several threads.
 PARALLEL_MIN_STATES = 1_000_000
@@ -23,11 +36,15 @@ PARALLEL_MIN_STATES = 1_000_000
 THREADS_ENV = "RMP_THREADS"
 #: Most threads used by default (the cores the process may run on, at most this many).
 DEFAULT_MAX_THREADS = 4
+#: Items a worker process of :func:`map_blocks` is given ahead of the one it computes.
+QUEUED = 2
+_INDEX = struct.Struct("<q")
+_LENGTH = struct.Struct("<Q")
 
 
 def worker_threads() -> int:
-    """Threads a run may use: ``RMP_THREADS`` when set (a positive integer), otherwise the
-    cores this process may run on (``os.sched_getaffinity``), at most
+    """Threads (or worker processes) a run may use: ``RMP_THREADS`` when set (a positive
+    integer), otherwise the cores this process may run on (``os.sched_getaffinity``), at most
     :data:`DEFAULT_MAX_THREADS`."""
     text = os.environ.get(THREADS_ENV, "").strip()
     if text:
@@ -70,3 +87,175 @@ def map_threads(fn: Callable, items: Iterable, n_states: int) -> Iterator:
         for future in pending:
             future.cancel()
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def shared_empty(shape, dtype, shared: bool) -> np.ndarray:
+    """An uninitialised array of ``shape`` and ``dtype``; with ``shared`` in anonymous shared
+    memory, so the worker processes of :func:`map_blocks` write into the same pages."""
+    dtype = np.dtype(dtype)
+    nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+    if not shared or nbytes == 0:
+        return np.empty(shape, dtype)
+    return np.frombuffer(mmap.mmap(-1, nbytes), dtype).reshape(shape)
+
+
+def block_workers(n_items: int, n_states: int) -> int:
+    """Worker processes :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states``
+    states: :func:`worker_threads` of them on a map of at least :data:`PARALLEL_MIN_STATES`
+    states where ``fork`` exists, else 1 (the blocks run in this process)."""
+    if n_states < PARALLEL_MIN_STATES or not hasattr(os, "fork"):
+        return 1
+    return max(1, min(worker_threads(), n_items))
+
+
+def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None = None):
+    """``fn(item)`` for every item, in order: in ``workers`` forked processes (default
+    :func:`block_workers`), else one after the other in this process.
+
+    A worker process has its own interpreter lock, so the short array operations of the
+    state-cost chain (cache-sized chunks, where threads mostly wait for the lock) run on every
+    core. ``fn`` must write only into arrays of :func:`shared_empty` (``shared=True``) and
+    return a small picklable value; each block is computed exactly as in this process, so the
+    results are the same bytes. An exception of ``fn`` is raised here. Close the iterator
+    when stopping early: the workers are then ended at once.
+    """
+    items = list(items)
+    workers = block_workers(len(items), n_states) if workers is None else workers
+    if workers < 2:
+        yield from map(fn, items)
+        return
+    pool = _ForkPool(fn, items, min(workers, len(items)))
+    try:
+        yield from pool.results()
+    finally:
+        pool.close()
+
+
+def _read_exact(fd: int, n: int) -> bytes:
+    """``n`` bytes from ``fd`` (fewer only at its end)."""
+    parts, got = [], 0
+    while got < n:
+        part = os.read(fd, n - got)
+        if not part:
+            break
+        parts.append(part)
+        got += len(part)
+    return b"".join(parts)
+
+
+def _send(fd: int, message) -> None:
+    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    view = memoryview(_LENGTH.pack(len(data)) + data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _picklable(exc: BaseException) -> BaseException:
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+
+
+def _worker(fn, items, tasks: int, results: int) -> None:
+    """The body of a worker process: run the items whose indices arrive on ``tasks``, send
+    ``(index, ok, value)`` on ``results``; ends at the end of ``tasks`` or after an error."""
+    for signum in ending_signals():  # the parent ends the run (and its workers)
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, signal.SIG_DFL)
+    while True:
+        data = _read_exact(tasks, _INDEX.size)
+        if len(data) < _INDEX.size:
+            return
+        (i,) = _INDEX.unpack(data)
+        try:
+            message = (i, True, fn(items[i]))
+        except BaseException as exc:
+            message = (i, False, _picklable(exc))
+        _send(results, message)
+        if not message[1]:
+            return
+
+
+class _ForkPool:
+    """Worker processes of :func:`map_blocks`: each gets item indices on its own pipe (at most
+    :data:`QUEUED` ahead) and sends its results back on another."""
+
+    def __init__(self, fn, items, n: int):
+        self.items, self.next, self.queued = items, 0, {}
+        self.workers: list[tuple[int, int, int]] = []  # (pid, tasks write end, results read end)
+        for stream in (sys.stdout, sys.stderr):  # a worker must not write them out again
+            if stream is not None:
+                stream.flush()
+        try:
+            for _ in range(n):
+                self._start(fn, items)
+            for _ in range(QUEUED):
+                for _, task_w, result_r in self.workers:
+                    self._give(task_w, result_r)
+        except BaseException:  # a signal while they start: end those started
+            self.close()
+            raise
+
+    def _start(self, fn, items) -> None:
+        """Fork one worker process (it closes the pipe ends of the others, so each sees the
+        end of its task pipe when this process closes it or dies)."""
+        task_r, task_w = os.pipe()
+        result_r, result_w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the worker
+            try:
+                for fd in [task_w, result_r, *(fd for _, *fds in self.workers for fd in fds)]:
+                    os.close(fd)
+                _worker(fn, items, task_r, result_w)
+            finally:
+                os._exit(0)
+        os.close(task_r)
+        os.close(result_w)
+        self.workers.append((pid, task_w, result_r))
+        self.queued[result_r] = 0
+
+    def _give(self, task_w: int, result_r: int) -> None:
+        """Send the next item's index to a worker (if one is left)."""
+        if self.next < len(self.items):
+            os.write(task_w, _INDEX.pack(self.next))
+            self.next += 1
+            self.queued[result_r] += 1
+
+    def results(self) -> Iterator:
+        """The results in the order of the items; the exception of a failed item."""
+        done: dict[int, object] = {}
+        to_fd = {r: w for _, w, r in self.workers}
+        for i in range(len(self.items)):
+            while i not in done:
+                busy = [r for r, n in self.queued.items() if n]
+                for r in select.select(busy, [], [])[0]:
+                    head = _read_exact(r, _LENGTH.size)
+                    if len(head) < _LENGTH.size:
+                        raise RuntimeError("a cost-map worker process ended unexpectedly")
+                    j, ok, value = pickle.loads(_read_exact(r, _LENGTH.unpack(head)[0]))
+                    if not ok:
+                        raise value
+                    done[j] = value
+                    self.queued[r] -= 1
+                    self._give(to_fd[r], r)
+            yield done.pop(i)
+
+    def close(self) -> None:
+        """End the workers (at once where they still compute) and reap them."""
+        for pid, task_w, result_r in self.workers:
+            os.close(task_w)
+            os.close(result_r)
+            if self.next < len(self.items) or self.queued[result_r]:
+                _kill(pid)
+        for pid, _, _ in self.workers:
+            os.waitpid(pid, 0)
+        self.workers = []
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
