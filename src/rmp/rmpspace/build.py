@@ -33,7 +33,13 @@ from rmp.resource import (
 from rmp.resource.timing import lin_joint_speeds
 from rmp.rmpspace.collision import GridCollisions, collision_fields, corner_collisions
 from rmp.rmpspace.costmap import CostMap
-from rmp.rmpspace.parallel import block_workers, map_blocks, shared_empty
+from rmp.rmpspace.parallel import (
+    PARALLEL_MIN_STATES,
+    block_workers,
+    map_blocks,
+    shared_empty,
+    tune_allocator,
+)
 from rmp.rmpspace.space import RmpSpace
 from rmp.settings import DEFAULT_CORNER_SPEED_DEG_S
 
@@ -289,6 +295,8 @@ def _evaluate_grid(
     different workers call it concurrently: it must only write the rows r0..r1 it is given,
     into arrays of :func:`~rmp.rmpspace.parallel.shared_empty`)."""
     n_k, n_a = len(k), len(dalpha)
+    if n_k * n_a >= PARALLEL_MIN_STATES:
+        tune_allocator()
     blocks = row_blocks(n_k, n_a)
     shared = block_workers(len(blocks), n_k * n_a) > 1
     out = _MapLayers(

@@ -38,8 +38,10 @@ THREADS_ENV = "RMP_THREADS"
 DEFAULT_MAX_THREADS = 4
 #: Items a worker process of :func:`map_blocks` is given ahead of the one it computes.
 QUEUED = 2
+#: Buffer of the pipes that bring results back, bytes.
+PIPE_BYTES = 1 << 20
 _INDEX = struct.Struct("<q")
-_LENGTH = struct.Struct("<Q")
+_HEADER = struct.Struct("<qQB")
 
 
 def worker_threads() -> int:
@@ -99,6 +101,32 @@ def shared_empty(shape, dtype, shared: bool) -> np.ndarray:
     return np.frombuffer(mmap.mmap(-1, nbytes), dtype).reshape(shape)
 
 
+#: glibc's ``mallopt`` parameters: arrays up to this many bytes come from the heap (not a
+#: fresh mapping each), and this much free memory stays at its top before it is trimmed.
+MMAP_THRESHOLD_BYTES = 32 << 20
+TRIM_THRESHOLD_BYTES = 32 << 20
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_allocator = {"tuned": False}
+
+
+def tune_allocator() -> None:
+    """Keep freed array memory for the next arrays (glibc only; once per process): a large
+    map allocates and frees its block temporaries many times, and with glibc's defaults the
+    memory went back to the system and was faulted in again every time (a tenth of the cost
+    map's CPU time was spent in the kernel)."""
+    if _allocator["tuned"] or not sys.platform.startswith("linux"):
+        return
+    _allocator["tuned"] = True
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)
+        libc.mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES)
+    except (OSError, AttributeError):  # not glibc
+        pass
+
+
 def block_workers(n_items: int, n_states: int) -> int:
     """Worker processes :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states``
     states: :func:`worker_threads` of them on a map of at least :data:`PARALLEL_MIN_STATES`
@@ -143,11 +171,42 @@ def _read_exact(fd: int, n: int) -> bytes:
     return b"".join(parts)
 
 
-def _send(fd: int, message) -> None:
-    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
-    view = memoryview(_LENGTH.pack(len(data)) + data)
+def _send(fd: int, index: int, ok: bool, value) -> None:
+    """Send a result: a header ``(index, length, kind)``, then ``value`` itself when it is
+    bytes (``kind`` 1: the large text of a block is not copied into a pickle) or the pickle of
+    ``(ok, value)`` (``kind`` 0)."""
+    raw = ok and type(value) is bytes
+    data = value if raw else pickle.dumps((ok, value), protocol=pickle.HIGHEST_PROTOCOL)
+    os.write(fd, _HEADER.pack(index, len(data), int(raw)))
+    view = memoryview(data)
     while view:
         view = view[os.write(fd, view) :]
+
+
+def _receive(fd: int) -> tuple[int, bool, object]:
+    """A result sent by :func:`_send`: ``(index, ok, value)``; RuntimeError at the end of the
+    pipe (the worker died)."""
+    head = _read_exact(fd, _HEADER.size)
+    if len(head) < _HEADER.size:
+        raise RuntimeError("a worker process of the cost map ended unexpectedly")
+    index, length, raw = _HEADER.unpack(head)
+    data = _read_exact(fd, length)
+    if len(data) < length:
+        raise RuntimeError("a worker process of the cost map ended unexpectedly")
+    return (index, True, data) if raw else (index, *pickle.loads(data))
+
+
+def _wide_pipe() -> tuple[int, int]:
+    """A pipe with a buffer of :data:`PIPE_BYTES` where the system allows (fewer calls for a
+    large result)."""
+    r, w = os.pipe()
+    try:
+        import fcntl
+
+        fcntl.fcntl(w, fcntl.F_SETPIPE_SZ, PIPE_BYTES)
+    except (ImportError, AttributeError, OSError):
+        pass
+    return r, w
 
 
 def _picklable(exc: BaseException) -> BaseException:
@@ -170,11 +229,11 @@ def _worker(fn, items, tasks: int, results: int) -> None:
             return
         (i,) = _INDEX.unpack(data)
         try:
-            message = (i, True, fn(items[i]))
+            ok, value = True, fn(items[i])
         except BaseException as exc:
-            message = (i, False, _picklable(exc))
-        _send(results, message)
-        if not message[1]:
+            ok, value = False, _picklable(exc)
+        _send(results, i, ok, value)
+        if not ok:
             return
 
 
@@ -202,7 +261,7 @@ class _ForkPool:
         """Fork one worker process (it closes the pipe ends of the others, so each sees the
         end of its task pipe when this process closes it or dies)."""
         task_r, task_w = os.pipe()
-        result_r, result_w = os.pipe()
+        result_r, result_w = _wide_pipe()
         pid = os.fork()
         if pid == 0:  # the worker
             try:
@@ -219,7 +278,10 @@ class _ForkPool:
     def _give(self, task_w: int, result_r: int) -> None:
         """Send the next item's index to a worker (if one is left)."""
         if self.next < len(self.items):
-            os.write(task_w, _INDEX.pack(self.next))
+            try:
+                os.write(task_w, _INDEX.pack(self.next))
+            except BrokenPipeError:  # the worker died: the end of its results pipe says so
+                pass
             self.next += 1
             self.queued[result_r] += 1
 
@@ -231,10 +293,7 @@ class _ForkPool:
             while i not in done:
                 busy = [r for r, n in self.queued.items() if n]
                 for r in select.select(busy, [], [])[0]:
-                    head = _read_exact(r, _LENGTH.size)
-                    if len(head) < _LENGTH.size:
-                        raise RuntimeError("a cost-map worker process ended unexpectedly")
-                    j, ok, value = pickle.loads(_read_exact(r, _LENGTH.unpack(head)[0]))
+                    j, ok, value = _receive(r)
                     if not ok:
                         raise value
                     done[j] = value
