@@ -32,6 +32,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -126,7 +127,8 @@ TRRT_GOAL_S = 0.060
 #: Goal of the cost map's speed-up on two threads.
 THREADS_GOAL = 1.5
 
-#: Builds a job's cost map in a fresh process; prints its wall time and a hash of the layers.
+#: Builds a job's cost map in a fresh process; prints its wall time, CPU time (its worker
+#: processes included) and a hash of the layers.
 _COSTMAP = r"""
 import hashlib, json, sys, time
 from rmp.job import load_job
@@ -139,30 +141,70 @@ wall, cpu = time.perf_counter() - t, time.process_time() - c
 h = hashlib.sha256()
 for a in (cm.cost_mm, cm.dx_mm, cm.valid, *cm.layers.values()):
     h.update(a.tobytes())
+import resource
+u = resource.getrusage(resource.RUSAGE_CHILDREN)  # the worker processes of the map
+cpu += u.ru_utime + u.ru_stime
 print(json.dumps({"wall": wall, "cpu": cpu, "states": cm.n_k * cm.n_alpha, "hash": h.hexdigest()}))
 """
 
 
+def _tree_pss_kb(pid: int, itself: bool = True) -> int:
+    """Proportional set size (kB) of a process (``itself``) and its descendants (0 where /proc
+    lacks it): memory shared between them (the cost map's worker processes) counts once."""
+    total = 0
+    try:
+        if itself:
+            for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+                if line.startswith("Pss:"):
+                    total += int(line.split()[1])
+                    break
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return total
+    return total + sum(_tree_pss_kb(int(c)) for c in children)
+
+
+#: Runs a command in a fresh helper (``ru_maxrss`` of the children is the largest of any child
+#: so far): prints its exit code, output, CPU time and max RSS (of its largest process).
+_HELPER = (
+    "import resource, subprocess, sys, json; p = subprocess.run(sys.argv[1:], "
+    "capture_output=True, text=True); u = resource.getrusage(resource.RUSAGE_CHILDREN); "
+    "print(json.dumps({'rc': p.returncode, 'out': p.stdout, 'err': p.stderr, "
+    "'rss': u.ru_maxrss, 'cpu': u.ru_utime + u.ru_stime}))"
+)
+
+
+def run_measured(cmd: list[str]) -> dict:
+    """Run ``cmd``: exit code, output, wall s, CPU s (its worker processes included), the max
+    RSS of its largest process and the peak memory of the run: the largest total PSS of its
+    process tree, sampled every 10 ms (Linux; elsewhere the max RSS), MB."""
+    t = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-c", _HELPER, *cmd], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    out: list[str] = []
+    reader = threading.Thread(target=lambda: out.extend(proc.communicate()), daemon=True)
+    peak = 0
+    reader.start()
+    while reader.is_alive():
+        peak = max(peak, _tree_pss_kb(proc.pid, itself=False))
+        reader.join(0.01)
+    wall = time.perf_counter() - t
+    res = json.loads(out[0])
+    rss_mb = res["rss"] / 1024.0
+    return {**res, "wall": wall, "max_rss_mb": rss_mb, "peak_mb": peak / 1024.0 or rss_mb}
+
+
 def plan_generated(n_edges: int, tmp: Path) -> dict:
     """``rmp plan --no-plots`` of a generated ``n_edges`` pocket in a fresh process: wall s,
-    peak memory MB, states and the summary's cost-map and T-RRT seconds."""
+    peak memory MB (:func:`run_measured`), states and the summary's cost-map and T-RRT
+    seconds."""
     from _jobgen import write_polygon_job
 
     job = write_polygon_job(tmp / f"poly{n_edges}", f"poly{n_edges}", n_edges, 300.0)
     cmd = [sys.executable, "-c", "from rmp.cli import main; main()", "plan", str(job),
            "--out", str(tmp / f"out{n_edges}"), "--json", "--quiet", "--no-plots"]  # fmt: skip
-    # ru_maxrss of the children is the largest of any child so far: measure in a fresh helper
-    helper = (
-        "import resource, subprocess, sys, json; p = subprocess.run(sys.argv[1:], "
-        "capture_output=True, text=True); print(json.dumps({'rc': p.returncode, 'out': p.stdout,"
-        " 'err': p.stderr, 'rss': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, 'cpu': "
-        "resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime + "
-        "resource.getrusage(resource.RUSAGE_CHILDREN).ru_stime}))"
-    )
-    t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-c", helper, *cmd], capture_output=True, text=True)
-    wall = time.perf_counter() - t
-    res = json.loads(proc.stdout)
+    res = run_measured(cmd)
+    wall = res["wall"]
     if res["rc"] != 0:
         raise SystemExit(f"{n_edges}-edge job: rmp plan exited {res['rc']}: {res['err'].strip()}")
     s = json.loads(res["out"])
@@ -170,7 +212,8 @@ def plan_generated(n_edges: int, tmp: Path) -> dict:
         "edges": n_edges,
         "wall": wall,
         "cpu": res["cpu"],
-        "peak_mb": res["rss"] / 1024.0,
+        "peak_mb": res["peak_mb"],
+        "max_rss_mb": res["max_rss_mb"],
         "states": s["costmap"]["states"],
         "shape": (s["costmap"]["n_k"], s["costmap"]["n_alpha"]),
         "costmap_s": s["costmap"]["seconds"],
@@ -190,7 +233,8 @@ def big_job(n_edges: int) -> dict:
     print(f"  CPU time (all threads)  {r['cpu']:8.2f} s")
     print(f"  cost map                {r['costmap_s']:8.2f} s")
     print(f"  T-RRT                   {r['trrt_s']:8.2f} s   gap {r['gap']:.2%}")
-    print(f"  peak memory (max RSS)   {r['peak_mb']:8.0f} MB (goal <= {BIG_JOB_GOAL_MB:g} MB)")
+    print(f"  peak memory (all procs) {r['peak_mb']:8.0f} MB (goal <= {BIG_JOB_GOAL_MB:g} MB; "
+          f"PSS of the run and its workers; max RSS {r['max_rss_mb']:.0f} MB)")  # fmt: skip
     return r
 
 
@@ -228,12 +272,13 @@ def costmap_threads(n_edges: int, repeats: int = 3) -> dict:
                 hashes.add(r["hash"])
     t1, t2 = statistics.median(times[1]), statistics.median(times[2])
     out = {"states": r["states"], "t1": t1, "t2": t2, "speedup": t1 / t2, "same": len(hashes) == 1}
-    print(f"cost map of a {n_edges}-edge job ({out['states']} states): 1 thread {t1:.2f} s, "
-          f"2 threads {t2:.2f} s, speed-up {out['speedup']:.2f}x (goal >= {THREADS_GOAL}x), "
+    print(f"cost map of a {n_edges}-edge job ({out['states']} states): RMP_THREADS=1 {t1:.2f} s, "
+          f"2 (two worker processes) {t2:.2f} s, speed-up {out['speedup']:.2f}x "
+          f"(goal >= {THREADS_GOAL}x), "
           f"{'the same bytes' if out['same'] else 'DIFFERENT maps'}")  # fmt: skip
     c1, c2 = statistics.median(cpu[1]), statistics.median(cpu[2])
-    print(f"  CPU time 1 thread {c1:.2f} s ({out['states'] / c1:,.0f} states per CPU second), "
-          f"2 threads {c2:.2f} s (a wall time above CPU time / 2 is waiting: the lock or a busy "
+    print(f"  CPU time 1 {c1:.2f} s ({out['states'] / c1:,.0f} states per CPU second), "
+          f"2 {c2:.2f} s with the workers' (a wall time above CPU time / 2 is waiting: a busy "
           "machine)")  # fmt: skip
     return out
 
