@@ -4,7 +4,8 @@ Builds 401 × 361 = 144 761 TCP poses (a straight 1 m edge on a table 600 mm abo
 mounting face, cutter pointing down, times tool rotations of -180°..180° about the tool axis,
 off-axis milling spindle), evaluates them several times and prints the median states/s of the
 whole chain and of each stage on its own (wall time), and the chain's states per CPU second of
-this process (one core: the chain itself runs on one thread; goal ≥ 2 500 000).
+this process (one core: the chain itself runs on one thread), as the cost map runs it (q, δx
+and |δx|; goal ≥ 2 500 000) and keeping every state's joint torques and deflections.
 
 Run: ``python benchmarks/bench_resource.py [--repeat N] [--status S]``.
 """
@@ -69,16 +70,18 @@ def _median_time(fn, repeat: int) -> float:
 CHAIN_GOAL_STATES_PER_S = 2_500_000
 
 
-def chain_rate(repeat: int = 7, status: int = 2) -> float:
-    """States per CPU second of the fused chain (median over ``repeat`` runs, after a warm-up)."""
+def chain_rate(repeat: int = 7, status: int = 2, loads: bool = False) -> float:
+    """States per CPU second of the fused chain (median over ``repeat`` runs, after a warm-up):
+    as the cost map runs it (``loads=False``: q, δx and |δx|), or keeping the joint torques and
+    deflections of every state too (``loads=True``)."""
     robot, ee = load_robot(ROBOT), load_end_effector(TOOL)
     poses, force = edge_poses()
     gravity = np.array(GRAVITY_FLOOR_MM_S2)
-    evaluate_tcp_poses(robot, ee, poses, force, gravity, status)  # warm-up
+    evaluate_tcp_poses(robot, ee, poses, force, gravity, status, loads)  # warm-up
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
-        evaluate_tcp_poses(robot, ee, poses, force, gravity, status)
+        evaluate_tcp_poses(robot, ee, poses, force, gravity, status, loads)
         times.append(time.process_time() - t0)
     return poses.shape[0] / statistics.median(times)
 
@@ -116,8 +119,11 @@ def main() -> None:
         t = _median_time(fn, args.repeat)
         print(f"{name:28s} {t:10.4f} {n / t:14,.0f}")
     print(f"{'full chain (fused)':28s} {t_chain:10.4f} {n / t_chain:14,.0f}")
+    with_loads = chain_rate(args.repeat, args.status, loads=True)
     rate = chain_rate(args.repeat, args.status)
-    print(f"full chain, one core: {rate:,.0f} states per CPU second "
+    print(f"full chain keeping the torques and deflections, one core: {with_loads:,.0f} "
+          "states per CPU second")  # fmt: skip
+    print(f"full chain as the cost map runs it, one core: {rate:,.0f} states per CPU second "
           f"(goal >= {CHAIN_GOAL_STATES_PER_S:,})")  # fmt: skip
 
 

@@ -47,10 +47,10 @@ class TcpEvaluation:
         Reachable with that Status.
     within_limits : ndarray of bool, shape (N,)
         Reachable and inside the joint limits.
-    tau_Nmm : ndarray, shape (N, 6)
-        Joint torques, N·mm (Eq. 5).
-    dq : ndarray, shape (N, 6)
-        Joint deflections, rad (Eq. 8).
+    tau_Nmm : ndarray, shape (N, 6), or None
+        Joint torques, N·mm (Eq. 5) (None when not asked for).
+    dq : ndarray, shape (N, 6), or None
+        Joint deflections, rad (Eq. 8) (None when not asked for).
     dx_mm : ndarray, shape (N, 3)
         TCP deviation in the robot base frame, mm (Eq. 9).
     cost_mm : ndarray, shape (N,)
@@ -60,8 +60,8 @@ class TcpEvaluation:
     q: np.ndarray
     ok: np.ndarray
     within_limits: np.ndarray
-    tau_Nmm: np.ndarray
-    dq: np.ndarray
+    tau_Nmm: np.ndarray | None
+    dq: np.ndarray | None
     dx_mm: np.ndarray
     cost_mm: np.ndarray
 
@@ -103,9 +103,10 @@ def tcp_deviation(robot: Robot, ee: EndEffector | None, q, dq) -> np.ndarray:
     return out.reshape(batch + (3,))
 
 
-def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, status):
+def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, status, loads):
     """The kernel of the state-cost chain for :func:`evaluate_in_chunks`: on the chunk ``sl``
-    of n states it returns q, ok, τ (6, n), δq (6, n) rad, δx (Vec3, mm) and |δx| (n,)."""
+    of n states it returns q, ok, τ (6, n), δq (6, n) rad, δx (Vec3, mm) and |δx| (n,)
+    (without τ and δq unless ``loads``)."""
     arm = tc.arm
 
     def kernel(sl):
@@ -120,7 +121,7 @@ def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, s
         dq *= np.pi / 180.0
         deflected = add_angles(trig, kernel_deltas(arm, dq))
         dx = point_displacement(arm, trig, deflected, tc.tcp_in_k7)
-        return q, ok, tau, dq, dx, norm(dx)
+        return (q, ok, tau, dq, dx, norm(dx)) if loads else (q, ok, dx, norm(dx))
 
     return kernel
 
@@ -132,6 +133,7 @@ def evaluate_tcp_poses(
     force_base_N,
     gravity_mm_s2,
     status,
+    loads: bool = True,
 ) -> TcpEvaluation:
     """The state-cost chain of section 5.2 for many TCP poses and one KUKA Status.
 
@@ -147,6 +149,9 @@ def evaluate_tcp_poses(
         Gravity in the robot base frame, mm/s².
     status : int or array-like of int, shape (N,)
         KUKA Status of the configurations to use.
+    loads : bool
+        Keep the joint torques and deflections (``tau_Nmm``, ``dq``; None otherwise: the cost
+        map needs only q, δx and |δx|, the same bits either way).
 
     Returns
     -------
@@ -167,13 +172,17 @@ def evaluate_tcp_poses(
     gravity = const_vec3(robot.arm.c0.T @ (g * N_PER_KG_FROM_MM_S2))
     if force.ndim == 1:
         force = const_vec3(robot.arm.c0.T @ force)
-    kernel = _chain_kernel(tc, compliance_columns(robot.compliance), poses, force, gravity, status)
-    q_out, ok_out, tau_out, dq_out, dx_out, cost = evaluate_in_chunks(
-        n, kernel, (6, None, 6, 6, 3, None), (float, bool, float, float, float, float)
-    )
+    eq6 = compliance_columns(robot.compliance)
+    kernel = _chain_kernel(tc, eq6, poses, force, gravity, status, loads)
+    widths, dtypes = (6, None, 6, 6, 3, None), (float, bool, float, float, float, float)
+    if not loads:
+        widths, dtypes = widths[:2] + widths[4:], dtypes[:2] + dtypes[4:]
+    outs = evaluate_in_chunks(n, kernel, widths, dtypes)
+    q_out, ok_out, dx_out, cost = outs[:2] + outs[-2:]
+    tau_out, dq_out = outs[2:4] if loads else (None, None)
     bad = ~ok_out
     if bad.any():
-        for arr in (q_out, tau_out, dq_out, dx_out, cost):
+        for arr in outs[:1] + outs[2:]:
             arr[bad] = np.nan
     inside = within_limits(robot, q_out)
     shape = batch
@@ -181,8 +190,8 @@ def evaluate_tcp_poses(
         q=q_out.reshape(shape + (6,)),
         ok=ok_out.reshape(shape),
         within_limits=inside.reshape(shape),
-        tau_Nmm=tau_out.reshape(shape + (6,)),
-        dq=dq_out.reshape(shape + (6,)),
+        tau_Nmm=None if tau_out is None else tau_out.reshape(shape + (6,)),
+        dq=None if dq_out is None else dq_out.reshape(shape + (6,)),
         dx_mm=dx_out.reshape(shape + (3,)),
         cost_mm=cost.reshape(shape),
     )

@@ -158,7 +158,7 @@ def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad
     """
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
-    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status)  # NaN where not ok
+    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status, loads=False)  # NaN where not ok
     ok = ev.ok
     cost, dx = ev.cost_mm, ev.dx_mm
     if cell.controller_gravity:
