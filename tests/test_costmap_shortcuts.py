@@ -95,9 +95,9 @@ def test_the_pair_layer_type_holds_every_pair():
     assert pair_dtype(many) == np.int32 and pair_dtype(None) == np.int16
 
 
-def test_collision_rows_judged_on_two_threads_are_the_same(monkeypatch):
-    """The blocks judge their own rows on the pool's threads (the exact tests one at a time):
-    the pair layer equals the one judged on one thread."""
+def test_collision_rows_judged_in_two_workers_are_the_same(monkeypatch):
+    """The blocks judge their own rows in the worker processes (into the shared pair layer):
+    the pair layer equals the one judged in one process."""
     from rmp.rmpspace import parallel
 
     job = load_job(JOBS / "clamped_plate" / "job.aml")

@@ -54,8 +54,9 @@ def test_costmap_csv_is_python_formatting_byte_for_byte():
     assert costmap_csv_text(cm) == _costmap_reference(cm)
 
 
-def test_costmap_csv_on_threads_is_the_same_bytes(tmp_path, monkeypatch):
-    """A map above the parallel threshold is written in blocks on two threads: same bytes."""
+def test_costmap_csv_in_worker_processes_is_the_same_bytes(tmp_path, monkeypatch):
+    """A map above the parallel threshold is formatted in blocks by two worker processes:
+    the same bytes."""
     from rmp.rmpspace import parallel
 
     cm = _map(3 * CSV_BLOCK_ROWS + 5, 361, seed=1)

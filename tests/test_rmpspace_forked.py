@@ -102,14 +102,34 @@ def _children(pid: int) -> list[int]:
     return [int(p) for p in text.split()]
 
 
-@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_while_the_workers_compute_ends_them_and_the_run(tmp_path, signum):
-    """A run stopped while its map is computed in worker processes ends them (none is left
-    running) and exits as any stopped run: 128 + signum, one line, no output folder."""
+def _start_alone(*args, env):
+    """``rmp plan ARGS`` in a session of its own (its process group gets the signals a
+    terminal's Ctrl-C sends), with the ending signals at their default."""
+    import subprocess
     import sys
 
-    from _faults import start
+    def default_signals():
+        for signum in (signal.SIGINT, signal.SIGHUP, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_DFL)
+
+    cmd = [sys.executable, "-c", "from rmp.cli import main; main()", "plan", *map(str, args)]
+    pipe = subprocess.PIPE
+    return subprocess.Popen(cmd, stdout=pipe, stderr=pipe, text=True, env=env,
+                            start_new_session=True, preexec_fn=default_signals)  # fmt: skip
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
+@pytest.mark.parametrize(
+    ("signum", "group"),
+    [(signal.SIGINT, True), (signal.SIGINT, False), (signal.SIGTERM, False)],
+    ids=["Ctrl-C", "SIGINT", "SIGTERM"],
+)
+def test_a_signal_while_the_workers_compute_ends_them_and_the_run(tmp_path, signum, group):
+    """A run stopped while its map is computed in worker processes (the signal sent to the
+    run, or to its whole process group as Ctrl-C does) ends them (none is left running) and
+    exits as any stopped run: 128 + signum, one line, no output folder."""
+    import sys
+
     from conftest import REPO
 
     sys.path.insert(0, str(REPO / "benchmarks"))
@@ -117,14 +137,16 @@ def test_a_signal_while_the_workers_compute_ends_them_and_the_run(tmp_path, sign
 
     job = write_polygon_job(tmp_path / "poly", "poly", 40, 300.0)  # 1.4 M states
     env = {**os.environ, parallel.THREADS_ENV: "2"}
-    proc = start(job, "--out", tmp_path / "out", "--no-plots", "--planner", "grid", env=env)
+    args = (job, "--out", tmp_path / "out", "--no-plots", "--planner", "grid")
+    proc = _start_alone(*args, env=env)
     end = time.monotonic() + 120
     workers: list[int] = []
     while len(workers) < 2 and time.monotonic() < end and proc.poll() is None:
         workers = _children(proc.pid)
         time.sleep(0.005)
     assert len(workers) >= 2, "the map was not computed in worker processes"
-    os.kill(proc.pid, signum)
+    time.sleep(0.05)
+    (os.killpg if group else os.kill)(proc.pid, signum)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signum, stderr
     assert stderr.splitlines()[-1] == f"error: interrupted by {signal.Signals(signum).name}"

@@ -13,7 +13,7 @@ import numpy as np
 
 from rmp.output.fixed import SLOT, Fixed, compact, csv_lines, slots
 from rmp.resource import abc_from_matrix
-from rmp.rmpspace.parallel import map_threads
+from rmp.rmpspace.parallel import map_blocks
 
 COSTMAP_COLUMNS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "dy_mm", "dz_mm")
 
@@ -82,8 +82,8 @@ def _costmap_blocks(costmap):
     def block(r0: int) -> bytes:
         return _costmap_block(k, a_slots, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
 
-    # blocks on several threads for a large map (numpy releases the interpreter lock), in order
-    with closing(map_threads(block, range(0, n_k, CSV_BLOCK_ROWS), n_k * n_a)) as blocks:
+    # a large map's blocks in worker processes (rmp.rmpspace.parallel.map_blocks), in order
+    with closing(map_blocks(block, range(0, n_k, CSV_BLOCK_ROWS), n_k * n_a)) as blocks:
         yield from blocks
 
 

@@ -123,8 +123,18 @@ def tune_allocator() -> None:
         libc = ctypes.CDLL(None)
         libc.mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)
         libc.mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES)
+        _allocator["trim"] = libc.malloc_trim
     except (OSError, AttributeError):  # not glibc
         pass
+
+
+def _release_free_memory() -> None:
+    """Give the free memory the allocator keeps back to the system (after
+    :func:`tune_allocator`), so that forked workers do not copy those pages when they reuse
+    them: the run's memory then holds each worker's own arrays only."""
+    trim = _allocator.get("trim")
+    if trim is not None:
+        trim(0)
 
 
 def block_workers(n_items: int, n_states: int) -> int:
@@ -220,9 +230,8 @@ def _picklable(exc: BaseException) -> BaseException:
 def _worker(fn, items, tasks: int, results: int) -> None:
     """The body of a worker process: run the items whose indices arrive on ``tasks``, send
     ``(index, ok, value)`` on ``results``; ends at the end of ``tasks`` or after an error."""
-    for signum in ending_signals():  # the parent ends the run (and its workers)
-        if signal.getsignal(signum) is not signal.SIG_IGN:
-            signal.signal(signum, signal.SIG_DFL)
+    for signum in ending_signals():  # the parent ends the run and its workers (Ctrl-C reaches
+        signal.signal(signum, signal.SIG_IGN)  # all of them: the parent must see it first)
     while True:
         data = _read_exact(tasks, _INDEX.size)
         if len(data) < _INDEX.size:
@@ -247,6 +256,7 @@ class _ForkPool:
         for stream in (sys.stdout, sys.stderr):  # a worker must not write them out again
             if stream is not None:
                 stream.flush()
+        _release_free_memory()
         try:
             for _ in range(n):
                 self._start(fn, items)
