@@ -32,7 +32,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -174,30 +173,38 @@ _HELPER = (
 )
 
 
-def run_measured(cmd: list[str]) -> dict:
-    """Run ``cmd``: exit code, output, wall s, CPU s (its worker processes included), the max
-    RSS of its largest process and the peak memory of the run: the largest total PSS of its
-    process tree, sampled every 10 ms (Linux; elsewhere the max RSS), MB."""
+#: Interval (s) between the samples of the memory run (reading a process's PSS walks its page
+#: tables and slows it down: the timed run is a separate one, not sampled).
+PSS_SAMPLE_S = 0.05
+
+
+def run_measured(cmd: list[str], memory: bool = True) -> dict:
+    """Run ``cmd``: exit code, output, wall s, CPU s (its worker processes included) and the
+    max RSS of its largest process; with ``memory`` run it a second time for the peak memory
+    of the run: the largest total PSS of its process tree, sampled every
+    :data:`PSS_SAMPLE_S` (Linux; elsewhere the max RSS), MB."""
     t = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-c", _HELPER, *cmd], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
-    out: list[str] = []
-    reader = threading.Thread(target=lambda: out.extend(proc.communicate()), daemon=True)
-    peak = 0
-    reader.start()
-    while reader.is_alive():
-        peak = max(peak, _tree_pss_kb(proc.pid, itself=False))
-        reader.join(0.01)
+    proc = subprocess.run([sys.executable, "-c", _HELPER, *cmd], capture_output=True, text=True)
     wall = time.perf_counter() - t
-    res = json.loads(out[0])
+    res = json.loads(proc.stdout)
     rss_mb = res["rss"] / 1024.0
-    return {**res, "wall": wall, "max_rss_mb": rss_mb, "peak_mb": peak / 1024.0 or rss_mb}
+    out = {**res, "wall": wall, "max_rss_mb": rss_mb, "peak_mb": rss_mb}
+    if memory and res["rc"] == 0:
+        sampled = subprocess.Popen([sys.executable, "-c", _HELPER, *cmd], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)  # fmt: skip
+        peak = 0
+        while sampled.poll() is None:
+            peak = max(peak, _tree_pss_kb(sampled.pid, itself=False))
+            time.sleep(PSS_SAMPLE_S)
+        sampled.communicate()
+        out["peak_mb"] = peak / 1024.0 or rss_mb
+    return out
 
 
 def plan_generated(n_edges: int, tmp: Path) -> dict:
     """``rmp plan --no-plots`` of a generated ``n_edges`` pocket in a fresh process: wall s,
-    peak memory MB (:func:`run_measured`), states and the summary's cost-map and T-RRT
-    seconds."""
+    peak memory MB (:func:`run_measured`, a second run), states and the summary's cost-map and
+    T-RRT seconds."""
     from _jobgen import write_polygon_job
 
     job = write_polygon_job(tmp / f"poly{n_edges}", f"poly{n_edges}", n_edges, 300.0)
