@@ -84,6 +84,16 @@ def test_closing_early_ends_the_workers():
     assert np.count_nonzero(pids) <= 2 * (parallel.QUEUED + 1)  # the others never ran
 
 
+def test_without_fork_the_blocks_run_on_threads(monkeypatch):
+    import threading
+
+    monkeypatch.setattr(parallel, "_forks", lambda: False)
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    out = list(parallel.map_blocks(lambda i: (i, threading.current_thread().name), range(9), 0, 2))
+    assert [i for i, _ in out] == list(range(9))
+    assert all(name.startswith("rmp-map") for _, name in out)
+
+
 def test_small_maps_stay_in_this_process(monkeypatch):
     monkeypatch.setenv(parallel.THREADS_ENV, "2")
     assert parallel.block_workers(10, parallel.PARALLEL_MIN_STATES - 1) == 1

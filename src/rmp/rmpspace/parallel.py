@@ -138,17 +138,26 @@ def _release_free_memory() -> None:
 
 
 def block_workers(n_items: int, n_states: int) -> int:
-    """Worker processes :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states``
-    states: :func:`worker_threads` of them on a map of at least :data:`PARALLEL_MIN_STATES`
-    states where ``fork`` exists, else 1 (the blocks run in this process)."""
-    if n_states < PARALLEL_MIN_STATES or not hasattr(os, "fork"):
+    """Workers :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states`` states:
+    :func:`worker_threads` of them (an InputError for a bad ``RMP_THREADS``, whatever the map)
+    on a map of at least :data:`PARALLEL_MIN_STATES` states, else 1 (the blocks run in this
+    process, one after the other)."""
+    threads = worker_threads()
+    if n_states < PARALLEL_MIN_STATES:
         return 1
-    return max(1, min(worker_threads(), n_items))
+    return max(1, min(threads, n_items))
+
+
+def _forks() -> bool:
+    """Worker processes are forked on Linux; elsewhere (no ``fork``, or a ``fork`` that system
+    libraries do not support after threads started) the blocks run on threads."""
+    return sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
 def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None = None):
     """``fn(item)`` for every item, in order: in ``workers`` forked processes (default
-    :func:`block_workers`), else one after the other in this process.
+    :func:`block_workers`; on threads where processes are not forked, :func:`_forks`), else
+    one after the other in this process.
 
     A worker process has its own interpreter lock, so the short array operations of the
     state-cost chain (cache-sized chunks, where threads mostly wait for the lock) run on every
@@ -161,6 +170,9 @@ def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None
     workers = block_workers(len(items), n_states) if workers is None else workers
     if workers < 2:
         yield from map(fn, items)
+        return
+    if not _forks():
+        yield from map_threads(fn, items, PARALLEL_MIN_STATES)
         return
     pool = _ForkPool(fn, items, min(workers, len(items)))
     try:
