@@ -162,9 +162,10 @@ def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None
     A worker process has its own interpreter lock, so the short array operations of the
     state-cost chain (cache-sized chunks, where threads mostly wait for the lock) run on every
     core. ``fn`` must write only into arrays of :func:`shared_empty` (``shared=True``) and
-    return a small picklable value; each block is computed exactly as in this process, so the
-    results are the same bytes. An exception of ``fn`` is raised here. Close the iterator
-    when stopping early: the workers are then ended at once.
+    return a picklable value (bytes, a block's text, go back as they are); each block is
+    computed exactly as in this process, so the results are the same bytes. An exception of
+    ``fn`` is raised here. Close the iterator when stopping early: the workers are then ended
+    at once.
     """
     items = list(items)
     workers = block_workers(len(items), n_states) if workers is None else workers
