@@ -97,8 +97,8 @@ def main() -> None:
     print(f"{'command':24s} {'wall s':>8s} {'CPU s':>8s} {'max RSS MiB':>12s} {'plot proc':>10s}")
     for name, (wall, cpu, rss, child) in res.items():
         print(f"{name:24s} {wall:8.3f} {cpu:8.3f} {rss:12.0f} {child:10.0%}")
-    print("plot proc: the share of runs that drew in a plotting process (rmp starts one only")
-    print("when the 1-minute load average leaves a core idle besides the run's own)")
+    print("plot proc: the share of runs that drew in a plotting process (all of them unless")
+    print("RMP_THREADS=1 or fork is missing)")
 
 
 if __name__ == "__main__":

@@ -20,9 +20,8 @@ pytestmark = pytest.mark.skipif(
 
 
 @pytest.fixture(autouse=True)
-def _idle_machine(monkeypatch):
-    """The tests need the worker whatever the machine's load, and two threads."""
-    monkeypatch.setattr(plot_worker, "idle_cores", lambda cores: float(cores))
+def _two_threads(monkeypatch):
+    """The tests need the worker: two threads allowed."""
     monkeypatch.setenv(THREADS_ENV, "2")
 
 

@@ -4,6 +4,7 @@ behind."""
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 
 import numpy as np
@@ -19,12 +20,6 @@ pytestmark = pytest.mark.skipif(
 )
 
 
-@pytest.fixture(autouse=True)
-def _idle_machine(monkeypatch):
-    """The tests need the worker whatever the machine's load."""
-    monkeypatch.setattr(plot_worker, "idle_cores", lambda cores: float(cores))
-
-
 def _plan(cli, out, threads: str):
     os.environ[THREADS_ENV] = threads
     try:
@@ -38,14 +33,18 @@ def _pixels(path) -> np.ndarray:
         return np.asarray(im.convert("RGBA"))
 
 
+class _Daemon:
+    daemon = True
+
+
 def test_worker_is_used_only_with_two_threads_and_plots(monkeypatch):
     monkeypatch.setenv(THREADS_ENV, "2")
     assert plot_worker.worker_wanted(True)
     assert not plot_worker.worker_wanted(False)
     monkeypatch.setenv(THREADS_ENV, "1")
     assert not plot_worker.worker_wanted(True)
+    monkeypatch.setattr(multiprocessing, "current_process", lambda: _Daemon())  # a batch worker
     monkeypatch.setenv(THREADS_ENV, "2")
-    monkeypatch.setattr(plot_worker, "idle_cores", lambda cores: cores - 1.5)  # a busy machine
     assert not plot_worker.worker_wanted(True)
 
 

@@ -9,11 +9,11 @@ call returns the file's bytes, which the run writes into its atomic output folde
 plotting processes write no file, and the outputs are the same bytes as drawn in the run's
 own process (the same functions on the same data).
 
-Started by :func:`plot_worker` where ``fork`` exists, the run may use two threads
-(:func:`rmp.threads.worker_threads`), is not a batch worker and the machine has a
-core idle besides the run's own (:func:`worker_wanted`): otherwise the plots are drawn in this
-process. A failure of a lane (an exception, or the process dying) is raised by
-:meth:`Ticket.result`, inside the run's atomic output folder, so no output is left behind.
+Started by :func:`started_early` or :func:`plot_worker` where ``fork`` exists, the run may use
+two threads (:func:`rmp.threads.worker_threads`) and is not a batch worker
+(:func:`worker_wanted`): otherwise the plots are drawn in this process. A failure of a lane (an
+exception, or the process dying) is raised by :meth:`Ticket.result`, inside the run's atomic
+output folder, so no output is left behind.
 """
 
 from __future__ import annotations
@@ -33,8 +33,6 @@ CALLS = {"costmap_png": "plots", "deviation_png": "plots", "scene_glb": "scene"}
 PLOTS = tuple(CALLS)
 #: Lanes of a worker: processes drawing at the same time.
 LANES = 2
-#: Idle cores (:func:`idle_cores`) the machine must have, besides this run, for a worker.
-IDLE_CORES_NEEDED = 1.0
 
 
 def _serve(conns, parent_ends, second_pid) -> None:
@@ -208,19 +206,13 @@ def _kill(pid: int) -> None:
         pass
 
 
-def idle_cores(cores: int) -> float:
-    """Cores of ``cores`` the machine leaves idle: ``cores`` minus the 1-minute load average
-    (all of them where the load average is unknown)."""
-    try:
-        return cores - os.getloadavg()[0]
-    except (AttributeError, OSError):
-        return float(cores)
-
-
 def worker_wanted(plots: bool) -> bool:
     """True when a run with ``plots`` should draw them in a :class:`PlotWorker`: two threads
-    allowed, ``fork`` available, not a batch worker, and a core idle besides the run's own (on
-    a saturated machine a second process only adds its start-up)."""
+    allowed, ``fork`` available, not a batch worker (whose siblings use the other cores).
+
+    The machine's load is not asked: the plotting process does the imports and the drawing the
+    run would do itself (the same CPU time, plus a fork and the data sent), so on a busy
+    machine it costs little, and wherever a core is free it draws beside the run."""
     if not plots:
         return False
     import multiprocessing
@@ -231,8 +223,7 @@ def worker_wanted(plots: bool) -> bool:
         return False
     if multiprocessing.current_process().daemon:  # a batch worker may not start processes
         return False
-    cores = worker_threads()
-    return cores >= 2 and idle_cores(cores) >= IDLE_CORES_NEEDED
+    return worker_threads() >= 2
 
 
 #: The worker :func:`started_early` started, until a run takes it (:func:`plot_worker`).
