@@ -1,9 +1,8 @@
 """Plots drawn beside the run: a child process imports matplotlib while the cost map and the
 plan are computed, then draws the PNGs and ``scene.glb`` as soon as their data exist.
 
-The child has two lanes: after its imports (and a first drawing that loads the fonts,
-:func:`rmp.output.plots.warm_up`) it forks once, and each of the two processes serves the
-calls sent on its own pipe, so ``costmap.png`` (sent when the plan is made) and
+The child has two lanes: after importing matplotlib it forks once, and each of the two
+processes serves the calls sent on its own pipe, so ``costmap.png`` (sent when the plan is made) and
 ``deviation.png`` (sent with the motion) are drawn at the same time on a 2-core machine. Every
 call returns the file's bytes, which the run writes into its atomic output folder itself: the
 plotting processes write no file, and the outputs are the same bytes as drawn in the run's
@@ -36,7 +35,7 @@ LANES = 2
 
 
 def _serve(conns, parent_ends, second_pid) -> None:
-    """The child: import the plots, warm up, fork the second lane, then each lane runs the
+    """The child: import the plots, fork the second lane, then each lane runs the
     batches of calls received on its pipe and replies with their results. A lane ends when
     the parent says so or its end of the pipe closes (the parent died)."""
     for end in parent_ends:  # else a pipe stays open after the parent's death
@@ -45,7 +44,7 @@ def _serve(conns, parent_ends, second_pid) -> None:
         signal.signal(signum, signal.SIG_DFL)
     from rmp.output import plots
 
-    plots.warm_up()  # matplotlib imported, and its fonts loaded, while the run computes
+    del plots  # matplotlib imported while the run computes
     sys.stdout.flush()
     sys.stderr.flush()
     pid = os.fork()

@@ -182,19 +182,6 @@ def _png(fig) -> bytes:
     return out.getvalue()
 
 
-def warm_up() -> None:
-    """Draw a small figure with text once: the first drawing of a process loads the font and
-    fills the glyph caches (about 0.1 s), which a plotting process does before its data come.
-    Later figures are drawn the same, pixel for pixel."""
-    fig, ax = _figure(figsize=(2, 1.5), dpi=40)
-    ax.plot([0.0, 1.0], [0.0, 1.0], label="δα 0123456789")
-    ax.set_xlabel("k (mm) δx |δx|")
-    ax.legend(fontsize=9)
-    ax.text(0.5, 0.5, "edge 1", fontsize=8, rotation=90.0)
-    _tight_layout(fig)
-    _png(fig)
-
-
 def _collision_states(costmap) -> np.ndarray:
     """States (n_k, n_a) the robot reaches that a collision makes invalid."""
     layers = getattr(costmap, "layers", {}) or {}
