@@ -57,6 +57,16 @@ def test_batch_dp_gives_every_mask_the_result_of_its_own_dp(objective):
     assert found >= 40
 
 
+def _same_as_one_by_one(many: list, one_by_one: list) -> None:
+    """Each batch result ``(columns, value)`` or None is the one computed alone."""
+    assert len(many) == len(one_by_one)
+    for got, want in zip(many, one_by_one, strict=True):
+        assert (want is None) == (got is None)
+        if want is not None:
+            np.testing.assert_array_equal(got[0], want[0])
+            assert got[1] == want[1]
+
+
 def test_tube_refinement_of_many_paths_equals_one_by_one():
     cm = two_edge_map(5)
     problem = prepare(cm, 2.0)
@@ -67,12 +77,7 @@ def test_tube_refinement_of_many_paths_equals_one_by_one():
     for objective in ("work", "mean", "max"):
         args = (objective, EPS, start, goal, None, 10.0)
         many = refine_in_tubes(problem, paths, *args)
-        for cols, got in zip(paths, many, strict=True):
-            want = refine_in_tube(problem, cols, *args)
-            assert (want is None) == (got is None)
-            if want is not None:
-                np.testing.assert_array_equal(got[0], want[0])
-                assert got[1] == want[1]
+        _same_as_one_by_one(many, [refine_in_tube(problem, cols, *args) for cols in paths])
 
 
 def test_median_is_numpys_median():
@@ -101,9 +106,4 @@ def test_snapping_many_targets_equals_one_by_one():
         for objective in ("work", "max"):
             args = (objective, EPS, start, goal, None)
             many = snap_all(problem, targets, *args)
-            for target, got in zip(targets, many, strict=True):
-                want = snap_to_grid(problem, target, *args)
-                assert (want is None) == (got is None)
-                if want is not None:
-                    np.testing.assert_array_equal(got[0], want[0])
-                    assert got[1] == want[1]
+            _same_as_one_by_one(many, [snap_to_grid(problem, t, *args) for t in targets])
