@@ -28,8 +28,7 @@ from bench_gouge import cpu_medians, job_files, planned_motion
 
 import rmp.rmpspace.collision as layer_module
 from rmp.job import load_job
-from rmp.job.scene import collision_scene
-from rmp.motion.collisions import check_motion_collisions, move_samples
+from rmp.motion.collisions import check_motion_collisions, motion_hit_args, move_samples
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
 from rmp.settings import PlanOptions, resolve_settings
 
@@ -78,14 +77,6 @@ def _counts(job, space, grid, status) -> tuple[int, int, int]:
     return judged, tested, int(np.count_nonzero(cm.collision_pair >= 0))
 
 
-def _motion_args(job, motion):
-    kinds = np.asarray(motion.kind).astype(str)
-    commands = np.where(kinds == "approach", "PTP", "LIN")
-    scene = collision_scene(job)
-    ee = job.cell.end_effector
-    return scene, ee.T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
-
-
 def whole_motion(files, repeat: int, oracle: bool) -> None:
     """The table of the whole-motion check."""
     head = f"{'job':<18} {'points':>7} {'samples':>8} {'check s':>8}"
@@ -101,7 +92,7 @@ def whole_motion(files, repeat: int, oracle: bool) -> None:
     for aml in files:
         job = load_job(aml)
         motion = planned_motion(job)
-        args = _motion_args(job, motion)
+        args = motion_hit_args(job, motion)
         samples = len(move_samples(*args)[0])
         fns = {"check": lambda: check_motion_collisions(job, motion)}  # noqa: B023
         if oracle:

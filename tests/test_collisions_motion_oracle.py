@@ -15,9 +15,9 @@ from oracles import collisions as oracle
 from test_collisions import _clamp_at, _with_box
 
 from rmp.job import load_job
-from rmp.job.scene import collision_scene
 from rmp.motion import build_motion
 from rmp.motion import collisions as fast
+from rmp.motion.collisions import motion_hit_args
 from rmp.pipeline import run_planners
 from rmp.resource import forward_kinematics
 from rmp.rmpspace import GridSpec, RmpSpace, build_costmap
@@ -38,14 +38,6 @@ def clamped_motion():
     return job, _planned(job)
 
 
-def _args(job, motion):
-    kinds = np.asarray(motion.kind).astype(str)
-    commands = np.where(kinds == "approach", "PTP", "LIN")
-    scene = collision_scene(job)
-    ee = job.cell.end_effector
-    return scene, ee.T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
-
-
 def _agree(args):
     """Fast and oracle give the same samples and moves and the same first hit; the hit."""
     a, am = oracle.move_samples(*args)
@@ -60,14 +52,14 @@ def _agree(args):
 @pytest.mark.parametrize("name", ["paper_square", "pocket_wall"])
 def test_shipped_motion_is_clear_in_both(name):
     job = load_job(JOBS / name / "job.aml")
-    assert _agree(_args(job, _planned(job))) is None
+    assert _agree(motion_hit_args(job, _planned(job))) is None
 
 
 def test_clamped_plate_clear_and_the_moved_clamp_hit(clamped_motion, tmp_path):
     job, motion = clamped_motion
-    assert _agree(_args(job, motion)) is None
+    assert _agree(motion_hit_args(job, motion)) is None
     moved = load_job(_clamp_at(tmp_path, 50.0, 30.0))
-    hit = _agree(_args(moved, motion))
+    hit = _agree(motion_hit_args(moved, motion))
     assert hit is not None and hit.pair.endswith("vs fixture 'clamp_1'")
 
 
@@ -78,7 +70,7 @@ def test_a_box_above_the_path_is_hit_in_a_lin(clamped_motion):
     mid = len(motion.q) // 2
     top = np.eye(4)
     top[:3, 3] = (job.cell.T_world_base @ motion.T_base_tcp[mid])[:3, 3] + [0.0, 0.0, 150.0]
-    args = list(_args(_with_box(job, "bar", top, [30.0, 30.0, 30.0]), motion))
+    args = list(motion_hit_args(_with_box(job, "bar", top, [30.0, 30.0, 30.0]), motion))
     args[2] = motion.q[0]
     hit = _agree(tuple(args))
     assert hit is not None and 0 < hit.move <= mid and hit.pair.endswith("fixture 'bar'")
@@ -90,14 +82,14 @@ def test_ptp_from_home_through_a_fixture(clamped_motion):
     T_home = cell.T_world_base @ forward_kinematics(cell.robot, cell.home_rad)
     top = np.eye(4)
     top[:3, 3] = T_home[:3, 3] + [0.0, 0.0, 60.0]
-    hit = _agree(_args(_with_box(job, "crane hook", top, [120.0, 120.0, 120.0]), motion))
+    hit = _agree(motion_hit_args(_with_box(job, "crane hook", top, [120.0, 120.0, 120.0]), motion))
     assert hit is not None and hit.move == 0 and hit.pair.endswith("fixture 'crane hook'")
 
 
 def test_lin_with_unreachable_waypoints_is_sampled_in_joint_space(clamped_motion):
     """A LIN between two far targets whose straight line leaves the workspace."""
     job, motion = clamped_motion
-    args = list(_args(job, motion))
+    args = list(motion_hit_args(job, motion))
     T = np.array(args[4][:3], float)
     T[1, :3, 3] += [0.0, 0.0, 5000.0]  # a target 5 m up: the line to it is out of reach
     q = np.array(args[3][:3], float)
@@ -110,6 +102,6 @@ def test_lin_with_unreachable_waypoints_is_sampled_in_joint_space(clamped_motion
 
 def test_a_motion_without_lin(clamped_motion):
     job, motion = clamped_motion
-    args = list(_args(job, motion))
+    args = list(motion_hit_args(job, motion))
     args[5] = np.full(len(args[3]), "PTP")
     _agree(tuple(args))

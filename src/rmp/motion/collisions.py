@@ -176,16 +176,22 @@ def _where(motion, hit: MoveHit) -> str:
     return where
 
 
-def check_motion_collisions(job: Job, motion, clearance_mm: float | None = None) -> None:
-    """Raise InfeasibleTaskError naming the colliding pair, the move and where, when any move
-    of ``motion`` (a :class:`~rmp.motion.build.Motion`) from home and back collides."""
-    scene = collision_scene(job, clearance_mm)
+def motion_hit_args(job: Job, motion, clearance_mm: float | None = None) -> tuple:
+    """The arguments of :func:`first_move_hit` for ``motion`` (a
+    :class:`~rmp.motion.build.Motion`) of ``job``: its collision scene, the flange-to-TCP
+    frame, home, the joint values and TCP frames, and the commands (PTP to the approach point,
+    LIN after it)."""
     kinds = np.asarray(motion.kind).astype(str)
     commands = np.where(kinds == "approach", "PTP", "LIN")
     T_flange_tcp = job.cell.end_effector.T_flange_tcp
-    hit = first_move_hit(
-        scene, T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
-    )
+    scene = collision_scene(job, clearance_mm)
+    return scene, T_flange_tcp, job.cell.home_rad, motion.q, motion.T_base_tcp, commands
+
+
+def check_motion_collisions(job: Job, motion, clearance_mm: float | None = None) -> None:
+    """Raise InfeasibleTaskError naming the colliding pair, the move and where, when any move
+    of ``motion`` (a :class:`~rmp.motion.build.Motion`) from home and back collides."""
+    hit = first_move_hit(*motion_hit_args(job, motion, clearance_mm))
     if hit is not None:
         raise InfeasibleTaskError(
             f"collision: {hit.pair} {_where(motion, hit)}; the cost map avoids collisions only "
