@@ -1,7 +1,8 @@
 """The gouge check as it was first written: the surface near the motion found with trimesh's
 triangle R-tree, and the tool tested against it chunk by chunk, :data:`CHUNK_POSES` poses at a
 time (:mod:`rmp.motion.gouge` prunes the chunks first). Test oracle of the pruning: the
-per-pose test (``_penetration``) and the buried-tool test are the check's own, shared."""
+judgement of one chunk (``_chunk_gouge``), the buried-tool test and the samples' hashed lookup
+are the check's own, shared."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 import trimesh
 
+from rmp.motion import gouge as check
 from rmp.motion.gouge import (
-    CHUNK_POSES,
     COARSE_STEPS,
     MAX_SAMPLES,
     Gouge,
@@ -21,7 +22,7 @@ from rmp.motion.gouge import (
     ToolSolid,
     _boxes,
     _buried,
-    _penetration,
+    _chunk_gouge,
 )
 from rmp.motion.triangles import barycentric_grid
 from rmp.tolerances import GOUGE_SAMPLE_MM, GOUGE_TOL_MM
@@ -65,16 +66,14 @@ def _near_triangles(mesh, lo, hi, step_mm: float):
     return np.asarray(v, float)[f], step_mm
 
 
-class SurfaceSamples:
-    """The workpiece surface near the boxes ``lo, hi (B, 3)`` of a swept tool: the small
-    triangles ``(F, 3, 3)`` of :func:`_near_triangles` (edges ≤ ``COARSE_STEPS`` × ``step_mm``)
-    sampled on a barycentric grid every ``step_mm``, hashed by their centroid's cell so that
-    :meth:`points_in` finds the samples in a box.
-    """
+class SurfaceSamples(check.SurfaceSamples):
+    """The check's surface samples (:class:`rmp.motion.gouge.SurfaceSamples`: the same hashed
+    lookup, :meth:`points_in`), built as first written: the cells of the boxes found box by
+    box, and every sample point computed at once."""
 
     def __init__(self, small: np.ndarray, step_mm: float, lo, hi):
         self.step_mm, self.coarse_mm = step_mm, COARSE_STEPS * step_mm
-        self.points, self.order = np.zeros((0, 1, 3)), None
+        self.small, self._points, self.order = np.zeros((0, 3, 3)), np.zeros((0, 1, 3)), None
         if small.shape[0] == 0:
             return
         self.origin = small.reshape(-1, 3).min(axis=0)
@@ -82,41 +81,10 @@ class SurfaceSamples:
         keys = self._key(np.floor((small.mean(axis=1) - self.origin) / self.cell))
         boxes = zip(lo, hi, strict=True)
         used = np.isin(keys, np.concatenate([self._cells(a, b) for a, b in boxes]))
-        small, keys = small[used], keys[used]
-        self.points = barycentric_grid(small, COARSE_STEPS)  # edges ≤ COARSE_STEPS spacings
+        self.small, keys = small[used], keys[used]
+        self._points = barycentric_grid(self.small, COARSE_STEPS)  # edges ≤ COARSE_STEPS steps
         self.order = np.argsort(keys, kind="stable")
         self.keys = keys[self.order]
-
-    @property
-    def cell(self) -> float:
-        return 2.0 * self.coarse_mm
-
-    def _key(self, cells: np.ndarray) -> np.ndarray:
-        nx, ny, _ = self.shape.astype(np.int64)
-        c = cells.astype(np.int64)
-        return (c[..., 2] * ny + c[..., 1]) * nx + c[..., 0]
-
-    def _cells(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """Keys of the cells holding the centroids of triangles that may overlap a box."""
-        a = np.clip(np.floor((lo - self.coarse_mm - self.origin) / self.cell), 0, self.shape - 1)
-        b = np.clip(np.floor((hi + self.coarse_mm - self.origin) / self.cell), 0, self.shape - 1)
-        axes = [np.arange(a[i], b[i] + 1) for i in range(3)]
-        return self._key(np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3))
-
-    def points_in(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """The sample points in the box ``lo, hi (3,)``: (n, 3)."""
-        if self.order is None:
-            return np.zeros((0, 3))
-        keys = self._cells(lo, hi)
-        left = np.searchsorted(self.keys, keys, "left")
-        right = np.searchsorted(self.keys, keys, "right")
-        tri = [self.order[i:j] for i, j in zip(left, right, strict=True) if j > i]
-        if not tri:
-            return np.zeros((0, 3))
-        P = self.points[np.concatenate(tri)].reshape(-1, 3)
-        x, y, z = P.T
-        keep = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
-        return P[keep & (z >= lo[2]) & (z <= hi[2])]
 
 
 def find_gouge(
@@ -145,17 +113,8 @@ def find_gouge(
     if _buried(mesh, sw, solid):
         top = sw.tip[0] - solid.length_mm * sw.axis[0]
         return Gouge(int(sw.seg[0]), float(sw.t[0]), "shank", np.nan, top)
-    for b in range(lo.shape[0]):
-        P = surface.points_in(lo[b], hi[b])
-        if P.size == 0:
-            continue
-        j = np.arange(b * CHUNK_POSES, min((b + 1) * CHUNK_POSES, sw.tip.shape[0]))
-        pose, n, depth, h, h_ref = _penetration(sw, j, P, solid, strip, tol_mm)
-        if pose.size:
-            at = pose == pose.min()
-            w = int(np.argmax(np.where(at, depth, -np.inf)))
-            short = sw.cutting[pose[w]] and solid.flute_mm < h_ref[w] <= a_p + tol_mm
-            part = "shank" if h[w] > solid.flute_mm or short else "cutter"
-            at = int(pose[w])
-            return Gouge(int(sw.seg[at]), float(sw.t[at]), part, float(depth[w]), P[n[w]])
+    for b in range(lo.shape[0]):  # every chunk in order, none left out
+        g = _chunk_gouge(sw, b, (lo[b], hi[b]), surface, solid, strip, a_p, tol_mm)
+        if g is not None:
+            return g
     return None
