@@ -123,7 +123,7 @@ class PlotWorker:
         self._outbox = [queue.Queue() for _ in range(LANES)]
         self._submitted = [0] * LANES
         self._replies: list[list] = [[] for _ in range(LANES)]
-        self._failed: str | None = None
+        self._failed = False  # a lane ended or raised: close() ends the child at once
 
     def submit(self, calls: list[tuple[str, tuple, dict]], lane: int = 0) -> Ticket:
         """Send ``calls``, each ``(name in PLOTS, args, kwargs)``, to ``lane`` (in the order
@@ -157,14 +157,14 @@ class PlotWorker:
             try:
                 replies.append(self._conns[lane].recv())
             except (EOFError, OSError):
-                self._failed = "ended"
+                self._failed = True
                 self._proc.join(1.0)
                 code = self._proc.exitcode if lane == 0 else None  # lane 1: not our child
                 known = "" if code is None else f" (exit code {code})"
                 raise RuntimeError(f"the plotting process ended unexpectedly{known}") from None
         reply = replies[index]
         if reply[0] != "ok":
-            self._failed = "error"
+            self._failed = True
             _, message, detail = reply
             if detail:
                 sys.stderr.write(detail)
