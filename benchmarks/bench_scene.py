@@ -30,19 +30,19 @@ def scene_parts_of(job: str, out: Path):
     from rmp.output import scene
 
     got = []
-    real = scene.write_scene_glb
+    real = scene.scene_glb
 
-    def capture(path, parts):
+    def capture(parts):
         got.append(parts)
-        return real(path, parts)
+        return real(parts)
 
-    scene.write_scene_glb = capture
+    scene.scene_glb = capture
     try:
         with contextlib.redirect_stderr(io.StringIO()):  # the run's warnings
             code = main(["plan", str(REPO / "jobs" / job / "job.aml"), "--planner", "grid", "-q",
                          "-o", str(out)])  # fmt: skip
     finally:
-        scene.write_scene_glb = real
+        scene.scene_glb = real
     if code != 0:
         raise SystemExit(f"rmp plan {job} failed ({code})")
     return got[0]
