@@ -59,6 +59,7 @@ from rmp.pipeline_passes import (
 )
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
+from rmp.rmpspace.parallel import IDLE_MIN_STATES, PARALLEL_MIN_STATES
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 
 #: The files every run writes besides the KRL program (for removing outputs of earlier runs).
@@ -122,7 +123,8 @@ def plan_job(
     reporting = (progress or (lambda name: NoProgress()))(job.name)
     with naming(job.path), plot_worker(settings.plots) as plotter, reporting as reporter:
         drawing = Drawing(job, settings, plotter)
-        runs = run_passes(job, settings, reporter, on_planned=drawing.plans_made)
+        alone = IDLE_MIN_STATES if plotter is None else PARALLEL_MIN_STATES  # cores to itself?
+        runs = run_passes(job, settings, reporter, drawing.plans_made, parallel_from=alone)
         reporter.stage("writing program and files")
         motion = join_motions([r.motion for r in runs])
         check_motion_collisions(job, motion, settings.collision_clearance_mm)  # all passes
@@ -136,11 +138,15 @@ def plan_job(
     return summary, Path(out_dir)
 
 
-def run_passes(job: Job, settings: Settings, reporter, on_planned=None) -> list[PassRun]:
+def run_passes(
+    job: Job, settings: Settings, reporter, on_planned=None, parallel_from=PARALLEL_MIN_STATES
+) -> list[PassRun]:
     """Cost map, plans and motion of every depth pass in order (one pass for most jobs).
 
     An entry or exit the job cannot have (``entry_refusals``) is refused before any map.
-    ``on_planned(costmap, plans)`` is called once pass 1 is planned."""
+    ``on_planned(costmap, plans)`` is called once pass 1 is planned. ``parallel_from``: the
+    fewest states of a map computed in worker processes (``build_costmap``); while pass 1's
+    map is, this process chooses the planner (for T-RRT, OMPL's import)."""
     refusals = entry_refusals(job)
     if refusals:
         raise InputError(refusals[0], job.process.path or job.path)
@@ -164,6 +170,8 @@ def run_passes(job: Job, settings: Settings, reporter, on_planned=None) -> list[
             on_progress=reporter.costmap,
             grid_source=settings.grid_source,
             status=settings.status,
+            parallel_from=parallel_from,
+            meanwhile=lambda: settings.planner_choice,
         )
         costmap_seconds = time.perf_counter() - t0
         plans = run_planners(job_i, costmap, settings, reporter)
@@ -364,7 +372,9 @@ def write_outputs(
     are then pass 1's. ``drawing`` draws the plots and scene.glb (by default here, when the
     settings ask for plots)."""
     run = motion if compensated is None else compensated.motion
-    made_by = settings if plans.fallback is None else replace(settings, planner=Planner.grid)
+    made_by = settings
+    if plans.fallback is not None:
+        made_by = replace(settings, planner_request=Planner.grid.value)
     program = program_from_motion(
         job, run, made_by, plans.planned.seed, __version__, compensated=compensated is not None
     )

@@ -98,16 +98,16 @@ class Settings:
     """Everything a planning run of one job uses, resolved (see the module docstring).
 
     ``grid_source`` names the command-line options that set the grid steps (for error
-    messages; None when they came from the job or the defaults). ``planner`` is the planner that
-    runs; ``planner_choice`` says what was asked for and why it differs (no OMPL).
+    messages; None when they came from the job or the defaults). ``planner_request`` is what
+    was asked for (``auto``, ``trrt``, ``grid`` or ``none``); :attr:`planner` is the planner
+    that runs and :attr:`planner_choice` says why it differs (no OMPL).
     ``compensate``: write pre-deflected targets (``--compensate`` or the job's ``Compensate``).
     ``collision_clearance_mm``: the job's ``CollisionClearance``, else the cell's.
     ``smooth_angle_deg``, ``chord_tol_mm``: the job's ``SmoothAngle`` and ``ChordTolerance``
     (the product model was built with them when the job loaded).
     """
 
-    planner: Planner
-    planner_choice: PlannerChoice
+    planner_request: str
     objective: Objective
     seed: int
     time_limit_s: float
@@ -128,6 +128,18 @@ class Settings:
     smooth_angle_deg: float | None = None
     chord_tol_mm: float | None = None
 
+    @property
+    def planner_choice(self) -> PlannerChoice:
+        """What runs for :attr:`planner_request` (:func:`~rmp.planner_choice.choose_planner`).
+        For ``auto`` and ``trrt`` its first use in a process imports OMPL (~0.1 s), which the
+        pipeline does while the cost map's workers compute."""
+        return choose_planner(self.planner_request)
+
+    @property
+    def planner(self) -> Planner:
+        """The planner that runs."""
+        return Planner(self.planner_choice.planner)
+
 
 def _pick(option: float | None, job_value, default: float) -> float:
     if option is not None:
@@ -138,12 +150,11 @@ def _pick(option: float | None, job_value, default: float) -> float:
 def resolve_settings(job: Job, options: PlanOptions) -> Settings:
     """Merge ``options`` (command line), ``job.settings`` (PlanningSettings) and the defaults."""
     js = job.settings
-    choice = choose_planner(options.planner)
+    PlannerRequest(options.planner)  # ValueError for a name that is no planner
     given = [n for n, v in (("--dk", options.dk), ("--dalpha-step", options.dalpha_step_deg))
              if v is not None]  # fmt: skip
     return Settings(
-        planner=Planner(choice.planner),
-        planner_choice=choice,
+        planner_request=options.planner,
         objective=Objective(options.objective),
         seed=int(options.seed),
         time_limit_s=float(options.time_limit_s),

@@ -89,13 +89,10 @@ def plan(
     from rmp.output.plot_worker import started_early
 
     with started_early(len(jobs) == 1 and not no_plots):  # it imports while this run does
-        from rmp.planner_choice import choose_planner
+        if planner is PlannerRequest.trrt or len(jobs) > 1:  # one job: told when it planned
+            from rmp.commands.report import print_planner_notice
 
-        notice = choose_planner(planner.value).notice()  # trrt without OMPL: InputError, exit 2
-        if notice is not None:
-            from rmp.console import print_warning
-
-            print_warning(notice)
+            print_planner_notice(planner.value)  # trrt without OMPL: InputError, exit 2
         interactive = sys.stderr.isatty() and not quiet
         options = PlanOptions(
             planner=planner.value,

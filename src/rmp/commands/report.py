@@ -11,6 +11,7 @@ from rmp.console import Progress, batch_table, job_table, print_error, print_war
 from rmp.errors import EXIT_BAD_INPUT, RmpError
 from rmp.filenames import same_folder_key
 from rmp.job import read_job_element
+from rmp.planner_choice import AUTO
 from rmp.settings import PlanOptions
 
 if TYPE_CHECKING:  # pragma: no cover - types only
@@ -71,12 +72,31 @@ def run_jobs(
     return worst_exit_code(o.exit_code for o in outcomes)
 
 
+def print_planner_notice(requested: str) -> None:
+    """The warning that ``auto`` plans with the grid optimum for want of OMPL (none when T-RRT
+    is available); an InputError for ``trrt`` without OMPL. The first call imports OMPL."""
+    from rmp.planner_choice import choose_planner
+
+    notice = choose_planner(requested).notice()
+    if notice is not None:
+        print_warning(notice)
+
+
 def _run_single(job: Path, out, options: PlanOptions, json_out: bool, quiet: bool, err) -> int:
-    """One job in this process; an RmpError reaches ``rmp.cli.main`` (one line, its exit code)."""
+    """One job in this process; an RmpError reaches ``rmp.cli.main`` (one line, its exit code).
+    The planner notice of ``auto`` comes once the run has chosen the planner (it imports OMPL
+    while the cost map is computed)."""
     from rmp.pipeline import plan_job
 
     bars = (lambda name: Progress(True, name)) if options.progress else None
-    summary, _ = plan_job(job, out, options, progress=bars)
+    try:
+        summary, _ = plan_job(job, out, options, progress=bars)
+    except RmpError:
+        if options.planner == AUTO:
+            print_planner_notice(AUTO)
+        raise
+    if options.planner == AUTO:
+        print_planner_notice(AUTO)
     for warning in summary.get("warnings", []):
         print_warning(warning)
     if json_out:

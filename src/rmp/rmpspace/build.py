@@ -284,6 +284,8 @@ def _evaluate_grid(
     ori_deg_s: float,
     on_progress: Callable[[int, int], None] | None = None,
     on_block: Callable[..., None] | None = None,
+    workers: int = 1,
+    meanwhile: Callable[[], object] | None = None,
 ) -> _MapLayers:
     """Eq. 7-11 on the grid ``k (n_k,)`` × ``dalpha (n_a,)``, a block of rows at a time, and the
     speed of the same-column steps between rows (a step across two blocks from the last row of
@@ -293,12 +295,14 @@ def _evaluate_grid(
     same result. ``on_block(r0, r1, T, q, in_limits)`` sees the TCP frames (r1 - r0, n_a, 4, 4)
     and joint values (r1 - r0, n_a, 6) of every block, in the block's worker (blocks in
     different workers call it concurrently: it must only write the rows r0..r1 it is given,
-    into arrays of :func:`~rmp.rmpspace.parallel.shared_empty`)."""
+    into arrays of :func:`~rmp.rmpspace.parallel.shared_empty`). ``workers``: the processes
+    (:func:`~rmp.rmpspace.parallel.block_workers`); ``meanwhile()`` runs here while they
+    compute."""
     n_k, n_a = len(k), len(dalpha)
     if n_k * n_a >= PARALLEL_MIN_STATES:
         tune_allocator()
     blocks = row_blocks(n_k, n_a)
-    shared = block_workers(len(blocks), n_k * n_a) > 1
+    shared = workers > 1
     out = _MapLayers(
         shared_empty((n_k, n_a), float, shared),
         shared_empty((n_k, n_a, 3), float, shared),
@@ -314,7 +318,7 @@ def _evaluate_grid(
             job, space, k, dalpha, status, margin, ori_deg_s, out, on_block, *rows
         )
 
-    with closing(map_blocks(block, blocks, n_k * n_a)) as results:
+    with closing(map_blocks(block, blocks, n_k * n_a, workers, meanwhile)) as results:
         _gather_blocks(job, out, blocks, results, ori_deg_s, n_k, on_progress)
     return out
 
@@ -412,6 +416,8 @@ def build_costmap(
     on_progress: Callable[[int, int], None] | None = None,
     grid_source: str | None = None,
     status: int | None = None,
+    parallel_from: int = PARALLEL_MIN_STATES,
+    meanwhile: Callable[[], object] | None = None,
 ) -> CostMap:
     """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
 
@@ -429,6 +435,14 @@ def build_costmap(
         Where the grid steps came from, named in grid errors (default: the job file).
     status : int, optional
         The KUKA Status to plan in (the job's setting); chosen from the map when None.
+    parallel_from : int, optional
+        Fewest states for which the map's rows run in worker processes
+        (:data:`~rmp.rmpspace.parallel.PARALLEL_MIN_STATES`;
+        :data:`~rmp.rmpspace.parallel.IDLE_MIN_STATES` when nothing else of the run uses the
+        cores meanwhile). The map is the same bytes either way.
+    meanwhile : callable, optional
+        Called once in this process while the worker processes compute the map (at once when
+        there are none): other work of the run, such as an import, then costs no wall time.
 
     Returns
     -------
@@ -442,12 +456,14 @@ def build_costmap(
     status = choose_status(job, space, k, dalpha, grid, named=status)
     margin = np.deg2rad(grid.wrist_margin_deg)
     scene = collision_scene(job, grid.clearance_mm) if grid.collisions else None
-    shared = block_workers(len(row_blocks(len(k), len(dalpha))), len(k) * len(dalpha)) > 1
+    n_states = len(k) * len(dalpha)
+    workers = block_workers(len(row_blocks(len(k), len(dalpha))), n_states, parallel_from)
     T_flange_tcp = job.cell.end_effector.T_flange_tcp
-    rows = GridCollisions(scene, (len(k), len(dalpha)), T_flange_tcp, shared)
+    rows = GridCollisions(scene, (len(k), len(dalpha)), T_flange_tcp, workers > 1)
     layers = _evaluate_grid(
-        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows
-    )
+        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows,
+        workers, meanwhile,
+    )  # fmt: skip
 
     edge = np.asarray(space.product.edge_of(k), int)
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])

@@ -6,9 +6,10 @@ operations are too short for threads (numpy releases the interpreter lock inside
 threads then mostly wait for it). :func:`map_threads` runs blocks on threads, for work made of
 long array operations (and where ``fork`` does not exist). Both are used only on maps of at
 least :data:`PARALLEL_MIN_STATES` states (below that, starting them costs about what they
-save), with as many workers as :func:`worker_threads` allows. Results come back in the order of
-the blocks, each block computed exactly as in one process, so the map is the same bytes either
-way.
+save while other work of the run shares the cores), or of :data:`IDLE_MIN_STATES` when the map
+has the cores to itself, with as many workers as :func:`worker_threads` allows. Results come
+back in the order of the blocks, each block computed exactly as in one process, so the map is
+the same bytes either way.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from rmp.threads import DEFAULT_MAX_THREADS, THREADS_ENV, worker_threads
 
 __all__ = [
     "DEFAULT_MAX_THREADS",
+    "IDLE_MIN_STATES",
     "PARALLEL_MIN_STATES",
     "THREADS_ENV",
     "block_workers",
@@ -44,6 +46,9 @@ __all__ = [
 
 #: Fewest map states for which the blocks run on several threads.
 PARALLEL_MIN_STATES = 1_000_000
+#: Fewest map states for which the blocks run in worker processes when nothing else of the run
+#: uses the other cores meanwhile (no plotting process): forking two workers costs ~10 ms.
+IDLE_MIN_STATES = 100_000
 #: Items a worker process of :func:`map_blocks` is given ahead of the one it computes.
 QUEUED = 2
 #: Buffer of the pipes that bring results back, bytes.
@@ -125,13 +130,14 @@ def _release_free_memory() -> None:
         trim(0)
 
 
-def block_workers(n_items: int, n_states: int) -> int:
+def block_workers(n_items: int, n_states: int, min_states: int = PARALLEL_MIN_STATES) -> int:
     """Workers :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states`` states:
     :func:`worker_threads` of them (an InputError for a bad ``RMP_THREADS``, whatever the map)
-    on a map of at least :data:`PARALLEL_MIN_STATES` states, else 1 (the blocks run in this
+    on a map of at least ``min_states`` states (:data:`PARALLEL_MIN_STATES`, or
+    :data:`IDLE_MIN_STATES` for a map with the cores to itself), else 1 (the blocks run in this
     process, one after the other)."""
     threads = worker_threads()
-    if n_states < PARALLEL_MIN_STATES:
+    if n_states < min_states:
         return 1
     return max(1, min(threads, n_items))
 
@@ -142,10 +148,18 @@ def _forks() -> bool:
     return sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
-def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None = None):
+def map_blocks(
+    fn: Callable,
+    items: Iterable,
+    n_states: int,
+    workers: int | None = None,
+    meanwhile: Callable[[], object] | None = None,
+):
     """``fn(item)`` for every item, in order: in ``workers`` forked processes (default
     :func:`block_workers`; on threads where processes are not forked, :func:`_forks`), else
-    one after the other in this process.
+    one after the other in this process. ``meanwhile()`` (if given) is called once in this
+    process while the workers compute (before the first item when there are none): work of
+    the run that does not depend on the results, such as an import, costs no wall time then.
 
     A worker process has its own interpreter lock, so the short array operations of the
     state-cost chain (cache-sized chunks, where threads mostly wait for the lock) run on every
@@ -157,14 +171,18 @@ def map_blocks(fn: Callable, items: Iterable, n_states: int, workers: int | None
     """
     items = list(items)
     workers = block_workers(len(items), n_states) if workers is None else workers
-    if workers < 2:
-        yield from map(fn, items)
-        return
-    if not _forks():
-        yield from map_threads(fn, items, PARALLEL_MIN_STATES)
+    if workers < 2 or not _forks():
+        if meanwhile is not None:
+            meanwhile()
+        if workers < 2:
+            yield from map(fn, items)
+        else:
+            yield from map_threads(fn, items, PARALLEL_MIN_STATES)
         return
     pool = _ForkPool(fn, items, min(workers, len(items)))
     try:
+        if meanwhile is not None:
+            meanwhile()
         yield from pool.results()
     finally:
         pool.close()
