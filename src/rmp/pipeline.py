@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from contextlib import AbstractContextManager
+from contextlib import AbstractContextManager, ExitStack
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -43,8 +43,9 @@ from rmp.output import (
     write_path_csv,
     write_summary,
 )
+from rmp.output.beside import FileBeside, can_fork
 from rmp.output.plot_worker import plot_worker
-from rmp.output.tables import path_csv_text
+from rmp.output.tables import costmap_csv_to, path_csv_text
 from rmp.pipeline_drawing import Drawing
 from rmp.pipeline_passes import (
     PASS_COSTMAP,
@@ -59,7 +60,7 @@ from rmp.pipeline_passes import (
 )
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
-from rmp.rmpspace.parallel import IDLE_MIN_STATES, PARALLEL_MIN_STATES
+from rmp.rmpspace.parallel import IDLE_MIN_STATES, PARALLEL_MIN_STATES, worker_threads
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 
 #: The files every run writes besides the KRL program (for removing outputs of earlier runs).
@@ -121,10 +122,19 @@ def plan_job(
     if out_dir is None:
         out_dir = (out_parent if out_parent is not None else Path("build")) / job.name
     reporting = (progress or (lambda name: NoProgress()))(job.name)
-    with naming(job.path), plot_worker(settings.plots) as plotter, reporting as reporter:
+    with (
+        naming(job.path),
+        plot_worker(settings.plots) as plotter,
+        reporting as reporter,
+        ExitStack() as beside,
+    ):
         drawing = Drawing(job, settings, plotter)
-        alone = IDLE_MIN_STATES if plotter is None else PARALLEL_MIN_STATES  # cores to itself?
-        runs = run_passes(job, settings, reporter, drawing.plans_made, parallel_from=alone)
+        idle = plotter is None and worker_threads() > 1  # cores to spare for this run alone?
+        runs = run_passes(
+            job, settings, reporter, drawing.plans_made,
+            parallel_from=IDLE_MIN_STATES if idle else PARALLEL_MIN_STATES,
+            beside=beside if idle and can_fork() else None,
+        )  # fmt: skip
         reporter.stage("writing program and files")
         motion = join_motions([r.motion for r in runs])
         check_motion_collisions(job, motion, settings.collision_clearance_mm)  # all passes
@@ -134,19 +144,27 @@ def plan_job(
             job, Path(out_dir), settings, first.costmap, first.costmap_seconds, first.plans,
             motion, compensated=compensated, space=first.space,
             passes=runs if job.process.entry.new_style else None, drawing=drawing,
+            costmap_csv=[r.costmap_csv for r in runs],
         )  # fmt: skip
     return summary, Path(out_dir)
 
 
 def run_passes(
-    job: Job, settings: Settings, reporter, on_planned=None, parallel_from=PARALLEL_MIN_STATES
+    job: Job,
+    settings: Settings,
+    reporter,
+    on_planned=None,
+    parallel_from: int = PARALLEL_MIN_STATES,
+    beside: ExitStack | None = None,
 ) -> list[PassRun]:
     """Cost map, plans and motion of every depth pass in order (one pass for most jobs).
 
     An entry or exit the job cannot have (``entry_refusals``) is refused before any map.
     ``on_planned(costmap, plans)`` is called once pass 1 is planned. ``parallel_from``: the
     fewest states of a map computed in worker processes (``build_costmap``); while pass 1's
-    map is, this process chooses the planner (for T-RRT, OMPL's import)."""
+    map is, this process chooses the planner (for T-RRT, OMPL's import). With ``beside``, each
+    pass's ``costmap.csv`` is formatted in a child process while the pass plans
+    (:class:`~rmp.output.beside.FileBeside`, ended with ``beside``)."""
     refusals = entry_refusals(job)
     if refusals:
         raise InputError(refusals[0], job.process.path or job.path)
@@ -174,12 +192,13 @@ def run_passes(
             meanwhile=lambda: settings.planner_choice,
         )
         costmap_seconds = time.perf_counter() - t0
+        csv = None if beside is None else beside.enter_context(costmap_csv_beside(costmap))
         plans = run_planners(job_i, costmap, settings, reporter)
         if i == 0 and on_planned is not None:
             on_planned(costmap, plans)
         motion = build_motion(job_i, space, costmap, plans.planned, settings)
         check_gouges(job_i, motion)
-        runs.append(PassRun(i, job_i, space, costmap, costmap_seconds, plans, motion))
+        runs.append(PassRun(i, job_i, space, costmap, costmap_seconds, plans, motion, csv))
     return runs
 
 
@@ -240,15 +259,33 @@ def _warnings(job: Job, plans: Plans) -> list[str]:
     return out
 
 
-def _write_tables(tmp, costmap, program, loads, compensated, passes=None) -> list[str]:
+def costmap_csv_beside(costmap: CostMap) -> FileBeside:
+    """``costmap.csv`` of ``costmap`` formatted in a child process from now on (one process:
+    the run plans on the other core)."""
+    return FileBeside(lambda fh: costmap_csv_to(fh, costmap, workers=1))
+
+
+def _write_costmap(path: Path, costmap: CostMap, made: FileBeside | None) -> None:
+    if made is None:
+        write_costmap_csv(path, costmap)
+    else:
+        made.copy_to(path)
+
+
+def _write_tables(
+    tmp, costmap, program, loads, compensated, passes=None, costmap_csv=None
+) -> list[str]:
     """``costmap.csv`` (of pass 1), ``path.csv`` and, for a job of several passes, the other
-    passes' cost maps; ``passes`` (new-style jobs) adds the ``pass`` and ``kind`` columns."""
+    passes' cost maps; ``passes`` (new-style jobs) adds the ``pass`` and ``kind`` columns.
+    ``costmap_csv``: the passes' costmap.csv files made beside the run (None: made here)."""
     cut = is_kind(program.kind, CUTTING)
-    write_costmap_csv(tmp / "costmap.csv", costmap)
+    made = list(costmap_csv or [])
+    made += [None] * (1 + len(passes or []) - len(made))
+    _write_costmap(tmp / "costmap.csv", costmap, made[0])
     files = ["costmap.csv"]
     for run in (passes or [])[1:]:
         files.append(PASS_COSTMAP.format(run.index + 1))
-        write_costmap_csv(tmp / files[-1], run.costmap)
+        _write_costmap(tmp / files[-1], run.costmap, made[run.index])
     nominal = program.T_base_tcp if compensated is None else compensated.T_nominal
     columns = dict(
         k=program.k[cut],
@@ -363,6 +400,7 @@ def write_outputs(
     space: RmpSpace | None = None,
     passes: list[PassRun] | None = None,
     drawing: Drawing | None = None,
+    costmap_csv: list[FileBeside | None] | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
     summary. With ``compensated`` the program holds its pre-deflected targets. The program's
@@ -370,7 +408,8 @@ def write_outputs(
     job using the entry and pass parameters) adds the per-pass cost maps, the ``pass``/``kind``
     columns of ``path.csv`` and the summary's ``entry`` and ``passes``; ``costmap``/``plans``
     are then pass 1's. ``drawing`` draws the plots and scene.glb (by default here, when the
-    settings ask for plots)."""
+    settings ask for plots). ``costmap_csv``: the passes' costmap.csv made beside the run
+    (:func:`costmap_csv_beside`; None or a None entry: made here)."""
     run = motion if compensated is None else compensated.motion
     made_by = settings
     if plans.fallback is not None:
@@ -397,7 +436,7 @@ def write_outputs(
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES, *PASS_FILE_PATTERNS]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
-        files += _write_tables(tmp, costmap, program, loads, compensated, passes)
+        files += _write_tables(tmp, costmap, program, loads, compensated, passes, costmap_csv)
         files += drawing.write(tmp)
         files.append("summary.json")
         summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)

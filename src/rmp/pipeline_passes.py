@@ -35,6 +35,7 @@ class PassRun:
     costmap_seconds: float
     plans: object
     motion: Motion
+    costmap_csv: object = None  # rmp.output.beside.FileBeside making its costmap.csv, or None
 
 
 def pass_job(job: Job, i: int) -> Job:

@@ -68,8 +68,9 @@ def _costmap_block(k, a_slots, cost, valid, dx, r0: int, r1: int) -> bytes:
     return compact(rows)
 
 
-def _costmap_blocks(costmap):
-    """The header, then blocks of costmap.csv text (ASCII bytes), k-major (row i, then column j)."""
+def _costmap_blocks(costmap, workers: int | None = None):
+    """The header, then blocks of costmap.csv text (ASCII bytes), k-major (row i, then column j);
+    ``workers``: the processes formatting them (default: ``map_blocks``' choice for the map)."""
     k = np.asarray(costmap.k, float)
     a = np.asarray(costmap.dalpha_deg, float)
     n_k, n_a = k.shape[0], a.shape[0]
@@ -83,7 +84,8 @@ def _costmap_blocks(costmap):
         return _costmap_block(k, a_slots, cost, valid, dx, r0, min(n_k, r0 + CSV_BLOCK_ROWS))
 
     # a large map's blocks in worker processes (rmp.rmpspace.parallel.map_blocks), in order
-    with closing(map_blocks(block, range(0, n_k, CSV_BLOCK_ROWS), n_k * n_a)) as blocks:
+    starts = range(0, n_k, CSV_BLOCK_ROWS)
+    with closing(map_blocks(block, starts, n_k * n_a, workers)) as blocks:
         yield from blocks
 
 
@@ -108,9 +110,15 @@ def write_costmap_csv(path, costmap) -> Path:
     """Write :func:`costmap_csv_text` to ``path`` block by block (bounded memory)."""
     path = Path(path)
     with path.open("wb") as fh:
-        for block in _costmap_blocks(costmap):
-            fh.write(block)
+        costmap_csv_to(fh, costmap)
     return path
+
+
+def costmap_csv_to(fh, costmap, workers: int | None = None) -> None:
+    """Write :func:`costmap_csv_text` into the binary file ``fh`` block by block, formatted by
+    ``workers`` processes (default: as for the map's size)."""
+    for block in _costmap_blocks(costmap, workers):
+        fh.write(block)
 
 
 def path_csv_text(
