@@ -13,6 +13,12 @@ from __future__ import annotations
 import os
 import sys
 
+# One BLAS thread per process, unless the user says otherwise (before numpy is imported): rmp's
+# arrays are stacks of small matrices and its parallel work runs in processes (the cost map's
+# workers, the plotting lanes); OpenBLAS's thread pool took ~70 ms of every process's numpy
+# import and spun on the cores those processes use.
+os.environ["OPENBLAS_NUM_THREADS"] = os.environ.get("OPENBLAS_NUM_THREADS", "1")
+
 import typer
 
 from rmp.console import print_error
