@@ -20,7 +20,10 @@ pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
 
 PAPER_SQUARE = JOBS / "paper_square" / "job.aml"
 #: Every array of a CostMap that planning and the outputs read.
-MAP_ARRAYS = ("k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "edge", "mm_per_k", "corner_cost_mm")
+MAP_ARRAYS = (
+    "k", "dalpha_deg", "cost_mm", "valid", "dx_mm", "edge", "mm_per_k", "junction_rows",
+    "corner_shift_deg", "corner_alpha_deg", "corner_cost_mm", "corner_valid",
+)  # fmt: skip
 
 
 def test_idle_cores_lower_the_threshold_only(monkeypatch):

@@ -441,8 +441,9 @@ def build_costmap(
         :data:`~rmp.rmpspace.parallel.IDLE_MIN_STATES` when nothing else of the run uses the
         cores meanwhile). The map is the same bytes either way.
     meanwhile : callable, optional
-        Called once in this process while the worker processes compute the map (at once when
-        there are none): other work of the run, such as an import, then costs no wall time.
+        Called once in this process while the worker processes compute the map's rows (at
+        once when there are none): other work of the run, such as an import, then costs no
+        wall time. This process then computes the corner turns, which need no row.
 
     Returns
     -------
@@ -460,20 +461,25 @@ def build_costmap(
     workers = block_workers(len(row_blocks(len(k), len(dalpha))), n_states, parallel_from)
     T_flange_tcp = job.cell.end_effector.T_flange_tcp
     rows = GridCollisions(scene, (len(k), len(dalpha)), T_flange_tcp, workers > 1)
-    layers = _evaluate_grid(
-        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows,
-        workers, meanwhile,
-    )  # fmt: skip
-
     edge = np.asarray(space.product.edge_of(k), int)
     junction_rows = np.flatnonzero(edge[:-1] != edge[1:])
+    corners = []
+
+    def beside_the_rows() -> None:  # here, while the workers compute the rows
+        if meanwhile is not None:
+            meanwhile()
+        turns = _corner_turns(job, space, k, edge, junction_rows, grid.dalpha_step_deg, status,
+                              margin)  # fmt: skip
+        pair = corner_collisions(scene, space, T_flange_tcp, k[junction_rows], turns[0], status,
+                                 turns[2])  # fmt: skip
+        corners.extend([*turns, pair])
+
+    layers = _evaluate_grid(
+        job, space, k, dalpha, status, margin, grid.corner_speed_deg_s, on_progress, rows,
+        workers, beside_the_rows,
+    )  # fmt: skip
     speed_ok = _speed_layer(layers.too_fast, junction_rows, layers.reach)
-    corner_alpha, corner_cost, corner_valid, corner_shift = _corner_turns(
-        job, space, k, edge, junction_rows, grid.dalpha_step_deg, status, margin
-    )
-    corner_pair = corner_collisions(
-        scene, space, T_flange_tcp, k[junction_rows], corner_alpha, status, corner_valid
-    )
+    corner_alpha, corner_cost, corner_valid, corner_shift, corner_pair = corners
     collision_ok = rows.pair < 0
     return CostMap(
         k=k,
