@@ -68,9 +68,10 @@ def test_edge_labels_never_overlap(n_edges):
         plt.close(fig)
 
 
-def test_nineteen_edges_are_rotated_or_thinned():
-    for fig in _figures(19):
+def test_thirty_edges_are_rotated_or_thinned():
+    # 30 two-line labels (about 50 px wide) do not fit side by side above an 11-inch figure
+    for fig in _figures(30):
         texts = [t for ax in fig.axes for t in ax.texts if t.get_text().startswith("edge")]
-        assert len(texts) == 19
+        assert len(texts) == 30
         assert all(t.get_rotation() == 90 for t in texts) or not all(t.get_visible() for t in texts)
         plt.close(fig)

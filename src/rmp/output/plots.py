@@ -2,41 +2,135 @@
 deviation along the path (Fig. 14). Matplotlib with the Agg backend, no screen needed.
 
 The figures are made as :class:`matplotlib.figure.Figure` on their own Agg canvas, without
-``pyplot`` (no figure manager, and ``pyplot``'s import is not paid by a run).
+``pyplot`` (no figure manager, and ``pyplot``'s import is not paid by a run). Each figure is
+laid out once, before it is drawn, from the sizes of the texts at its borders (tick labels,
+axis labels, title, edge labels): no tight layout, which measures every artist and lays out the
+ticks a second time. The cost map, its grey invalid states and their hatching are one RGBA
+image at the axes' size in pixels, the edge junctions one line collection per axes, and the
+drawn pixels are stored by :func:`rmp.output.png.png_bytes`.
 """
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize, to_rgba
 from matplotlib.figure import Figure
-from matplotlib.layout_engine import TightLayoutEngine
+from matplotlib.font_manager import FontProperties
+from matplotlib.image import AxesImage
 from matplotlib.patches import Patch
+from matplotlib.transforms import IdentityTransform
 
-#: PNG metadata without software/version/time stamps.
-PNG_METADATA = {"Software": None}
+from rmp.output.png import png_bytes
+
 DPI = 130
-#: zlib level of the PNGs (3: a quarter larger than the default 6, in two thirds of the time).
-PNG_COMPRESS_LEVEL = 3
+#: Space (points) between the figure's border and its texts, and between the two axes of the
+#: deviation plot (tight layout's default pad: 1.08 times the 10 pt font).
+PAD_PT = 10.8
+#: A tick's length plus the gap to its label (points; matplotlib's 3.5 + 3.5).
+TICK_PT = 7.0
+#: Gap between the cost map and its colour bar, and the bar's width (points).
+CBAR_GAP_PT = 13.0
+CBAR_WIDTH_PT = 16.0
+#: The edge labels stand this fraction of the axes' height above them.
+LABEL_RISE = 0.01
+#: Least gap (pixels) between two edge labels on screen.
+LABEL_GAP_PX = 2.0
+#: Grey of the invalid states.
+INVALID_GREY = "#c8c8c8"
+#: Hatching of the invalid states: lines per inch along the k axis, in each direction (``///``
+#: rising lines, ``xx`` rising and falling), and the lines' width in points (matplotlib's).
+HATCH_LINES_PER_INCH = {"///": 9.0, "xx": 6.0}
+HATCH_WIDTH_PT = 1.0
 
 
-def _figure(**subplots) -> tuple[Figure, object]:
-    """A figure on its own Agg canvas and its axes (``Figure.subplots`` arguments)."""
-    figsize, dpi = subplots.pop("figsize"), subplots.pop("dpi", DPI)
-    fig = Figure(figsize=figsize, dpi=dpi)
+def _figure(figsize: tuple[float, float]) -> Figure:
+    """A figure on its own Agg canvas."""
+    fig = Figure(figsize=figsize, dpi=DPI)
     FigureCanvasAgg(fig)
-    return fig, fig.subplots(**subplots)
+    return fig
 
 
-def _tight_layout(fig) -> None:
-    """``fig.tight_layout()`` without leaving a layout engine on the figure: with one,
-    ``savefig`` draws the whole figure once more before the drawing it saves."""
-    TightLayoutEngine(rect=None).execute(fig)  # the arguments of Figure.tight_layout()
+def _png(fig) -> bytes:
+    """``fig`` drawn once, as PNG bytes."""
+    fig.canvas.draw()
+    return png_bytes(np.asarray(fig.canvas.buffer_rgba()), fig.dpi)
+
+
+# --- layout: sizes of the border texts, in pixels ---------------------------------------------
+
+
+def _px(fig, points: float) -> float:
+    """``points`` in pixels of ``fig``."""
+    return points * fig.dpi / 72.0
+
+
+def _tick_labels(axis) -> list[str]:
+    """The major tick labels ``axis`` draws: its locator's ticks inside the view, formatted."""
+    lo, hi = sorted(axis.get_view_interval())
+    slack = 1e-9 * (hi - lo)
+    locs = [x for x in axis.get_majorticklocs() if lo - slack <= x <= hi + slack]
+    return list(axis.get_major_formatter().format_ticks(locs))
+
+
+def _text_box(renderer, strings, size: str) -> tuple[float, float]:
+    """Largest width and height (pixels) of ``strings`` in the font of ``size``; the height is
+    at least that of ``"lp"`` (a line's ascent and descent, as matplotlib lays out a label)."""
+    prop = FontProperties(size=size)
+    wh = [renderer.get_text_width_height_descent(s, prop, ismath=False)[:2]
+          for s in [*strings, "lp"]]  # fmt: skip
+    return max(w for w, _ in wh[:-1]) if len(wh) > 1 else 0.0, max(h for _, h in wh)
+
+
+def _y_ticks_width(fig, ax, renderer) -> float:
+    """Pixels left of ``ax`` taken by its y tick labels, ticks and y label."""
+    width, _ = _text_box(renderer, _tick_labels(ax.yaxis), matplotlib.rcParams["ytick.labelsize"])
+    label = ax.yaxis.label.get_window_extent(renderer).width
+    return width + _px(fig, TICK_PT + matplotlib.rcParams["axes.labelpad"]) + label
+
+
+def _x_ticks_height(fig, ax, renderer) -> tuple[float, float]:
+    """Pixels below ``ax`` taken by its x tick labels, ticks and x label, and the width of its
+    widest x tick label."""
+    width, height = _text_box(renderer, _tick_labels(ax.xaxis),
+                              matplotlib.rcParams["xtick.labelsize"])  # fmt: skip
+    label = ax.xaxis.label.get_window_extent(renderer).height
+    return height + _px(fig, TICK_PT + matplotlib.rcParams["axes.labelpad"]) + label, width
+
+
+def _title_height(fig, renderer) -> float:
+    """Pixels above the axes' texts taken by the figure's title (and the border's pad)."""
+    pad = _px(fig, PAD_PT)
+    title = fig._suptitle
+    if title is None:
+        return pad
+    # matplotlib puts the title's top 2 % of the height below the figure's
+    return 0.02 * fig.bbox.height + title.get_window_extent(renderer).height + pad
+
+
+def _set_box(ax, fig, left: float, bottom: float, width: float, height: float) -> None:
+    """Place ``ax`` at whole pixels (an image at the axes' size is then drawn 1:1)."""
+    w_fig, h_fig = fig.bbox.width, fig.bbox.height
+    x0, y0 = round(left), round(bottom)
+    w, h = max(1, int(width)), max(1, int(height))
+    ax.set_position([x0 / w_fig, y0 / h_fig, w / w_fig, h / h_fig])
+
+
+def _labels_height(labels, renderer) -> float:
+    """Height (pixels) of the visible edge labels."""
+    heights = [t.get_window_extent(renderer).height for t in labels if t.get_visible()]
+    return max(heights, default=0.0)
+
+
+def _axes_height(fig, renderer, bottom: float, labels) -> float:
+    """Height of the top axes (pixels) whose edge labels and the title end at the top border."""
+    free = fig.bbox.height - _title_height(fig, renderer) - _labels_height(labels, renderer)
+    return (free - bottom) / (1.0 + LABEL_RISE)
 
 
 def _junction_k(costmap) -> np.ndarray:
@@ -72,32 +166,58 @@ def _break_at(k, y, breaks) -> tuple[np.ndarray, np.ndarray]:
     return np.insert(k, jump, np.nan), np.insert(y, jump, np.nan)
 
 
-def _overlap(texts, renderer, pad_px: float = 2.0) -> bool:
-    """True when any two of ``texts`` (in drawing order, left to right) touch on screen."""
-    boxes = [t.get_window_extent(renderer) for t in texts if t.get_visible()]
-    return any(a.x1 + pad_px > b.x0 for a, b in zip(boxes, boxes[1:], strict=False))
+def _collision_states(costmap) -> np.ndarray:
+    """States (n_k, n_a) the robot reaches that a collision makes invalid."""
+    layers = getattr(costmap, "layers", {}) or {}
+    if "collision" not in layers:
+        return np.zeros(np.shape(costmap.valid), bool)
+    return np.asarray(layers["reachable"], bool) & ~np.asarray(layers["collision"], bool)
+
+
+# --- edge labels ------------------------------------------------------------------------------
+
+
+def _x_extents(texts, renderer) -> np.ndarray:
+    """Screen x-extents (n, 2) of ``texts``, pixels."""
+    return np.array([t.get_window_extent(renderer).intervalx for t in texts]).reshape(-1, 2)
+
+
+def _touching(x: np.ndarray, keep: np.ndarray, pad_px: float = LABEL_GAP_PX) -> bool:
+    """True when two neighbours among the kept labels (x-extents ``x (n, 2)``, left to right)
+    come closer than ``pad_px``."""
+    kept = x[keep]
+    return bool(np.any(kept[:-1, 1] + pad_px > kept[1:, 0]))
+
+
+def labels_kept(x: np.ndarray, pad_px: float = LABEL_GAP_PX) -> np.ndarray:
+    """Which labels (x-extents ``x (n, 2)``, left to right) to show so that none touch: every
+    n-th for the smallest such n, with the first and the last (bool, shape (n,))."""
+    n = len(x)
+    keep = np.ones(n, bool)
+    for step in range(1, max(n, 1) + 1):
+        keep = np.zeros(n, bool)
+        keep[::step] = True
+        if n > 1:
+            keep[n - 1] = True
+            if step > 1 and (n - 1) % step:
+                keep[(n - 1) // step * step] = False  # the last label needs its room
+        if not _touching(x, keep, pad_px):
+            break
+    return keep
 
 
 def thin_labels(texts, renderer) -> None:
     """Hide labels until none overlap: keep every n-th (smallest such n), the first and last."""
-    n = len(texts)
-    for step in range(1, max(n, 1) + 1):
-        keep = set(range(0, n, step))
-        if n > 1:
-            keep.add(n - 1)
-            if step > 1 and (n - 1) % step:
-                keep.discard((n - 1) // step * step)  # the last label needs its room
-        for m, t in enumerate(texts):
-            t.set_visible(m in keep)
-        if not _overlap(texts, renderer):
-            return
+    for t, shown in zip(texts, labels_kept(_x_extents(texts, renderer)), strict=True):
+        t.set_visible(bool(shown))
 
 
 def _edge_labels(ax, spans, edge_labels) -> list:
     """The edge names above the axes, horizontal when they fit, else rotated, else thinned.
 
     Two lines (``edge m`` over its id) when every label fits; otherwise one line per edge
-    rotated 90°; if those still overlap, :func:`thin_labels`.
+    rotated 90°; if those still overlap, :func:`thin_labels`. The axes' x-extent on screen must
+    be final (the layout places the axes first).
     """
 
     def name(e: int, sep: str) -> str:
@@ -110,7 +230,7 @@ def _edge_labels(ax, spans, edge_labels) -> list:
         return [
             ax.text(
                 0.5 * (k0 + k1),
-                1.01,
+                1.0 + LABEL_RISE,
                 name(e, sep),
                 transform=ax.get_xaxis_transform(),
                 ha="center",
@@ -123,7 +243,7 @@ def _edge_labels(ax, spans, edge_labels) -> list:
 
     renderer = ax.figure.canvas.get_renderer()
     texts = place("\n", 0.0)
-    if not _overlap(texts, renderer):
+    if not _touching(_x_extents(texts, renderer), np.ones(len(texts), bool)):
         return texts
     for t in texts:
         t.remove()
@@ -132,18 +252,18 @@ def _edge_labels(ax, spans, edge_labels) -> list:
     return texts
 
 
-def _refit(fig, labels) -> None:
-    """After the final layout: thin the edge labels again if the axes got narrower."""
-    renderer = fig.canvas.get_renderer()
-    if _overlap(labels, renderer):
-        thin_labels(labels, renderer)
+def _junction_lines(ax, costmap) -> None:
+    """Dashed vertical lines at the edge junctions (one collection)."""
+    kj = _junction_k(costmap)
+    if kj.size:
+        ax.vlines(kj, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="black",
+                  linewidths=1.0, linestyles="--", alpha=0.8, zorder=4)  # fmt: skip
 
 
 def _edge_decorations(ax, costmap, edge_labels, top_labels: bool = True) -> list:
     """Dashed lines at the edge junctions and (``top_labels``) the edge names above the axes;
     returns the label texts."""
-    for kj in _junction_k(costmap):
-        ax.axvline(kj, color="black", lw=1.0, ls="--", alpha=0.8, zorder=4)
+    _junction_lines(ax, costmap)
     if not top_labels:
         return []
     return _edge_labels(ax, _edge_spans(costmap), edge_labels)
@@ -171,23 +291,87 @@ def plot_deviation(path, *args, **kwargs) -> Path:
     return Path(path)
 
 
-def _png(fig) -> bytes:
-    """``fig`` as PNG bytes (then cleared)."""
-    out = io.BytesIO()
-    fig.savefig(
-        out, format="png", metadata=PNG_METADATA,
-        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL},
-    )  # fmt: skip
-    fig.clear()
-    return out.getvalue()
+# --- the cost map as one image ----------------------------------------------------------------
 
 
-def _collision_states(costmap) -> np.ndarray:
-    """States (n_k, n_a) the robot reaches that a collision makes invalid."""
-    layers = getattr(costmap, "layers", {}) or {}
-    if "collision" not in layers:
-        return np.zeros(np.shape(costmap.valid), bool)
-    return np.asarray(layers["reachable"], bool) & ~np.asarray(layers["collision"], bool)
+def _cells_under_pixels(n_cells: int, n_px: int) -> np.ndarray:
+    """Index (n_px,) of the cell under each pixel's centre, ``n_cells`` equal cells across
+    ``n_px`` pixels (nearest-neighbour resampling)."""
+    centres = (np.arange(n_px) + 0.5) * (n_cells / n_px)
+    return np.minimum(centres.astype(np.intp), n_cells - 1)
+
+
+def hatch_line(n: int, lines_per_px: float, width_px: float) -> np.ndarray:
+    """Coverage (n,) uint8, 0-255, of the pixels along a row by anti-aliased lines at 45°,
+    ``lines_per_px`` along the row and ``width_px`` wide: one minus the distance of a pixel's
+    centre from the nearest line beyond half the width (the distance along the lines' normal)."""
+    spacing = 1.0 / lines_per_px
+    u = np.mod(np.arange(n, dtype=np.float32), np.float32(spacing))
+    dist = np.minimum(u, spacing - u) * np.float32(np.sqrt(0.5))
+    return np.round(255.0 * np.clip(0.5 * width_px + 0.5 - dist, 0.0, 1.0)).astype(np.uint8)
+
+
+def hatch_coverage(shape: tuple[int, int], lines_per_px: float, width_px: float,
+                   rising: bool = True) -> np.ndarray:  # fmt: skip
+    """Coverage (rows from the bottom, columns) uint8 of pixels by the lines of
+    :func:`hatch_line`, rising to the right (``rising``) or falling: a pixel's coverage depends
+    on its column minus (plus) its row only, so this is a read-only view of one line."""
+    h, w = shape
+    line = hatch_line(h + w - 1, lines_per_px, width_px)
+    windows = np.lib.stride_tricks.sliding_window_view(line, w)  # [i, x] = line[i + x]
+    return windows[::-1] if rising else windows[:h]  # line[x - y + h - 1] or line[x + y]
+
+
+def _rgba32(rgba) -> np.ndarray:
+    """RGBA uint8 (..., 4) as one uint32 per pixel (..., )."""
+    return np.ascontiguousarray(rgba, np.uint8).view(np.uint32)[..., 0]
+
+
+def map_image(colours, hatched, width_px: int, height_px: int, dpi: float) -> np.ndarray:
+    """The cost map as an RGBA image (height_px, width_px, 4) uint8, rows from the bottom.
+
+    ``colours`` (n_k, n_a, 4) uint8 are the states' colours; ``hatched`` maps a hatch of
+    :data:`HATCH_LINES_PER_INCH` to the states (n_k, n_a) bool it covers, which are invalid
+    (grey): there the pixels are the grey darkened by black hatch lines.
+    """
+    n_k, n_a = colours.shape[:2]
+    rows, cols = _cells_under_pixels(n_a, height_px), _cells_under_pixels(n_k, width_px)
+    cells = _rgba32(colours.transpose(1, 0, 2))  # (n_a, n_k)
+    image = np.take(np.take(cells, rows, axis=0), cols, axis=1)
+    shape, width = image.shape, HATCH_WIDTH_PT * dpi / 72.0
+    grey = np.array(to_rgba(INVALID_GREY)[:3]) * 255.0
+    lut = np.empty((256, 4), np.uint8)  # the grey under a line covering 0 ... 255
+    lut[:, :3] = np.round(grey[None, :] * (1.0 - np.arange(256)[:, None] / 255.0))
+    lut[:, 3] = 255
+    lut = _rgba32(lut)
+    for hatch, states in hatched.items():
+        where = np.take(np.take(np.ascontiguousarray(states.T), rows, axis=0), cols, axis=1)
+        if not where.any():
+            continue
+        per_px = HATCH_LINES_PER_INCH[hatch] / dpi
+        cover = hatch_coverage(shape, per_px, width, rising=True)
+        if hatch == "xx":
+            cover = np.maximum(cover, hatch_coverage(shape, per_px, width, rising=False))
+        np.copyto(image, lut[cover], where=where)
+    return image.view(np.uint8).reshape(*shape, 4)
+
+
+class PixelImage(AxesImage):
+    """An axes image made at the axes' size in pixels (rows from the bottom), drawn 1:1 without
+    resampling; resampled as any image if the axes are drawn at another size."""
+
+    def __init__(self, ax, pixels: np.ndarray, extent, **kwargs) -> None:
+        super().__init__(ax, extent=extent, origin="lower", interpolation="nearest", **kwargs)
+        self.set_data(pixels[::-1])  # an image's rows from the top
+        self._pixels = pixels
+
+    def make_image(self, renderer, magnification=1.0, unsampled=False):
+        box = self.axes.bbox
+        x0, y0 = round(box.x0), round(box.y0)
+        size = (round(box.x1) - x0, round(box.y1) - y0)
+        if magnification == 1.0 and not unsampled and size == self._pixels.shape[1::-1]:
+            return self._pixels, x0, y0, IdentityTransform()
+        return super().make_image(renderer, magnification, unsampled)
 
 
 def costmap_figure(
@@ -198,7 +382,7 @@ def costmap_figure(
     baseline_dalpha_deg=None,
     edge_labels=None,
     title: str | None = None,
-) -> Path:
+) -> Figure:
     """The figure of ``costmap.png``: the state cost over k × δα, planned and baseline paths.
 
     Invalid states (unreachable, joint limits, wrist ...) are grey and hatched (``///``; cross-
@@ -221,25 +405,16 @@ def costmap_figure(
     a = np.asarray(costmap.dalpha_deg, float)
     cost = np.asarray(costmap.cost_mm, float)
     valid = np.asarray(costmap.valid, bool) & np.isfinite(cost)
-    masked = np.ma.masked_where(~valid, cost)
     dk = k[1] - k[0] if k.size > 1 else 1.0
     da = a[1] - a[0] if a.size > 1 else 1.0
     extent = (k[0] - dk / 2, k[-1] + dk / 2, a[0] - da / 2, a[-1] + da / 2)
+    vmin, vmax = (float(cost[valid].min()), float(cost[valid].max())) if valid.any() else (0.0, 1.0)
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad=INVALID_GREY)
+    norm = Normalize(vmin=vmin, vmax=vmax)
 
-    fig, ax = _figure(figsize=(11, 5.8))
-    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="#c8c8c8")
-    vmin, vmax = (float(masked.min()), float(masked.max())) if masked.count() else (0.0, 1.0)
-    img = ax.imshow(
-        masked.T, origin="lower", extent=extent, aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
-        interpolation="nearest", zorder=1,
-    )  # fmt: skip
+    fig = _figure((11, 5.8))
+    ax, cax = fig.add_axes((0.1, 0.1, 0.7, 0.7)), fig.add_axes((0.85, 0.1, 0.03, 0.7))
     collides = _collision_states(costmap)
-    for mask, hatch in ((~valid & ~collides, "///"), (collides, "xx")):
-        if np.any(mask):
-            ax.contourf(
-                k, a, mask.T.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch],
-                zorder=2,
-            )  # fmt: skip
     breaks = _junction_k(costmap)
     handles = []
     outline = [patheffects.withStroke(linewidth=4.0, foreground="black")]
@@ -256,23 +431,46 @@ def costmap_figure(
         path_effects=[patheffects.withStroke(linewidth=4.2, foreground="white")],
     )  # fmt: skip
     handles.append(hp)
-    if np.any(~valid & ~collides):
-        handles.append(Patch(facecolor="#c8c8c8", hatch="///", edgecolor="0.3", label="invalid"))
-    if np.any(collides):
-        handles.append(Patch(facecolor="#c8c8c8", hatch="xx", edgecolor="0.3", label="collision"))
-    labels = _edge_decorations(ax, costmap, edge_labels)
+    hatched = {"///": ~valid & ~collides, "xx": ~valid & collides}
+    if np.any(hatched["///"]):
+        handles.append(Patch(facecolor=INVALID_GREY, hatch="///", edgecolor="0.3", label="invalid"))
+    if np.any(hatched["xx"]):
+        handles.append(
+            Patch(facecolor=INVALID_GREY, hatch="xx", edgecolor="0.3", label="collision")
+        )
+    _junction_lines(ax, costmap)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("path parameter k (path units, l per edge)")
     ax.set_ylabel("tool rotation δα (deg)")
-    cbar = fig.colorbar(img, ax=ax, pad=0.02)
+    cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax)
     cbar.set_label("TCP deviation |δx| (mm)")
     ax.legend(handles=handles, loc="lower right", framealpha=0.9, fontsize=9)
     if title:
         fig.suptitle(title, fontsize=11)
-    _tight_layout(fig)
-    _refit(fig, labels)
+    _layout_costmap(fig, ax, cax, costmap, edge_labels)
+    colours = cmap(norm(np.ma.masked_where(~valid, cost)), bytes=True)
+    box = ax.bbox
+    size = (round(box.x1) - round(box.x0), round(box.y1) - round(box.y0))
+    ax.add_image(PixelImage(ax, map_image(colours, hatched, *size, fig.dpi), extent, zorder=1))
     return fig
+
+
+def _layout_costmap(fig, ax, cax, costmap, edge_labels) -> None:
+    """Place the map and its colour bar so their texts fit the figure, then the edge labels."""
+    renderer = fig.canvas.get_renderer()
+    pad = _px(fig, PAD_PT)
+    left = pad + _y_ticks_width(fig, ax, renderer)
+    bar = _y_ticks_width(fig, cax, renderer) + _px(fig, CBAR_GAP_PT + CBAR_WIDTH_PT)
+    width = fig.bbox.width - left - bar - pad
+    bottom = pad + _x_ticks_height(fig, ax, renderer)[0]
+    height = 0.8 * (fig.bbox.height - bottom)  # the edge labels' height is not known yet
+    _set_box(ax, fig, left, bottom, width, height)
+    labels = _edge_labels(ax, _edge_spans(costmap), edge_labels)
+    height = _axes_height(fig, renderer, bottom, labels)
+    _set_box(ax, fig, left, bottom, width, height)
+    box = ax.get_window_extent()
+    _set_box(cax, fig, box.x1 + _px(fig, CBAR_GAP_PT), box.y0, _px(fig, CBAR_WIDTH_PT), box.height)
 
 
 def deviation_figure(
@@ -285,7 +483,7 @@ def deviation_figure(
     title: str | None = None,
     baseline_valid=None,
     residual_mm=None,
-) -> Path:
+) -> Figure:
     """The figure of ``deviation.png``: |δx| along k for the plan and the baseline (top), and
     the plan's δx, δy, δz (bottom), as in the paper's Fig. 14.
 
@@ -306,9 +504,10 @@ def deviation_figure(
     """
     k = np.asarray(k, float)
     dx = np.asarray(dx_mm, float).reshape(-1, 3)
-    fig, (top, bottom) = _figure(
-        nrows=2, ncols=1, figsize=(11, 6.8), sharex=True, gridspec_kw={"height_ratios": [1.1, 1]}
-    )
+    fig = _figure((11, 6.8))
+    bottom = fig.add_axes((0.1, 0.1, 0.8, 0.35))
+    top = fig.add_axes((0.1, 0.55, 0.8, 0.35), sharex=bottom)
+    top.tick_params(axis="x", labelbottom=False)  # as subplots(sharex=True) does
     if baseline_k is not None and baseline_dx_mm is not None:
         bk = np.asarray(baseline_k, float)
         bdev = np.linalg.norm(np.asarray(baseline_dx_mm, float).reshape(-1, 3), axis=1)
@@ -337,14 +536,38 @@ def deviation_figure(
     bottom.set_xlabel("path parameter k (path units, l per edge)")
     bottom.legend(loc="upper right", fontsize=9, ncol=3)
     bottom.grid(alpha=0.3)
-    labels = []
     if k.size:
         bottom.set_xlim(float(np.nanmin(k)), float(np.nanmax(k)))
     if costmap is not None:
-        labels = _edge_decorations(top, costmap, edge_labels, top_labels=True)
-        _edge_decorations(bottom, costmap, edge_labels, top_labels=False)
+        _junction_lines(top, costmap)
+        _junction_lines(bottom, costmap)
     if title:
         fig.suptitle(title, fontsize=11)
-    _tight_layout(fig)
-    _refit(fig, labels)
+    _layout_deviation(fig, top, bottom, costmap, edge_labels)
     return fig
+
+
+#: Height of the deviation plot's top axes relative to its bottom axes.
+TOP_TO_BOTTOM = 1.1
+
+
+def _layout_deviation(fig, top, bottom, costmap, edge_labels) -> None:
+    """Place the two axes so their texts fit the figure, then the edge labels above the top."""
+    renderer = fig.canvas.get_renderer()
+    pad = _px(fig, PAD_PT)
+    left = pad + max(_y_ticks_width(fig, ax, renderer) for ax in (top, bottom))
+    below, x_label_w = _x_ticks_height(fig, bottom, renderer)
+    right = max(pad, 0.5 * x_label_w + LABEL_GAP_PX)  # the last k label is centred on the end
+    width = fig.bbox.width - left - right
+    below += pad
+    gap = pad + _px(fig, 0.5 * TICK_PT)  # the top axes' ticks, no labels
+
+    def place(top_height: float) -> None:
+        bottom_height = top_height / TOP_TO_BOTTOM
+        _set_box(bottom, fig, left, below, width, bottom_height)
+        _set_box(top, fig, left, below + int(bottom_height) + gap, width, top_height)
+
+    place(0.4 * fig.bbox.height)
+    labels = [] if costmap is None else _edge_labels(top, _edge_spans(costmap), edge_labels)
+    total = _axes_height(fig, renderer, below, labels)  # the two axes and the gap
+    place((total - gap) * TOP_TO_BOTTOM / (1.0 + TOP_TO_BOTTOM))
