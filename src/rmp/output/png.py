@@ -45,6 +45,6 @@ def png_bytes(rgba: np.ndarray, dpi: float, level: int = COMPRESS_LEVEL) -> byte
         SIGNATURE,
         _chunk(b"IHDR", header),
         _chunk(b"pHYs", struct.pack(">IIB", ppm, ppm, 1)),
-        _chunk(b"IDAT", zlib.compress(rows.tobytes(), level)),
+        _chunk(b"IDAT", zlib.compress(memoryview(rows), level)),
         _chunk(b"IEND", b""),
     ])  # fmt: skip
