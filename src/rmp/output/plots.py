@@ -345,14 +345,14 @@ def map_image(colours, hatched, width_px: int, height_px: int, dpi: float) -> np
     lut[:, 3] = 255
     lut = _rgba32(lut)
     for hatch, states in hatched.items():
-        where = np.take(np.take(np.ascontiguousarray(states.T), rows, axis=0), cols, axis=1)
-        if not where.any():
+        if not states.any():
             continue
+        where = np.take(np.take(np.ascontiguousarray(states.T), rows, axis=0), cols, axis=1)
         per_px = HATCH_LINES_PER_INCH[hatch] / dpi
         cover = hatch_coverage(shape, per_px, width, rising=True)
         if hatch == "xx":
             cover = np.maximum(cover, hatch_coverage(shape, per_px, width, rising=False))
-        np.copyto(image, lut[cover], where=where)
+        np.copyto(image, np.take(lut, cover), where=where)
     return image.view(np.uint8).reshape(*shape, 4)
 
 
