@@ -67,7 +67,7 @@ def tick_labels(axis) -> list[Text]:
 def visible_texts(fig) -> list[Text]:
     """Every text a reader sees: tick labels in view, axis labels, offsets, the axes' texts,
     legends and the title."""
-    out = [fig._suptitle] if fig._suptitle is not None else []
+    out = list(fig.texts)  # the title
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             out += [*tick_labels(axis), axis.label, axis.offsetText]
@@ -87,7 +87,7 @@ def test_costmap_figure_has_its_parts():
     assert ax.get_xlabel() == "path parameter k (path units, l per edge)"
     assert ax.get_ylabel() == "tool rotation δα (deg)"
     assert cax.get_ylabel() == "TCP deviation |δx| (mm)"
-    assert fig._suptitle.get_text() == "paper_square: trrt / work"
+    assert [t.get_text() for t in fig.texts] == ["paper_square: trrt / work"]
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend == ["baseline", "planned", "invalid", "collision"]
     hatches = [h.get_hatch() for h in ax.get_legend().legend_handles[2:]]
@@ -171,7 +171,7 @@ def test_every_text_is_inside_the_figure_and_clear_of_the_others(case, kind):
                         assert not boxes[id(axis.label)].overlaps(boxes[id(tick)])
         for t in ax.texts:
             if t.get_visible():
-                assert not boxes[id(t)].overlaps(boxes[id(fig._suptitle)])
+                assert not boxes[id(t)].overlaps(boxes[id(fig.texts[0])])
                 assert boxes[id(t)].y0 >= ax.bbox.y1
     for a, b in zip(fig.axes, fig.axes[1:], strict=False):  # the colour bar, the second axes
         assert not a.bbox.overlaps(b.bbox)
@@ -214,11 +214,25 @@ def test_map_image_is_matplotlibs_image_of_the_map():
 
 
 def test_pixel_image_is_resampled_at_another_size():
-    view = map_view()
-    fig = costmap(view)
-    big = io.BytesIO()
-    fig.savefig(big, format="png", dpi=2 * plots.DPI)  # the axes twice as many pixels
-    assert Image.open(big).size == (2 * 11 * plots.DPI, int(2 * 5.8 * plots.DPI))
+    """Saved at twice the resolution, the map is resampled, the same way up: its rows of grey
+    (the invalid band at the top) are where they are at the figure's own size."""
+    fig, _ = drawn(costmap(map_view(collisions=False)))
+    box = fig.axes[0].bbox
+    cols = slice(round(box.x0) + 5, round(box.x1) - 5)
+
+    def grey_rows(px, scale):
+        rows = px[::-1][round(scale * box.y0) : round(scale * box.y1)]  # from the bottom
+        grey = np.all(np.abs(rows[:, scale * cols.start : scale * cols.stop, :3] - 200.0) < 60, 2)
+        return grey.mean(axis=1)[::scale]  # per row of the figure's own size
+
+    small = np.asarray(fig.canvas.buffer_rgba()).astype(float)
+    out = io.BytesIO()
+    fig.savefig(out, format="png", dpi=2 * plots.DPI)
+    big = np.asarray(Image.open(out).convert("RGBA")).astype(float)
+    assert big.shape[:2] == (round(2 * 5.8 * plots.DPI), 2 * 11 * plots.DPI)
+    a, b = grey_rows(small, 1), grey_rows(big, 2)
+    n = min(a.size, b.size)
+    assert a.max() > 0.5 and np.abs(a[:n] - b[:n]).mean() < 0.05
 
 
 @pytest.mark.parametrize("hatch", ["///", "xx"])

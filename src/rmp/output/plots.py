@@ -41,6 +41,8 @@ CBAR_WIDTH_PT = 16.0
 LABEL_RISE = 0.01
 #: Least gap (pixels) between two edge labels on screen.
 LABEL_GAP_PX = 2.0
+#: Height of the deviation plot's top axes relative to its bottom axes.
+TOP_TO_BOTTOM = 1.1
 #: Grey of the invalid states.
 INVALID_GREY = "#c8c8c8"
 #: Hatching of the invalid states: lines per inch along the k axis, in each direction (``///``
@@ -103,10 +105,10 @@ def _x_ticks_height(fig, ax, renderer) -> tuple[float, float]:
     return height + _px(fig, TICK_PT + matplotlib.rcParams["axes.labelpad"]) + label, width
 
 
-def _title_height(fig, renderer) -> float:
-    """Pixels above the axes' texts taken by the figure's title (and the border's pad)."""
+def _title_height(fig, title, renderer) -> float:
+    """Pixels above the axes' texts taken by the figure's ``title`` (its suptitle text or None)
+    and the border's pad."""
     pad = _px(fig, PAD_PT)
-    title = fig._suptitle
     if title is None:
         return pad
     # matplotlib puts the title's top 2 % of the height below the figure's
@@ -127,10 +129,10 @@ def _labels_height(labels, renderer) -> float:
     return max(heights, default=0.0)
 
 
-def _axes_height(fig, renderer, bottom: float, labels) -> float:
-    """Height of the top axes (pixels) whose edge labels and the title end at the top border."""
-    free = fig.bbox.height - _title_height(fig, renderer) - _labels_height(labels, renderer)
-    return (free - bottom) / (1.0 + LABEL_RISE)
+def _top_free(fig, title, labels, renderer) -> float:
+    """Pixels from the figure's bottom to where the edge labels above the top axes may end
+    (below the title): the top axes' top plus its labels' rise."""
+    return fig.bbox.height - _title_height(fig, title, renderer) - _labels_height(labels, renderer)
 
 
 def _junction_k(costmap) -> np.ndarray:
@@ -260,15 +262,6 @@ def _junction_lines(ax, costmap) -> None:
                   linewidths=1.0, linestyles="--", alpha=0.8, zorder=4)  # fmt: skip
 
 
-def _edge_decorations(ax, costmap, edge_labels, top_labels: bool = True) -> list:
-    """Dashed lines at the edge junctions and (``top_labels``) the edge names above the axes;
-    returns the label texts."""
-    _junction_lines(ax, costmap)
-    if not top_labels:
-        return []
-    return _edge_labels(ax, _edge_spans(costmap), edge_labels)
-
-
 def costmap_png(costmap, plan_k, plan_dalpha_deg, *args, **kwargs) -> bytes:
     """The bytes of ``costmap.png`` (:func:`costmap_figure` has the parameters)."""
     return _png(costmap_figure(costmap, plan_k, plan_dalpha_deg, *args, **kwargs))
@@ -362,7 +355,7 @@ class PixelImage(AxesImage):
 
     def __init__(self, ax, pixels: np.ndarray, extent, **kwargs) -> None:
         super().__init__(ax, extent=extent, origin="lower", interpolation="nearest", **kwargs)
-        self.set_data(pixels[::-1])  # an image's rows from the top
+        self.set_data(pixels)  # rows from the bottom: origin "lower"
         self._pixels = pixels
 
     def make_image(self, renderer, magnification=1.0, unsampled=False):
@@ -446,9 +439,8 @@ def costmap_figure(
     cbar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax)
     cbar.set_label("TCP deviation |δx| (mm)")
     ax.legend(handles=handles, loc="lower right", framealpha=0.9, fontsize=9)
-    if title:
-        fig.suptitle(title, fontsize=11)
-    _layout_costmap(fig, ax, cax, costmap, edge_labels)
+    title_text = fig.suptitle(title, fontsize=11) if title else None
+    _layout_costmap(fig, ax, cax, title_text, costmap, edge_labels)
     colours = cmap(norm(np.ma.masked_where(~valid, cost)), bytes=True)
     box = ax.bbox
     size = (round(box.x1) - round(box.x0), round(box.y1) - round(box.y0))
@@ -456,7 +448,7 @@ def costmap_figure(
     return fig
 
 
-def _layout_costmap(fig, ax, cax, costmap, edge_labels) -> None:
+def _layout_costmap(fig, ax, cax, title, costmap, edge_labels) -> None:
     """Place the map and its colour bar so their texts fit the figure, then the edge labels."""
     renderer = fig.canvas.get_renderer()
     pad = _px(fig, PAD_PT)
@@ -467,7 +459,7 @@ def _layout_costmap(fig, ax, cax, costmap, edge_labels) -> None:
     height = 0.8 * (fig.bbox.height - bottom)  # the edge labels' height is not known yet
     _set_box(ax, fig, left, bottom, width, height)
     labels = _edge_labels(ax, _edge_spans(costmap), edge_labels)
-    height = _axes_height(fig, renderer, bottom, labels)
+    height = (_top_free(fig, title, labels, renderer) - bottom) / (1.0 + LABEL_RISE)
     _set_box(ax, fig, left, bottom, width, height)
     box = ax.get_window_extent()
     _set_box(cax, fig, box.x1 + _px(fig, CBAR_GAP_PT), box.y0, _px(fig, CBAR_WIDTH_PT), box.height)
@@ -541,17 +533,12 @@ def deviation_figure(
     if costmap is not None:
         _junction_lines(top, costmap)
         _junction_lines(bottom, costmap)
-    if title:
-        fig.suptitle(title, fontsize=11)
-    _layout_deviation(fig, top, bottom, costmap, edge_labels)
+    title_text = fig.suptitle(title, fontsize=11) if title else None
+    _layout_deviation(fig, top, bottom, title_text, costmap, edge_labels)
     return fig
 
 
-#: Height of the deviation plot's top axes relative to its bottom axes.
-TOP_TO_BOTTOM = 1.1
-
-
-def _layout_deviation(fig, top, bottom, costmap, edge_labels) -> None:
+def _layout_deviation(fig, top, bottom, title, costmap, edge_labels) -> None:
     """Place the two axes so their texts fit the figure, then the edge labels above the top."""
     renderer = fig.canvas.get_renderer()
     pad = _px(fig, PAD_PT)
@@ -569,5 +556,6 @@ def _layout_deviation(fig, top, bottom, costmap, edge_labels) -> None:
 
     place(0.4 * fig.bbox.height)
     labels = [] if costmap is None else _edge_labels(top, _edge_spans(costmap), edge_labels)
-    total = _axes_height(fig, renderer, below, labels)  # the two axes and the gap
-    place((total - gap) * TOP_TO_BOTTOM / (1.0 + TOP_TO_BOTTOM))
+    # the top axes' height h: below + h / TOP_TO_BOTTOM + gap + h (1 + LABEL_RISE) = free
+    free = _top_free(fig, title, labels, renderer) - below - gap
+    place(free / (1.0 + LABEL_RISE + 1.0 / TOP_TO_BOTTOM))
