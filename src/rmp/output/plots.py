@@ -195,7 +195,6 @@ def labels_kept(x: np.ndarray, pad_px: float = LABEL_GAP_PX) -> np.ndarray:
     """Which labels (x-extents ``x (n, 2)``, left to right) to show so that none touch: every
     n-th for the smallest such n, with the first and the last (bool, shape (n,))."""
     n = len(x)
-    keep = np.ones(n, bool)
     for step in range(1, max(n, 1) + 1):
         keep = np.zeros(n, bool)
         keep[::step] = True
