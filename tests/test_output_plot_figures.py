@@ -114,7 +114,7 @@ def test_costmap_without_collisions_has_no_collision_entry():
 def test_deviation_figure_has_its_parts():
     view = map_view()
     fig, _ = drawn(deviation(view))
-    bottom, top = fig.axes
+    top, bottom = fig.axes
     assert top.get_ylabel() == "|δx| (mm)"
     assert bottom.get_ylabel() == "deviation (mm), robot base frame"
     assert bottom.get_xlabel() == "path parameter k (path units, l per edge)"

@@ -496,8 +496,8 @@ def deviation_figure(
     k = np.asarray(k, float)
     dx = np.asarray(dx_mm, float).reshape(-1, 3)
     fig = _figure((11, 6.8))
-    bottom = fig.add_axes((0.1, 0.1, 0.8, 0.35))
-    top = fig.add_axes((0.1, 0.55, 0.8, 0.35), sharex=bottom)
+    top = fig.add_axes((0.1, 0.55, 0.8, 0.35))  # fig.axes: top, bottom (as subplots made them)
+    bottom = fig.add_axes((0.1, 0.1, 0.8, 0.35), sharex=top)
     top.tick_params(axis="x", labelbottom=False)  # as subplots(sharex=True) does
     if baseline_k is not None and baseline_dx_mm is not None:
         bk = np.asarray(baseline_k, float)
