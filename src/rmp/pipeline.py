@@ -137,14 +137,16 @@ def plan_job(
         )  # fmt: skip
         reporter.stage("writing program and files")
         motion = join_motions([r.motion for r in runs])
+        first, before = runs[0], path_loads(job, motion)
+        if not settings.compensate:  # the pictures' data are known: drawn while it checks
+            drawing.motion_known(first.costmap, first.plans, motion, before, None)
         check_motion_collisions(job, motion, settings.collision_clearance_mm)  # all passes
         compensated = compensate_motion(job, motion, settings) if settings.compensate else None
-        first = runs[0]
         summary = write_outputs(
             job, Path(out_dir), settings, first.costmap, first.costmap_seconds, first.plans,
             motion, compensated=compensated, space=first.space,
             passes=runs if job.process.entry.new_style else None, drawing=drawing,
-            costmap_csv=[r.costmap_csv for r in runs],
+            costmap_csv=[r.costmap_csv for r in runs], before=before,
         )  # fmt: skip
     return summary, Path(out_dir)
 
@@ -401,6 +403,7 @@ def write_outputs(
     passes: list[PassRun] | None = None,
     drawing: Drawing | None = None,
     costmap_csv: list[FileBeside | None] | None = None,
+    before: PathLoads | None = None,
 ) -> dict:
     """Write every output of a planned job into ``out_dir`` (all or nothing); returns the
     summary. With ``compensated`` the program holds its pre-deflected targets. The program's
@@ -409,7 +412,8 @@ def write_outputs(
     columns of ``path.csv`` and the summary's ``entry`` and ``passes``; ``costmap``/``plans``
     are then pass 1's. ``drawing`` draws the plots and scene.glb (by default here, when the
     settings ask for plots). ``costmap_csv``: the passes' costmap.csv made beside the run
-    (:func:`costmap_csv_beside`; None or a None entry: made here)."""
+    (:func:`costmap_csv_beside`; None or a None entry: made here). ``before``: the loads
+    along ``motion`` (``path_loads``), if known."""
     run = motion if compensated is None else compensated.motion
     made_by = settings
     if plans.fallback is not None:
@@ -419,7 +423,7 @@ def write_outputs(
     )
     if passes is not None and len(passes) > 1:
         program.passes = pass_index([r.motion for r in passes])
-    before = path_loads(job, motion)
+    before = path_loads(job, motion) if before is None else before
     loads = before if compensated is None else path_loads(job, run)
     extra = {"deviation": _deviation_block(job, program, loads)}
     if passes is not None:

@@ -16,7 +16,7 @@ from rmp.job import Job
 from rmp.job.scene import collision_scene
 from rmp.krl import RobotProgram
 from rmp.motion import CUTTING, ON_PATH, PathLoads, is_kind
-from rmp.output.plot_data import map_view
+from rmp.output.plot_data import map_view, path_axis
 from rmp.output.plot_worker import PlotWorker, Ticket, drawing_function
 from rmp.rmpspace import CostMap
 from rmp.settings import Settings
@@ -63,7 +63,10 @@ class Drawing:
 
     def motion_known(self, costmap, plans, program, before: PathLoads, compensated) -> None:
         """The program and the loads along it (``before``: of the uncompensated motion) are
-        known: ``deviation.png`` and ``scene.glb``."""
+        known: ``deviation.png`` and ``scene.glb``. ``program`` may be the uncompensated
+        :class:`~rmp.motion.Motion` itself (its ``k``, ``kind``, ``q`` and ``T_base_tcp`` are
+        the program's): the pictures are then sent before the motion's checks. Later calls
+        send nothing new."""
         if not self.enabled:
             return
         self.plans_made(costmap, plans)
@@ -121,7 +124,7 @@ def _deviation_call(job, settings, costmap, plans, program, before, compensated)
     base_dx, base_valid = baseline_on_map(costmap, plans.baseline)
     residual = None if compensated is None else compensated.residual_mm[on_path]
     args = (program.k[on_path], before.dx_mm[on_path], plans.baseline.k, base_dx)
-    kwargs = {"costmap": map_view(costmap), "edge_labels": labels, "title": title,
+    kwargs = {"costmap": path_axis(costmap), "edge_labels": labels, "title": title,
               "baseline_valid": base_valid, "residual_mm": residual}  # fmt: skip
     return "deviation_png", args, kwargs
 

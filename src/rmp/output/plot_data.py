@@ -32,3 +32,20 @@ def map_view(costmap) -> MapView:
         np.asarray(costmap.valid), np.asarray(costmap.edge), np.asarray(costmap.junction_rows),
         {name: layers[name] for name in ("reachable", "collision") if name in layers},
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PathAxis:
+    """What the deviation plot reads of a cost map: its rows ``k (n_k,)``, their ``edge (n_k,)``
+    and the ``junction_rows`` (the edges' spans and junctions), without any state."""
+
+    k: np.ndarray
+    edge: np.ndarray
+    junction_rows: np.ndarray
+
+
+def path_axis(costmap) -> PathAxis:
+    """The :class:`PathAxis` of ``costmap``."""
+    return PathAxis(
+        np.asarray(costmap.k), np.asarray(costmap.edge), np.asarray(costmap.junction_rows)
+    )
