@@ -58,6 +58,7 @@ class _Static:
     e_of: np.ndarray
     j_of: np.ndarray
     senses: tuple
+    slots: tuple | None = None
 
 
 def _ends(problem: Problem, jg: JunctionGeometry, u0: int, cap: float | None):
@@ -200,21 +201,40 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     return best
 
 
+def _exit_slots(st: _Static) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The exits that have ends (ascending) and, per full-turn rank ``q``, the index of each
+    exit's ``q``-th end in ascending ``j`` (-1 where the exit has fewer): ``_ends`` lists the
+    ends exit by exit, ``j`` ascending. Cached on ``st``."""
+    if st.slots is None:
+        exits, first, count = np.unique(st.e_of, return_index=True, return_counts=True)
+        q = np.arange(int(count.max(initial=0)))
+        slot = np.where(q[None, :] < count[:, None], first[:, None] + q[None, :], -1)
+        st.slots = (exits, [slot[:, n] for n in range(slot.shape[1])])
+    return st.slots
+
+
 def _one_winding(st: _Static, per_end: _Best, n_e: int) -> _Best:
     """Per exit the best of its ends, lexicographically (value, shorter turn, lower j); row by
-    row (one winding, or the members of a batch DP: each row's source is itself)."""
+    row (one winding, or the members of a batch DP: each row's source is itself). The ends of
+    an exit are compared in ascending j, a later one kept only when strictly better."""
     n_r = per_end.value.shape[0]
     out = _Best.empty(n_r, n_e)
-    v, s = per_end.value, per_end.swept
-    e_of = np.broadcast_to(st.e_of, v.shape)
-    order = np.lexsort((np.broadcast_to(st.j_of, v.shape), np.abs(s), v, e_of))  # per row
-    e_sorted = np.sort(st.e_of)  # every row's exits in its order (the first key)
-    first = order[:, np.flatnonzero(np.r_[True, np.diff(e_sorted) != 0])]
-    e = st.e_of[first[0]]
-    out.value[:, e] = np.take_along_axis(v, first, axis=1)
-    out.column[:, e] = np.take_along_axis(per_end.column, first, axis=1)
-    out.swept[:, e] = np.take_along_axis(s, first, axis=1)
-    out.winding[:, e] = np.arange(n_r)[:, None]
+    exits, slots = _exit_slots(st)
+    if exits.size == 0:
+        return out
+    v, s, c = per_end.value, per_end.swept, per_end.column
+    idx = slots[0]
+    bv, bs, bc = v[:, idx], s[:, idx], c[:, idx]
+    for idx in slots[1:]:
+        has = idx >= 0
+        at = np.where(has, idx, 0)
+        cv, cs = v[:, at], s[:, at]
+        better = _better(cv, cs, bv, bs) & has[None, :]
+        bv = np.where(better, cv, bv)
+        bs = np.where(better, cs, bs)
+        bc = np.where(better, c[:, at], bc)
+    out.value[:, exits], out.swept[:, exits], out.column[:, exits] = bv, bs, bc
+    out.winding[:, exits] = np.arange(n_r)[:, None]
     return out
 
 

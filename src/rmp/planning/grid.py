@@ -32,6 +32,7 @@ import numpy as np
 
 from rmp.planning.corner_dp import corner_step
 from rmp.planning.corners import exit_costs, junction_sweeps
+from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
 from rmp.tolerances import DP_CAP_ABS, DP_CAP_REL, DP_ROTATION_DEG
@@ -106,86 +107,6 @@ def _exit_rotation_ok(problem, jg, windings, start, limit):
     return _within(jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0, limit)
 
 
-def _work_extra(w, c0, c1, eps, dk, step) -> np.ndarray:
-    """The work of every in-edge move to row ``i + 1`` (Eq. 12), one row per offset ``-w..w``:
-    ``max(c1 - c0[j + o], 0) + ε·|(Δk, step·o)|``, shape (2w + 1, n_a) (predecessors outside the
-    columns cost 0 here; their f is inf)."""
-    n_a = c1.shape[0]
-    cp = np.zeros(n_a + 2 * w)
-    cp[w : w + n_a] = c0
-    out = np.empty((2 * w + 1, n_a))
-    for n, o in enumerate(range(-w, w + 1)):
-        extra = np.maximum(c1 - cp[w + o : w + o + n_a], 0.0)
-        extra += eps * float(np.hypot(dk, step * o))
-        out[n] = extra
-    return out
-
-
-def _cached_work_extra(problem: Problem, spec: DPSpec, i0: int, w: int, dk: float, step: float):
-    """``_work_extra`` of row step ``i0`` on the map's own costs, kept in ``problem.cache`` per ε
-    (the snapping and tube DPs of every T-RRT tree and the grid optimum share them) while the
-    table stays below ``WORK_EXTRA_CACHE_STATES`` states; None for other node costs."""
-    if spec.node is not problem.cost:
-        return None
-    key = ("work_extra", float(spec.eps))
-    table = problem.cache.get(key)
-    if table is None:
-        if problem.n_k * problem.n_a * (2 * int(problem.window.max(initial=0)) + 1) > (
-            WORK_EXTRA_CACHE_STATES
-        ):
-            return None
-        table = problem.cache[key] = {}
-    extra = table.get(i0)
-    if extra is None:
-        c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
-        extra = table[i0] = _work_extra(w, c0, c1, spec.eps, dk, step)
-    return extra
-
-
-#: Largest work table (states × offsets) ``_cached_work_extra`` keeps for a map (8 B each).
-WORK_EXTRA_CACHE_STATES = 4_000_000
-
-
-def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None, off=None):
-    """One in-edge step: for each column the best predecessor within ``±w`` columns.
-
-    Loops over the 2w + 1 offsets (vectorised over windings and columns; an offset's candidates
-    are the columns whose predecessor is on the grid); ties keep the first, i.e. the lowest
-    predecessor column. ``extra``: ``_work_extra`` of the step (work mode), computed here when
-    None. ``span = (j0, j1)``: only columns ``j0 .. j1 - 1`` of row ``i + 1`` are computed (the
-    others are inf: the caller masks them). Returns f of row ``i + 1`` (n_w, n_a) and the
-    offsets, meaningful where f is finite (the only states backtracking visits), written into
-    ``off`` (n_w, n_a) when given.
-    """
-    n_w, n_a = f.shape
-    j0, j1 = (0, n_a) if span is None else span
-    work = spec.mode == "work"
-    if work and extra is None:
-        extra = _work_extra(w, c0, c1, spec.eps, dk, step)
-    best = np.full((n_w, n_a), np.inf)
-    if off is None:
-        off = np.full((n_w, n_a), -w, dtype=np.int16)
-    else:
-        off.fill(-w)
-    for n, o in enumerate(range(-w, w + 1)):
-        lo, hi = max(-o, j0), min(n_a - o, j1)  # columns j whose predecessor j + o exists
-        if lo >= hi:
-            continue
-        src = f[:, lo + o : hi + o]
-        cand = src + extra[n, lo:hi] if work else src
-        if n == 0:
-            best[:, lo:hi] = cand
-            continue
-        cur = best[:, lo:hi]
-        np.copyto(off[:, lo:hi], o, where=cand < cur)
-        np.minimum(cur, cand, out=cur)  # the candidate where it is lower: the same value
-    if spec.mode == "sum":
-        best += c1
-    elif spec.mode == "max":
-        np.maximum(best, c1, out=best)
-    return best, off
-
-
 def runs(problem: Problem) -> list[tuple[int, int, str]]:
     """The steps of the forward pass: ``(i0, i1, kind)`` moves from row ``i0`` to ``i1``.
 
@@ -213,6 +134,22 @@ def runs(problem: Problem) -> list[tuple[int, int, str]]:
             out.append((i, j, "hold"))
             i = j
     problem.cache["runs"] = out
+    return out
+
+
+def _grouped_runs(problem: Problem) -> list[tuple[int, int, str]]:
+    """``runs`` with every stretch of consecutive ``"edge"`` steps merged into one
+    ``(i_first, i_last, "edges")`` (``edge_dp.edge_run`` steps through them)."""
+    cached = problem.cache.get("grouped_runs")
+    if cached is not None:
+        return cached
+    out = []
+    for i0, i1, kind in runs(problem):
+        if kind == "edge" and out and out[-1][2] == "edges":
+            out[-1] = (out[-1][0], i1, "edges")
+        else:
+            out.append((i0, i1, "edges" if kind == "edge" else kind))
+    problem.cache["grouped_runs"] = out
     return out
 
 
@@ -248,7 +185,6 @@ def run_dp(
     n_w = spec.mask.shape[1] if batch else windings.shape[0]
     windings_on = rotation_limit_deg is not None
     k = np.asarray(problem.costmap.k, dtype=float)
-    step = problem.costmap.dalpha_step_deg
     w_max = int(problem.window.max(initial=0))
     offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
     corner = {}
@@ -259,10 +195,17 @@ def run_dp(
     elif spec.mask[0, start]:
         f[-n_lo, start] = first
     dead = None if np.isfinite(f).any() else 0
-    spans = _allowed_spans(spec.mask)
-    for i0, i1, kind in runs(problem):
+    run = EdgeRun(problem, spec, allowed_spans(spec.mask), offsets, None, stop_when_dead)
+    for i0, i1, kind in _grouped_runs(problem):
         if dead is not None and stop_when_dead:
             break
+        if kind == "edges":  # in-edge steps i0 → i1, one segment (edge_dp)
+            if windings_on:
+                run.keep = _rotation_ok(problem, i1, windings, start, rotation_limit_deg)
+            f, dead_at = edge_run(run, f, i0, i1)
+            if dead is None and dead_at is not None:
+                dead = dead_at
+            continue
         if kind == "corner":
             jj = int(problem.junction_at[i0])
             jg = problem.junctions[jj]
@@ -271,15 +214,6 @@ def run_dp(
                 exit_ok = _exit_rotation_ok(problem, jg, windings, start, rotation_limit_deg)
             f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
             corner[jj] = choice
-            allowed = spec.mask[i1]
-        elif kind == "edge":
-            w = int(problem.window[i0])
-            dk = k[i1] - k[i0]
-            extra = None
-            if spec.mode == "work":
-                extra = _cached_work_extra(problem, spec, i0, w, dk, step)
-            c0, c1 = spec.node[i0], spec.node[i1]
-            f, _ = _edge_step(f, w, c0, c1, spec, dk, step, extra, spans[i1], offsets[i1])
             allowed = spec.mask[i1]
         else:
             f = _hold(f, spec, k, i0, i1)
@@ -291,17 +225,6 @@ def run_dp(
         if stop_when_dead and dead is None and not np.isfinite(f).any():
             dead = i1 if before is None else _first_dead(spec, before, i0, i1)
     return _Trace(offsets, corner, f_last=f, n_lo=n_lo, dead_row=dead, batch=batch)
-
-
-def _allowed_spans(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Per row the columns ``j0 .. j1 - 1`` from the first to the last allowed state of any
-    member, ``mask`` (n_k, n_a) or (n_k, n_b, n_a); ``(0, 0)`` for a row without one."""
-    live = mask if mask.ndim == 2 else mask.any(axis=1)
-    n_a = live.shape[1]
-    some = live.any(axis=1)
-    j0 = np.where(some, live.argmax(axis=1), 0)
-    j1 = np.where(some, n_a - live[:, ::-1].argmax(axis=1), 0)
-    return list(zip(j0.tolist(), j1.tolist(), strict=True))
 
 
 def _first_dead(spec, f_held, i0, i1) -> int:
@@ -354,6 +277,54 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
         corners=tuple(reversed(turns)),
         windings=np.zeros(n_k, dtype=np.int64) if trace.batch else wind + trace.n_lo,
     )
+
+
+def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult | None]:
+    """``backtrack`` of every member of a batch trace (``run_dp``), all members at once: the
+    columns of each step are read for all reachable members in one index per run."""
+    n_k = problem.n_k
+    f_goal = trace.f_last[:, goal]
+    members = np.flatnonzero(np.isfinite(f_goal))
+    out: list[DPResult | None] = [None] * f_goal.shape[0]
+    if members.size == 0:
+        return out
+    alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
+    offsets = trace.offsets
+    c = np.full(members.size, goal, dtype=np.int64)
+    turns, held = [], []  # turns: (junction, row, from, swept, exit) arrays over the members
+    for i0, i1, kind in reversed(runs(problem)):
+        if kind == "corner":
+            jj = int(problem.junction_at[i0])
+            e_best, _, from_a, from_s = trace.corner[jj]
+            e = e_best[members, c]
+            a, swept = from_a[members, e], from_s[members, e]
+            turns.append((jj, int(i0), a, swept, problem.junctions[jj].exit_b[e]))
+            c = a.astype(np.int64)
+        elif kind == "edge":
+            c = c + offsets[i1, members, c]
+        held.append((i1 - i0, c))  # a hold run keeps the column of its last row
+    length = np.asarray([h[0] for h in held[::-1]], dtype=np.int64)
+    runs_c = np.stack([h[1] for h in held[::-1]])  # (n_runs, n_members)
+    cols = np.concatenate([np.repeat(runs_c, length, axis=0), np.full((1, members.size), goal)])
+    for m, n in enumerate(members.tolist()):
+        corners = tuple(
+            CornerTurn(
+                junction=jj,
+                row=row,
+                from_deg=float(alpha[a[m]]),
+                to_deg=float(alpha[a[m]] + swept[m]),
+                exit_deg=float(exit_b[m]),
+                swept_deg=float(swept[m]),
+            )
+            for jj, row, a, swept, exit_b in reversed(turns)
+        )
+        out[n] = DPResult(
+            value=float(f_goal[n]),
+            columns=np.ascontiguousarray(cols[:, m]),
+            corners=corners,
+            windings=np.zeros(n_k, dtype=np.int64),
+        )
+    return out
 
 
 def objective_spec(problem: Problem, objective: str, eps: float, mask=None) -> DPSpec:
@@ -411,8 +382,7 @@ def solve_objective_batch(
     spec = DPSpec(mode=mode, node=problem.cost, mask=member_masks, eps=eps)
     trace = run_dp(problem, spec, start)
     out = []
-    for b in range(member_masks.shape[1]):
-        res = backtrack(problem, trace, goal, member=b)
+    for b, res in enumerate(backtrack_batch(problem, trace, goal)):
         if res is None or objective == "work":
             out.append(res)
         elif objective == "mean":

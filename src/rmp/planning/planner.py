@@ -22,6 +22,7 @@ from rmp.planning.feasibility import blocking_of
 from rmp.planning.grid import (
     DPSpec,
     backtrack,
+    backtrack_batch,
     complete_corners,
     run_dp,
     runs,
@@ -213,9 +214,9 @@ def _tracking_paths(problem, pending, start, goal, limit):
         t = np.stack([t for _, t in group], axis=1)  # (n_k, n_b)
         mask = np.broadcast_to(problem.valid[:, None, :], (n_k, len(group), n_a))
         spec = DPSpec(mode="sum", node=np.abs(cols[None, None, :] - t[:, :, None]), mask=mask)
-        trace = run_dp(problem, spec, start)
-        for b, (n, _) in enumerate(group):
-            yield n, backtrack(problem, trace, goal, member=b)
+        found = backtrack_batch(problem, run_dp(problem, spec, start), goal)
+        for (n, _), res in zip(group, found, strict=True):
+            yield n, res
 
 
 def _tube(problem, columns, half_width_deg: float) -> np.ndarray:

@@ -1,0 +1,170 @@
+"""The in-edge steps of the dynamic programme: row ``i`` → row ``i + 1`` within an edge.
+
+For a rate window of ``w`` columns, ``f_{i+1}[j] = min_{o=-w..w} f_i[j + o] + x_o[j]`` then the
+node term of the mode: ``x_o[j] = max(c_{i+1}[j] - c_i[j + o], 0) + ε·|(Δk, step·o)|`` for
+``work`` (Eq. 12), 0 for ``sum`` and ``max``, which add or max the node cost of row ``i + 1``.
+Ties keep the lowest offset, i.e. the lowest predecessor column. States outside the allowed
+mask are inf.
+
+``edge_run`` runs a stretch of consecutive in-edge steps on the columns between the first and
+last allowed state of each row (``allowed_spans``) and keeps ``f`` as that stretch of columns
+from row to row: a tube of the T-RRT's refinement covers a fraction of the row, and every numpy
+call of a step works on that fraction alone (the steps are sequential, the cost per row is
+that of a few calls on small arrays).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rmp.planning.problem import Problem
+
+#: Largest work table (states × offsets) ``cached_work_extra`` keeps for a map (8 B each).
+WORK_EXTRA_CACHE_STATES = 4_000_000
+
+
+def work_extra(w, c0, c1, eps, dk, step) -> np.ndarray:
+    """The work of every in-edge move to row ``i + 1`` (Eq. 12), one row per offset ``-w..w``:
+    ``max(c1 - c0[j + o], 0) + ε·|(Δk, step·o)|``, shape (2w + 1, n_a) (predecessors outside the
+    columns cost 0 here; their f is inf)."""
+    n_a = c1.shape[0]
+    cp = np.zeros(n_a + 2 * w)
+    cp[w : w + n_a] = c0
+    out = np.empty((2 * w + 1, n_a))
+    for n, o in enumerate(range(-w, w + 1)):
+        extra = np.maximum(c1 - cp[w + o : w + o + n_a], 0.0)
+        extra += eps * float(np.hypot(dk, step * o))
+        out[n] = extra
+    return out
+
+
+def cached_work_extra(problem: Problem, spec, i0: int, w: int, dk: float, step: float):
+    """``work_extra`` of row step ``i0`` on the map's own costs, kept in ``problem.cache`` per ε
+    (the snapping and tube DPs of every T-RRT tree and the grid optimum share them) while the
+    table stays below ``WORK_EXTRA_CACHE_STATES`` states; None for other node costs. The table
+    of every in-edge step is made at once (``_work_tables``) on first use."""
+    if spec.node is not problem.cost:
+        return None
+    key = ("work_extra", float(spec.eps))
+    table = problem.cache.get(key)
+    if table is None:
+        if problem.n_k * problem.n_a * (2 * int(problem.window.max(initial=0)) + 1) > (
+            WORK_EXTRA_CACHE_STATES
+        ):
+            return None
+        table = problem.cache[key] = _work_tables(problem, spec.eps, step)
+    extra = table.get(i0)
+    if extra is None:
+        c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
+        extra = table[i0] = work_extra(w, c0, c1, spec.eps, dk, step)
+    return extra
+
+
+def _work_tables(problem: Problem, eps: float, step: float) -> dict:
+    """``work_extra`` of every in-edge step (window ≥ 1), the steps of one window at once: the
+    same operations on the same numbers, element by element. A dict row → (2w + 1, n_a)."""
+    k = np.asarray(problem.costmap.k, dtype=float)
+    cost, n_a = problem.cost, problem.n_a
+    in_edge = (problem.junction_at[:-1] < 0) & (problem.window > 0)
+    out = {}
+    for w in np.unique(problem.window[in_edge]).tolist():
+        rows = np.flatnonzero(in_edge & (problem.window == w))
+        cp = np.zeros((rows.shape[0], n_a + 2 * w))
+        cp[:, w : w + n_a] = cost[rows]
+        c1 = cost[rows + 1]
+        dk = (k[rows + 1] - k[rows])[:, None]
+        length = eps * np.hypot(dk, step * np.arange(-w, w + 1)[None, :])  # (n_rows, 2w + 1)
+        tab = np.empty((rows.shape[0], 2 * w + 1, n_a))
+        for n in range(2 * w + 1):
+            np.maximum(c1 - cp[:, n : n + n_a], 0.0, out=tab[:, n])
+            tab[:, n] += length[:, n : n + 1]
+        out.update(zip(rows.tolist(), tab, strict=True))
+    return out
+
+
+def allowed_spans(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Per row the columns ``j0 .. j1 - 1`` from the first to the last allowed state of any
+    member, ``mask`` (n_k, n_a) or (n_k, n_b, n_a); ``(0, 0)`` for a row without one."""
+    live = mask if mask.ndim == 2 else mask.any(axis=1)
+    n_a = live.shape[1]
+    some = live.any(axis=1)
+    j0 = np.where(some, live.argmax(axis=1), 0)
+    j1 = np.where(some, n_a - live[:, ::-1].argmax(axis=1), 0)
+    return list(zip(j0.tolist(), j1.tolist(), strict=True))
+
+
+def _best_offset(pad: np.ndarray, w: int, m: int, extra):
+    """The best of the ``2w + 1`` predecessors of each of ``m`` columns: ``pad`` (n_w, m + 2w)
+    holds f of the predecessors (column ``j + n`` of ``pad`` is offset ``n - w`` of column j),
+    ``extra`` (2w + 1, m) or None their move costs. Returns the values (n_w, m) and the offset
+    index ``n`` of each (ties: the lowest), an integer array."""
+    cur = pad[:, 0:m] + extra[0] if extra is not None else pad[:, 0:m].copy()
+    idx = None
+    for n in range(1, 2 * w + 1):
+        src = pad[:, n : n + m]
+        cand = src + extra[n] if extra is not None else src
+        lt = cand < cur
+        np.minimum(cur, cand, out=cur)
+        if idx is None:
+            idx = lt.view(np.uint8) if w <= 127 else lt.astype(np.int16)
+        elif w <= 127:  # n grows, so the latest lower candidate is the largest index so far
+            np.maximum(idx, lt.view(np.uint8) * np.uint8(n), out=idx)
+        else:
+            np.maximum(idx, lt * np.int16(n), out=idx)
+    return cur, idx
+
+
+class EdgeRun:
+    """What ``edge_run`` reads of one DP: the problem, the spec, the allowed spans, the
+    offsets table it writes (n_k, n_w, n_a), an extra mask ``keep`` (n_w, n_a) or None (the
+    rotation limit of the segment), and whether to stop at the first row without a state."""
+
+    def __init__(self, problem, spec, spans, offsets, keep=None, stop_when_dead=False):
+        self.problem, self.spec, self.spans, self.offsets = problem, spec, spans, offsets
+        self.keep, self.stop_when_dead = keep, stop_when_dead
+        self.k = np.asarray(problem.costmap.k, dtype=float).tolist()
+        self.window = problem.window.tolist()
+        self.step = problem.costmap.dalpha_step_deg
+
+
+def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
+    """The in-edge steps from row ``i_first`` to row ``i_last`` (each step one row, a rate window
+    of at least one column), ``f`` (n_w, n_a) of row ``i_first``. Writes the offsets of every
+    step into ``run.offsets[i + 1]`` (meaningful where f is finite). Returns f of row ``i_last``
+    (n_w, n_a), allowed states only, and the first row without a state (None: there is one in
+    every row; with ``stop_when_dead`` the steps stop there and f is all inf)."""
+    problem, spec, spans = run.problem, run.spec, run.spans
+    n_w, n_a = f.shape
+    work, mode = spec.mode == "work", spec.mode
+    prev, p0, p1 = f, 0, n_a
+    for i0 in range(i_first, i_last):
+        i1 = i0 + 1
+        w = run.window[i0]
+        j0, j1 = spans[i1]
+        m = j1 - j0
+        pad = np.full((n_w, m + 2 * w), np.inf)
+        s0, s1 = max(j0 - w, p0), min(j1 + w, p1)
+        if s0 < s1:
+            pad[:, s0 - j0 + w : s1 - j0 + w] = prev[:, s0 - p0 : s1 - p0]
+        extra = None
+        if work:
+            dk = run.k[i1] - run.k[i0]
+            extra = cached_work_extra(problem, spec, i0, w, dk, run.step)
+            if extra is None:
+                extra = work_extra(w, spec.node[i0], spec.node[i1], spec.eps, dk, run.step)
+            extra = extra[:, j0:j1]
+        cur, idx = _best_offset(pad, w, m, extra)
+        np.subtract(idx, np.int16(w), out=run.offsets[i1][:, j0:j1], casting="unsafe")
+        if mode == "sum":
+            cur += spec.node[i1][..., j0:j1]
+        elif mode == "max":
+            np.maximum(cur, spec.node[i1][..., j0:j1], out=cur)
+        allowed = spec.mask[i1][..., j0:j1]
+        if run.keep is not None:
+            allowed = allowed & run.keep[:, j0:j1]
+        prev, p0, p1 = np.where(allowed, cur, np.inf), j0, j1
+        if run.stop_when_dead and not np.isfinite(prev).any():
+            return np.full((n_w, n_a), np.inf), i1
+    out = np.full((n_w, n_a), np.inf)
+    out[:, p0:p1] = prev
+    return out, None
