@@ -1,7 +1,8 @@
-"""The grid DP's in-edge runs, corner exits and batch backtracking against the straightforward
-versions (``tests/oracles/dp_steps.py``, ``grid.backtrack``): the same paths, corners and values,
-bit for bit, on random maps whose quantised costs make ties common; and a version broken on
-purpose (ties to the other side) is told apart."""
+"""The grid DP's in-edge runs, corner exits, corners of fixed paths, tracking costs and batch
+backtracking against the straightforward versions (``tests/oracles/dp_steps.py``,
+``grid.backtrack``, the whole cost array): the same paths, corners and values, bit for bit, on
+random maps whose quantised costs make ties common; and a version broken on purpose (ties to the
+other side) is told apart."""
 
 import numpy as np
 import pytest
@@ -15,11 +16,12 @@ from rmp.planning.grid import (
     DPSpec,
     backtrack,
     backtrack_batch,
+    complete_corners_many,
     run_dp,
     solve_objective,
     solve_objective_batch,
 )
-from rmp.planning.planner import refine_in_tubes, snap_all
+from rmp.planning.planner import _TrackingCost, refine_in_tubes, snap_all
 from rmp.planning.problem import prepare
 
 EPS = 1e-3
@@ -190,3 +192,47 @@ def test_batch_backtrack_is_each_members_backtrack():
                 assert _key(res) == _key(backtrack(problem, trace, goal, member=b))
                 checked += res is not None
     assert checked >= 40
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES)
+def test_corners_of_many_paths_are_each_paths_own(objective):
+    checked = 0
+    for cm, start, goal, rng in _cases(16):
+        problem = prepare(cm, 2.0)
+        best = solve_objective(problem, "work", EPS, start, goal)
+        if best is None:
+            continue
+        moved = rng.integers(-2, 3, (6, problem.n_k)) * (rng.random((6, problem.n_k)) < 0.3)
+        paths = list(np.clip(best.columns + moved, 0, problem.n_a - 1)) + [best.columns]
+        many = complete_corners_many(problem, paths, objective, EPS)
+        for path, got in zip(paths, many, strict=True):
+            assert got == oracle.complete_corners(problem, path, objective, EPS)
+            checked += got is not None
+    assert checked >= 16
+
+
+def test_tracking_costs_on_demand_are_the_whole_array():
+    rng = np.random.default_rng(2)
+    t1, t2 = rng.uniform(-1, 13, 9), rng.uniform(-1, 13, (9, 3))
+    cols = np.arange(12)
+    for t, whole in ((t1, np.abs(cols[None, :] - t1[:, None])),
+                     (t2, np.abs(cols[None, None, :] - t2[:, :, None]))):  # fmt: skip
+        lazy = _TrackingCost(t, 12)
+        for i in range(9):
+            np.testing.assert_array_equal(lazy[i], whole[i])
+        np.testing.assert_array_equal(lazy[2:7], whole[2:7])
+        np.testing.assert_array_equal(lazy[0][..., 5], whole[0][..., 5])
+
+
+def test_snapping_tracks_as_with_the_whole_cost_array():
+    """The tracking DP with its node costs row by row gives the path of the whole array."""
+    for cm, start, goal, rng in _cases(12):
+        problem = prepare(cm, 2.0)
+        t = rng.uniform(0, problem.n_a - 1, problem.n_k)
+        whole = np.abs(np.arange(problem.n_a)[None, :] - t[:, None])
+        for node in (whole, _TrackingCost(t, problem.n_a)):
+            spec = DPSpec(mode="sum", node=node, mask=problem.valid)
+            res = backtrack(problem, run_dp(problem, spec, start), goal)
+            if node is whole:
+                want = _key(res)
+        assert _key(res) == want

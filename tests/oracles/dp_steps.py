@@ -5,6 +5,9 @@
   predecessor column; then the allowed mask over the whole row), each step's move costs from
   ``work_extra`` row by row; ``rmp.planning.edge_dp.edge_run`` keeps f as the allowed stretch
   of columns and makes the move costs of all rows at once;
+* ``complete_corners``: the best corner turns of a fixed path, the sweeps of each junction
+  made for its one column and exits (``rmp.planning.grid.complete_corners_many`` makes them
+  for the columns and exits of many paths at once);
 * ``one_winding``: the best end of every corner exit by one lexicographic sort (exit, value,
   turn, full turns) per row; ``rmp.planning.corner_dp._one_winding`` compares each exit's ends
   in turn.
@@ -15,7 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from rmp.planning.corner_dp import _Best
+from rmp.planning.corners import exit_costs, junction_sweeps
 from rmp.planning.edge_dp import work_extra
+from rmp.planning.path import CornerTurn
+from rmp.planning.problem import Problem
 
 
 def edge_step(f, w, c0, c1, spec, dk, step, extra=None, off=None):
@@ -82,3 +88,64 @@ def one_winding(st, per_end, n_e: int):
     out.swept[:, e] = np.take_along_axis(s, first, axis=1)
     out.winding[:, e] = np.arange(n_r)[:, None]
     return out
+
+
+def complete_corners(
+    problem: Problem, columns: np.ndarray, objective: str, eps: float
+) -> tuple[CornerTurn, ...] | None:
+    """Best corner turns for fixed rows (no rotation limit), or None if a corner has none.
+
+    For each junction, among every (exit, sense) that is valid and reaches the next row's column
+    within the rate limit: the lowest contribution to ``objective``, then the shortest turn.
+    """
+    alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
+    turns = []
+    for jg in problem.junctions:
+        a, c = int(columns[jg.row]), int(columns[jg.row + 1])
+        best = _fixed_rows_turn(problem, jg, a, c, objective, eps)
+        if best is None:
+            return None
+        e, swept = best
+        turns.append(
+            CornerTurn(
+                junction=jg.index,
+                row=jg.row,
+                from_deg=float(alpha[a]),
+                to_deg=float(alpha[a] + swept),
+                exit_deg=float(jg.exit_b[e]),
+                swept_deg=swept,
+            )
+        )
+    return tuple(turns)
+
+
+def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: float):
+    """The best turn from column ``a`` of the junction row to column ``c`` of the next row:
+    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
+    k = np.asarray(problem.costmap.k, dtype=float)
+    step = problem.costmap.dalpha_step_deg
+    i = jg.row
+    ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
+    cc = problem.corner_cost[jg.index]
+    end_cost = exit_costs(problem, jg)[0][ex]
+    best = None
+    for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
+        ok = sw.ok[0]
+        if not ok.any():
+            continue
+        swept = sw.swept_deg[0]
+        if objective == "work":
+            enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
+            leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
+            length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
+            score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
+        elif objective == "max":
+            score = sw.max_cost[0]
+        else:
+            score = np.zeros_like(swept)
+        order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))
+        e = int(order[0])
+        key = (float(score[e]), float(abs(swept[e])))
+        if ok[e] and (best is None or key < best[0]):
+            best = (key, int(ex[e]), float(swept[e]))
+    return None if best is None else best[1:]

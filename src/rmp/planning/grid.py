@@ -418,49 +418,74 @@ def complete_corners(
     For each junction, among every (exit, sense) that is valid and reaches the next row's column
     within the rate limit: the lowest contribution to ``objective``, then the shortest turn.
     """
+    return complete_corners_many(problem, [columns], objective, eps)[0]
+
+
+def complete_corners_many(
+    problem: Problem, paths: list, objective: str, eps: float
+) -> list[tuple[CornerTurn, ...] | None]:
+    """``complete_corners`` of every path of ``paths`` (each (n_k,) columns): per junction the
+    sweeps of all paths' (column, exit) pairs come from one ``junction_sweeps`` call (its tables
+    are element by element the same numbers whatever columns and exits it is given)."""
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    turns = []
+    turns: list[list | None] = [[] for _ in paths]
     for jg in problem.junctions:
-        a, c = int(columns[jg.row]), int(columns[jg.row + 1])
-        best = _fixed_rows_turn(problem, jg, a, c, objective, eps)
-        if best is None:
-            return None
-        e, swept = best
-        turns.append(
-            CornerTurn(
-                junction=jg.index,
-                row=jg.row,
-                from_deg=float(alpha[a]),
-                to_deg=float(alpha[a] + swept),
-                exit_deg=float(jg.exit_b[e]),
-                swept_deg=swept,
+        live = [n for n, t in enumerate(turns) if t is not None]
+        if not live:
+            break
+        a_of = [int(paths[n][jg.row]) for n in live]
+        c_of = [int(paths[n][jg.row + 1]) for n in live]
+        ex_of = [np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window) for c in c_of]
+        cols, exits = np.unique(a_of), np.unique(np.concatenate(ex_of))
+        sweeps = junction_sweeps(problem, jg, objective == "max", cols=cols, exits=exits)
+        for n, a, c, ex in zip(live, a_of, c_of, ex_of, strict=True):
+            ra, at = int(np.searchsorted(cols, a)), np.searchsorted(exits, ex)
+            pairs = [_pair(sw, ra, at) for sw in sweeps]
+            best = _fixed_rows_turn(problem, jg, a, c, ex, pairs, objective, eps)
+            if best is None:
+                turns[n] = None
+                continue
+            e, swept = best
+            turns[n].append(
+                CornerTurn(
+                    junction=jg.index,
+                    row=jg.row,
+                    from_deg=float(alpha[a]),
+                    to_deg=float(alpha[a] + swept),
+                    exit_deg=float(jg.exit_b[e]),
+                    swept_deg=swept,
+                )
             )
-        )
-    return tuple(turns)
+    return [None if t is None else tuple(t) for t in turns]
 
 
-def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: float):
-    """The best turn from column ``a`` of the junction row to column ``c`` of the next row:
-    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
+def _pair(sw, row: int, at: np.ndarray):
+    """The sweeps of ``sw`` from its column ``row`` to its exits ``at``: ``(ok, rise, swept,
+    max_cost or None)``, each (n_ex,)."""
+    top = None if sw.max_cost is None else sw.max_cost[row, at]
+    return sw.ok[row, at], sw.rise[row, at], sw.swept_deg[row, at], top
+
+
+def _fixed_rows_turn(problem: Problem, jg, a, c, ex, pairs, objective: str, eps: float):
+    """The best turn from column ``a`` of the junction row to column ``c`` of the next row
+    through the exits ``ex`` (n_ex,) that reach ``c``, from the sweeps ``pairs`` of both senses
+    (``_pair``): ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
     k = np.asarray(problem.costmap.k, dtype=float)
     step = problem.costmap.dalpha_step_deg
     i = jg.row
-    ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
     cc = problem.corner_cost[jg.index]
     end_cost = exit_costs(problem, jg)[0][ex]
     best = None
-    for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
-        ok = sw.ok[0]
+    for ok, rise, swept, top in pairs:
         if not ok.any():
             continue
-        swept = sw.swept_deg[0]
         if objective == "work":
             enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
             leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
             length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
-            score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
+            score = enter + rise + eps * (np.abs(swept) + length) + leave
         elif objective == "max":
-            score = sw.max_cost[0]
+            score = top
         else:
             score = np.zeros_like(swept)
         order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))

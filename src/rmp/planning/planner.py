@@ -23,7 +23,7 @@ from rmp.planning.grid import (
     DPSpec,
     backtrack,
     backtrack_batch,
-    complete_corners,
+    complete_corners_many,
     run_dp,
     runs,
     solve_objective,
@@ -173,28 +173,46 @@ def snap_all(problem, targets, objective, eps, start, goal, limit):
     tracking DPs of the targets whose nearest grid path is not feasible run side by side
     (``_tracking_paths``). A list of ``(columns (n_k,), corners)`` or None."""
     cm = problem.costmap
-    out, pending = [], []
-    for n, target in enumerate(targets):
-        t = (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
-        cols = _nearest_columns(problem, t, start, goal)
-        corners = None
-        if limit is None and cols[0] == start and _rows_feasible(problem, cols):
-            corners = complete_corners(problem, cols, objective, eps)
-        out.append(None if corners is None else (cols, corners))
-        if corners is None:
-            pending.append((n, t))
-    for n, near in _tracking_paths(problem, pending, start, goal, limit):
-        if near is None:
-            continue
-        cols = near.columns
-        if limit is None:
-            corners = complete_corners(problem, cols, objective, eps)
-        else:
-            only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
-            only[np.arange(problem.n_k), cols] = True
-            corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
+    t_of = [
+        (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+        for target in targets
+    ]
+    near = [_nearest_columns(problem, t, start, goal) for t in t_of]
+    usable = [
+        n
+        for n, cols in enumerate(near)
+        if limit is None and cols[0] == start and _rows_feasible(problem, cols)
+    ]
+    out: list = [None] * len(targets)
+    found = complete_corners_many(problem, [near[n] for n in usable], objective, eps)
+    for n, corners in zip(usable, found, strict=True):
+        out[n] = None if corners is None else (near[n], corners)
+    pending = [(n, t) for n, t in enumerate(t_of) if out[n] is None]
+    tracked = [(n, res) for n, res in _tracking_paths(problem, pending, start, goal, limit)]
+    tracked = [(n, res.columns) for n, res in tracked if res is not None]
+    if limit is None:
+        found = complete_corners_many(problem, [cols for _, cols in tracked], objective, eps)
+        for (n, cols), corners in zip(tracked, found, strict=True):
+            out[n] = (cols, corners)
+        return out
+    for n, cols in tracked:
+        only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
+        only[np.arange(problem.n_k), cols] = True
+        corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
         out[n] = (cols, corners)
     return out
+
+
+class _TrackingCost:
+    """The node costs ``|j - t_i|`` of the tracking DP, row by row on demand (``DPSpec.node``
+    is only indexed by rows and row slices): ``t`` (n_k,) or (n_k, n_b) in column units gives
+    rows (n_a,) or (n_b, n_a), the same numbers as the whole array."""
+
+    def __init__(self, t: np.ndarray, n_a: int):
+        self.t, self.cols = t, np.arange(n_a)
+
+    def __getitem__(self, rows):
+        return np.abs(self.cols - self.t[rows][..., None])
 
 
 def _tracking_paths(problem, pending, start, goal, limit):
@@ -203,17 +221,16 @@ def _tracking_paths(problem, pending, start, goal, limit):
     ``SNAP_BATCH_STATES`` states of members without a rotation limit, else one DP each."""
     n_k, n_a = problem.n_k, problem.n_a
     size = 1 if limit is not None else max(SNAP_BATCH_STATES // (n_k * n_a), 1)
-    cols = np.arange(n_a)
     for g in range(0, len(pending), size):
         group = pending[g : g + size]
         if len(group) == 1:
             n, t = group[0]
-            spec = DPSpec(mode="sum", node=np.abs(cols[None, :] - t[:, None]), mask=problem.valid)
+            spec = DPSpec(mode="sum", node=_TrackingCost(t, n_a), mask=problem.valid)
             yield n, backtrack(problem, run_dp(problem, spec, start, limit), goal)
             continue
         t = np.stack([t for _, t in group], axis=1)  # (n_k, n_b)
         mask = np.broadcast_to(problem.valid[:, None, :], (n_k, len(group), n_a))
-        spec = DPSpec(mode="sum", node=np.abs(cols[None, None, :] - t[:, :, None]), mask=mask)
+        spec = DPSpec(mode="sum", node=_TrackingCost(t, n_a), mask=mask)
         found = backtrack_batch(problem, run_dp(problem, spec, start), goal)
         for (n, _), res in zip(group, found, strict=True):
             yield n, res
