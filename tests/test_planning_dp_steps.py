@@ -140,7 +140,15 @@ def _longer_turn_one_winding(st, per_end, n_e):
     return out
 
 
-@pytest.mark.parametrize("broken", ["edge", "corner"])
+def _ties_high_one_column(pad, m, extra, lower, upper):
+    """``edge_dp._one_column_window`` broken on purpose: ties go to the higher offset."""
+    cur, idx = _best_offset(pad, 1, m, extra, prefer_high=True)
+    lower[...] = idx == 1
+    upper[...] = idx == 2
+    return cur
+
+
+@pytest.mark.parametrize("broken", ["edge", "one_column", "corner"])
 def test_a_dp_step_broken_on_purpose_is_told_apart(monkeypatch, broken):
     cases = _cases(12)
     want = _with(monkeypatch, oracle.edge_run, oracle.one_winding, cases)
@@ -148,13 +156,17 @@ def test_a_dp_step_broken_on_purpose_is_told_apart(monkeypatch, broken):
         if broken == "edge":
             m.setattr(edge_dp, "_best_offset", _ties_high_best_offset)
             got = _with(m, edge_dp.edge_run, corner_dp._one_winding, cases)
+        elif broken == "one_column":
+            m.setattr(edge_dp, "_one_column_window", _ties_high_one_column)
+            got = _with(m, edge_dp.edge_run, corner_dp._one_winding, cases)
         else:
             got = _with(m, edge_dp.edge_run, _longer_turn_one_winding, cases)
     assert got != want
 
 
 def test_unbroken_reference_best_offset_matches():
-    """The plain helper of the broken version, unbroken, is ``edge_dp._best_offset``."""
+    """The plain helper of the broken versions, unbroken, is ``edge_dp._best_offset`` and
+    ``edge_dp._one_column_window``."""
     rng = np.random.default_rng(4)
     for w in (1, 2, 3):
         pad = np.ceil(rng.random((3, 20 + 2 * w)) * 3)
@@ -165,6 +177,11 @@ def test_unbroken_reference_best_offset_matches():
             ref_cur, ref_idx = _best_offset(pad, w, 20, x, prefer_high=False)
             np.testing.assert_array_equal(cur, ref_cur)
             np.testing.assert_array_equal(idx, ref_idx)
+            if w == 1:
+                lower, upper = np.zeros((3, 20), np.int8), np.zeros((3, 20), bool)
+                cur = edge_dp._one_column_window(pad.copy(), 20, x, lower, upper)
+                np.testing.assert_array_equal(cur, ref_cur)
+                np.testing.assert_array_equal(np.where(upper, 2, lower), ref_idx)
 
 
 def test_work_tables_are_the_row_by_row_move_costs():

@@ -64,7 +64,12 @@ def edge_run(run, f, i_first, i_last):
         i1 = i0 + 1
         w = int(problem.window[i0])
         dk = k[i1] - k[i0]
-        f, _ = edge_step(f, w, spec.node[i0], spec.node[i1], spec, dk, step, None, run.offsets[i1])
+        f, off = edge_step(
+            f, w, spec.node[i0], spec.node[i1], spec, dk, step, None, run.offsets[i1]
+        )
+        if w == 1:  # the tables of a one-column window (``EdgeRun``): middle wins, upper wins
+            run.second[i1] = off == 1
+            run.offsets[i1] = off == 0
         if run.keep is not None:
             f = np.where(run.keep, f, np.inf)
         f = np.where(spec.mask[i1], f, np.inf)

@@ -38,11 +38,11 @@ def work_extra(w, c0, c1, eps, dk, step) -> np.ndarray:
     return out
 
 
-def cached_work_extra(problem: Problem, spec, i0: int, w: int, dk: float, step: float):
-    """``work_extra`` of row step ``i0`` on the map's own costs, kept in ``problem.cache`` per ε
-    (the snapping and tube DPs of every T-RRT tree and the grid optimum share them) while the
-    table stays below ``WORK_EXTRA_CACHE_STATES`` states; None for other node costs. The table
-    of every in-edge step is made at once (``_work_tables``) on first use."""
+def cached_work_table(problem: Problem, spec) -> dict | None:
+    """``work_extra`` of every in-edge step on the map's own costs (row → (2w + 1, n_a)), kept
+    in ``problem.cache`` per ε (the snapping and tube DPs of every T-RRT tree and the grid
+    optimum share it) while it stays below ``WORK_EXTRA_CACHE_STATES`` states and made at once
+    on first use (``_work_tables``); None for other node costs or a larger table."""
     if spec.node is not problem.cost:
         return None
     key = ("work_extra", float(spec.eps))
@@ -52,7 +52,16 @@ def cached_work_extra(problem: Problem, spec, i0: int, w: int, dk: float, step: 
             WORK_EXTRA_CACHE_STATES
         ):
             return None
+        step = problem.costmap.dalpha_step_deg
         table = problem.cache[key] = _work_tables(problem, spec.eps, step)
+    return table
+
+
+def cached_work_extra(problem: Problem, spec, i0: int, w: int, dk: float, step: float):
+    """``work_extra`` of row step ``i0`` from ``cached_work_table`` (None without one)."""
+    table = cached_work_table(problem, spec)
+    if table is None:
+        return None
     extra = table.get(i0)
     if extra is None:
         c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
@@ -115,31 +124,76 @@ def _best_offset(pad: np.ndarray, w: int, m: int, extra):
 
 
 class EdgeRun:
-    """What ``edge_run`` reads of one DP: the problem, the spec, the allowed spans, the
-    offsets table it writes (n_k, n_w, n_a), an extra mask ``keep`` (n_w, n_a) or None (the
-    rotation limit of the segment), and whether to stop at the first row without a state."""
+    """What ``edge_run`` reads of one DP: the problem, the spec, the allowed spans, the tables it
+    writes, an extra mask ``keep`` (n_w, n_a) or None (the rotation limit of the segment), and
+    whether to stop at the first row without a state.
 
-    def __init__(self, problem, spec, spans, offsets, keep=None, stop_when_dead=False):
-        self.problem, self.spec, self.spans, self.offsets = problem, spec, spans, offsets
+    ``offsets`` (n_k, n_w, n_a) holds each state's best offset; on a row whose rate window is
+    one column it holds whether the middle predecessor beats the lower one and ``second``
+    (n_k, n_w, n_a) bool whether the upper one beats both (``offset_at`` reads either)."""
+
+    def __init__(self, problem, spec, spans, offsets, second, keep=None, stop_when_dead=False):
+        self.problem, self.spec, self.spans = problem, spec, spans
+        self.offsets, self.second = offsets, second
         self.keep, self.stop_when_dead = keep, stop_when_dead
         self.k = np.asarray(problem.costmap.k, dtype=float).tolist()
         self.window = problem.window.tolist()
         self.step = problem.costmap.dalpha_step_deg
 
 
+def offset_tables(problem: Problem, n_w: int):
+    """Empty ``EdgeRun.offsets`` and ``EdgeRun.second`` (None without rate windows of one
+    column) for ``n_w`` rows of f."""
+    n_k, n_a = problem.n_k, problem.n_a
+    w_max = int(problem.window.max(initial=0))
+    offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
+    second = np.zeros((n_k, n_w, n_a), dtype=bool) if (problem.window == 1).any() else None
+    return offsets, second
+
+
+def offset_at(problem: Problem, offsets, second, i1: int, n, c):
+    """The best offset of state ``(i1, n, c)`` of the tables (``EdgeRun``); ``n`` and ``c`` may
+    be index arrays."""
+    o = offsets[i1, n, c]
+    if second is not None and problem.window[i1 - 1] == 1:
+        return np.where(second[i1, n, c], 1, o.astype(np.int64) - 1)
+    return o
+
+
+def _one_column_window(pad, m, extra, lower, upper):
+    """``_best_offset`` for a window of one column: the values (n_w, m); writes into ``lower``
+    whether the middle predecessor beats the lower one and into ``upper`` whether the upper one
+    beats both (the offset: +1 where ``upper``, else 0 where ``lower``, else -1)."""
+    if extra is not None:
+        a = pad[:, 0:m] + extra[0]
+        b = pad[:, 1 : m + 1] + extra[1]
+        c = pad[:, 2 : m + 2] + extra[2]
+        np.less(b, a, out=lower)
+        low = np.minimum(a, b, out=a)
+    else:
+        a, b, c = pad[:, 0:m], pad[:, 1 : m + 1], pad[:, 2 : m + 2]
+        np.less(b, a, out=lower)
+        low = np.minimum(a, b)
+    np.less(c, low, out=upper)
+    return np.minimum(low, c, out=low)
+
+
 def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
     """The in-edge steps from row ``i_first`` to row ``i_last`` (each step one row, a rate window
     of at least one column), ``f`` (n_w, n_a) of row ``i_first``. Writes the offsets of every
-    step into ``run.offsets[i + 1]`` (meaningful where f is finite). Returns f of row ``i_last``
-    (n_w, n_a), allowed states only, and the first row without a state (None: there is one in
-    every row; with ``stop_when_dead`` the steps stop there and f is all inf)."""
-    problem, spec, spans = run.problem, run.spec, run.spans
+    step into ``run.offsets[i + 1]`` (and ``run.second``; meaningful where f is finite).
+    Returns f of row ``i_last`` (n_w, n_a), allowed states only, and the first row without a
+    state (None: there is one in every row; with ``stop_when_dead`` the steps stop there and f
+    is all inf)."""
+    problem, spec, spans, window = run.problem, run.spec, run.spans, run.window
+    offsets, second, mask, keep = run.offsets, run.second, spec.mask, run.keep
     n_w, n_a = f.shape
     work, mode = spec.mode == "work", spec.mode
+    table = cached_work_table(problem, spec) if work else None
     prev, p0, p1 = f, 0, n_a
     for i0 in range(i_first, i_last):
         i1 = i0 + 1
-        w = run.window[i0]
+        w = window[i0]
         j0, j1 = spans[i1]
         m = j1 - j0
         pad = np.full((n_w, m + 2 * w), np.inf)
@@ -148,20 +202,23 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
             pad[:, s0 - j0 + w : s1 - j0 + w] = prev[:, s0 - p0 : s1 - p0]
         extra = None
         if work:
-            dk = run.k[i1] - run.k[i0]
-            extra = cached_work_extra(problem, spec, i0, w, dk, run.step)
+            extra = None if table is None else table.get(i0)
             if extra is None:
+                dk = run.k[i1] - run.k[i0]
                 extra = work_extra(w, spec.node[i0], spec.node[i1], spec.eps, dk, run.step)
             extra = extra[:, j0:j1]
-        cur, idx = _best_offset(pad, w, m, extra)
-        np.subtract(idx, np.int16(w), out=run.offsets[i1][:, j0:j1], casting="unsafe")
+        if w == 1:
+            cur = _one_column_window(pad, m, extra, offsets[i1, :, j0:j1], second[i1, :, j0:j1])
+        else:
+            cur, idx = _best_offset(pad, w, m, extra)
+            np.subtract(idx, np.int16(w), out=offsets[i1, :, j0:j1], casting="unsafe")
         if mode == "sum":
             cur += spec.node[i1][..., j0:j1]
         elif mode == "max":
             np.maximum(cur, spec.node[i1][..., j0:j1], out=cur)
-        allowed = spec.mask[i1][..., j0:j1]
-        if run.keep is not None:
-            allowed = allowed & run.keep[:, j0:j1]
+        allowed = mask[i1][..., j0:j1]
+        if keep is not None:
+            allowed = allowed & keep[:, j0:j1]
         prev, p0, p1 = np.where(allowed, cur, np.inf), j0, j1
         if run.stop_when_dead and not np.isfinite(prev).any():
             return np.full((n_w, n_a), np.inf), i1

@@ -32,7 +32,7 @@ import numpy as np
 
 from rmp.planning.corner_dp import corner_step
 from rmp.planning.corners import exit_costs, junction_sweeps
-from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run
+from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run, offset_at, offset_tables
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
 from rmp.tolerances import DP_CAP_ABS, DP_CAP_REL, DP_ROTATION_DEG
@@ -74,6 +74,7 @@ class _Trace:
     n_lo: int
     dead_row: int | None
     batch: bool = False
+    second: np.ndarray | None = None  # edge_dp.EdgeRun.second
 
 
 def _winding_range(problem: Problem, start: int, limit: float | None) -> tuple[int, int]:
@@ -176,7 +177,7 @@ def run_dp(
     A batch ``spec`` (mask (n_k, n_b, n_a)) runs its members as the rows of ``f`` (n_b, n_a);
     every step is row by row, so each member gets the numbers of its own run.
     """
-    n_k, n_a = problem.n_k, problem.n_a
+    n_a = problem.n_a
     batch = spec.mask.ndim == 3
     if batch and rotation_limit_deg is not None:
         raise ValueError("a batch of DPs takes no rotation limit")
@@ -185,8 +186,7 @@ def run_dp(
     n_w = spec.mask.shape[1] if batch else windings.shape[0]
     windings_on = rotation_limit_deg is not None
     k = np.asarray(problem.costmap.k, dtype=float)
-    w_max = int(problem.window.max(initial=0))
-    offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
+    offsets, second = offset_tables(problem, n_w)
     corner = {}
     f = np.full((n_w, n_a), np.inf)
     first = spec.node[0][..., start] if spec.mode != "work" else 0.0
@@ -195,7 +195,8 @@ def run_dp(
     elif spec.mask[0, start]:
         f[-n_lo, start] = first
     dead = None if np.isfinite(f).any() else 0
-    run = EdgeRun(problem, spec, allowed_spans(spec.mask), offsets, None, stop_when_dead)
+    spans = allowed_spans(spec.mask)
+    run = EdgeRun(problem, spec, spans, offsets, second, None, stop_when_dead)
     for i0, i1, kind in _grouped_runs(problem):
         if dead is not None and stop_when_dead:
             break
@@ -224,7 +225,7 @@ def run_dp(
         f = np.where(allowed, f, np.inf)
         if stop_when_dead and dead is None and not np.isfinite(f).any():
             dead = i1 if before is None else _first_dead(spec, before, i0, i1)
-    return _Trace(offsets, corner, f_last=f, n_lo=n_lo, dead_row=dead, batch=batch)
+    return _Trace(offsets, corner, f, n_lo, dead, batch, second)
 
 
 def _first_dead(spec, f_held, i0, i1) -> int:
@@ -246,6 +247,7 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     turns, held = [], []  # held: (rows of the run, its column, its winding), last run first
     offsets = trace.offsets
+    one_column = None if trace.second is None else (problem.window == 1).tolist()
     c, n_end = goal, n
     for i0, i1, kind in reversed(runs(problem)):
         if kind == "corner":
@@ -266,7 +268,10 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
             )
             c = a
         elif kind == "edge":
-            c += offsets.item(i1, n, c)
+            o = offsets.item(i1, n, c)
+            if one_column is not None and one_column[i0]:
+                o = 1 if trace.second.item(i1, n, c) else o - 1
+            c += o
         held.append((i1 - i0, c, n))  # a hold run keeps the column of its last row
     length, c_run, n_run = (np.asarray(v[::-1], dtype=np.int64) for v in zip(*held, strict=True))
     cols = np.append(np.repeat(c_run, length), goal)
@@ -301,7 +306,7 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
             turns.append((jj, int(i0), a, swept, problem.junctions[jj].exit_b[e]))
             c = a.astype(np.int64)
         elif kind == "edge":
-            c = c + offsets[i1, members, c]
+            c = c + offset_at(problem, offsets, trace.second, i1, members, c)
         held.append((i1 - i0, c))  # a hold run keeps the column of its last row
     length = np.asarray([h[0] for h in held[::-1]], dtype=np.int64)
     runs_c = np.stack([h[1] for h in held[::-1]])  # (n_runs, n_members)
