@@ -130,7 +130,7 @@ class EdgeRun:
 
     ``offsets`` (n_k, n_w, n_a) holds each state's best offset; on a row whose rate window is
     one column it holds whether the middle predecessor beats the lower one and ``second``
-    (n_k, n_w, n_a) bool whether the upper one beats both (``offset_at`` reads either)."""
+    (n_k, n_w, n_a) bool whether the upper one beats both (backtracking reads either)."""
 
     def __init__(self, problem, spec, spans, offsets, second, keep=None, stop_when_dead=False):
         self.problem, self.spec, self.spans = problem, spec, spans
@@ -149,15 +149,6 @@ def offset_tables(problem: Problem, n_w: int):
     offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
     second = np.zeros((n_k, n_w, n_a), dtype=bool) if (problem.window == 1).any() else None
     return offsets, second
-
-
-def offset_at(problem: Problem, offsets, second, i1: int, n, c):
-    """The best offset of state ``(i1, n, c)`` of the tables (``EdgeRun``); ``n`` and ``c`` may
-    be index arrays."""
-    o = offsets[i1, n, c]
-    if second is not None and problem.window[i1 - 1] == 1:
-        return np.where(second[i1, n, c], 1, o.astype(np.int64) - 1)
-    return o
 
 
 def _one_column_window(pad, m, extra, lower, upper):

@@ -32,7 +32,7 @@ import numpy as np
 
 from rmp.planning.corner_dp import corner_step
 from rmp.planning.corners import exit_costs, junction_sweeps
-from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run, offset_at, offset_tables
+from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run, offset_tables
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
 from rmp.tolerances import DP_CAP_ABS, DP_CAP_REL, DP_ROTATION_DEG
@@ -295,6 +295,7 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
         return out
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     offsets = trace.offsets
+    one_column = None if trace.second is None else (problem.window == 1).tolist()
     c = np.full(members.size, goal, dtype=np.int64)
     turns, held = [], []  # turns: (junction, row, from, swept, exit) arrays over the members
     for i0, i1, kind in reversed(runs(problem)):
@@ -306,7 +307,10 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
             turns.append((jj, int(i0), a, swept, problem.junctions[jj].exit_b[e]))
             c = a.astype(np.int64)
         elif kind == "edge":
-            c = c + offset_at(problem, offsets, trace.second, i1, members, c)
+            o = offsets[i1, members, c]
+            if one_column is not None and one_column[i0]:  # edge_dp.EdgeRun.second
+                o = np.where(trace.second[i1, members, c], 1, o - 1)
+            c = c + o
         held.append((i1 - i0, c))  # a hold run keeps the column of its last row
     length = np.asarray([h[0] for h in held[::-1]], dtype=np.int64)
     runs_c = np.stack([h[1] for h in held[::-1]])  # (n_runs, n_members)

@@ -43,27 +43,29 @@ class SparseTable:
         self.kind, self.high = kind, prefer == "high"
         n = values.shape[-1]
         neutral = np.inf if kind == "min" else -np.inf
-        levels = [values]
-        index = [np.broadcast_to(np.arange(n), values.shape)] if with_index else None
+        n_levels = max(int(n).bit_length(), 1)  # levels 0 .. floor(log2 n)
+        table = np.full(values.shape[:-1] + (n_levels, n), neutral)
+        table[..., 0, :] = values
+        index = None
+        if with_index:
+            index = np.zeros(values.shape[:-1] + (n_levels, n), dtype=np.int32)
+            index[..., 0, :] = np.arange(n)
         span = 1
-        while 2 * span <= n:
-            m = n - 2 * span + 1  # full windows of the next level
-            pv = levels[-1]
+        for level in range(1, n_levels):
+            m = n - 2 * span + 1  # full windows of this level
+            pv = table[..., level - 1, :]
             v1, v2 = pv[..., :m], pv[..., span : span + m]
-            nv = np.full(values.shape, neutral)
             if with_index:
-                pi = index[-1]
+                pi = index[..., level - 1, :]
                 second = self._second(v1, v2)
-                nv[..., :m] = np.where(second, v2, v1)
-                ni = np.zeros(values.shape, dtype=np.int64)
-                ni[..., :m] = np.where(second, pi[..., span : span + m], pi[..., :m])
-                index.append(ni)
+                table[..., level, :m] = np.where(second, v2, v1)
+                index[..., level, :m] = np.where(second, pi[..., span : span + m], pi[..., :m])
             else:
-                nv[..., :m] = np.minimum(v1, v2) if kind == "min" else np.maximum(v1, v2)
-            levels.append(nv)
+                reduce = np.minimum if kind == "min" else np.maximum
+                reduce(v1, v2, out=table[..., level, :m])
             span *= 2
-        self.values = np.stack(levels, axis=-2)
-        self.index = np.stack(index, axis=-2) if with_index else None
+        self.values = table
+        self.index = index
 
     def _second(self, v1: np.ndarray, v2: np.ndarray) -> np.ndarray:
         """Where the second window wins (ties by ``prefer``)."""
