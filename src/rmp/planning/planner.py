@@ -11,7 +11,7 @@ rate limit and valid.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,7 +48,9 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
 class _Task:
     """What every planner of one ``plan`` call shares: the map and the rate limit, the prepared
     map (None for the baselines: they only score a path), the objective, ε, the rotation limit,
-    the start and goal columns (None for the baselines) and the start time."""
+    the start and goal columns (None for the baselines) and the start time; ``scored`` keeps
+    the metrics of every path scored (a path is often scored again: the chosen tree when it is
+    finished, a refinement that returns its own path)."""
 
     costmap: CostMap
     rate_deg_per_mm: float
@@ -59,11 +61,19 @@ class _Task:
     start: int | None
     goal: int | None
     t0: float
+    scored: dict = field(default_factory=dict, compare=False, repr=False)
 
     def metrics(self, a: np.ndarray, corners):
-        """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits."""
-        cm, rate = self.costmap, self.rate_deg_per_mm
-        return path_metrics(cm, a, corners, self.eps, rate, self.limit)
+        """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits (the
+        same inputs give the same numbers, so a path scored before is not scored again)."""
+        a = np.asarray(a, dtype=float)
+        corners = tuple(corners)
+        key = (a.tobytes(), corners)
+        m = self.scored.get(key)
+        if m is None:
+            cm, rate = self.costmap, self.rate_deg_per_mm
+            m = self.scored[key] = path_metrics(cm, a, corners, self.eps, rate, self.limit)
+        return m
 
     def infeasible(self, fallback: str) -> InfeasibleTaskError:
         """The error naming the first blocked band (``fallback`` when no band blocks)."""
