@@ -7,8 +7,9 @@ Prints, on ``jobs/paper_square``:
 - cost-map throughput (states/s, median of 5 builds; goal ≥ 1 000 000),
 - T-RRT plan time (the plan call, OMPL imported before it), median over the seeds, each seed
   in a fresh process (OMPL's random generator can be seeded once per process; goal ≤ 60 ms
-  for ``work``), and its two parts: growing the trees (OMPL and its Python callbacks) and
-  snapping, refining and scoring them (the batch DPs of ``rmp.planning.planner``),
+  for ``work``), its CPU time (less disturbed by a busy machine) and its two parts: growing
+  the trees (OMPL and its Python callbacks) and snapping, refining and scoring them (the batch
+  DPs of ``rmp.planning.planner``),
 - T-RRT's median gap to the grid optimum per objective (goal ≤ 10 %),
 - the arc jobs (hex_boss, pocket_wall, tessellated_arcs) planned by ``rmp plan``: the T-RRT
   without a fallback to the grid, its plan time and gap (goal ≤ 10 %),
@@ -50,9 +51,10 @@ job = load_job(sys.argv[1])
 cm = build_costmap(job)
 out = {}
 objective, seed = sys.argv[2], int(sys.argv[3])
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 p = planning.plan(cm, planner="trrt", objective=objective, seed=seed, time_limit_s=30.0)
 out["trrt_s"] = time.perf_counter() - t
+out["trrt_cpu_s"] = time.process_time() - c
 out["trees_s"] = p.extra["trrt_seconds"]
 t = time.perf_counter()
 g = planning.plan(cm, planner="grid", objective=objective)
@@ -308,13 +310,15 @@ def main() -> None:
             print(f"  {objective}: no T-RRT run succeeded")
             continue
         med_t = statistics.median(r["trrt_s"] for r in runs)
+        med_cpu = statistics.median(r["trrt_cpu_s"] for r in runs)
         med_gap = statistics.median(r["gap"] for r in runs)
         med_dp = statistics.median(r["grid_s"] for r in runs)
         med_trees = statistics.median(r["trees_s"] for r in runs)
         med_rest = statistics.median(r["trrt_s"] - r["trees_s"] for r in runs)
         print(
-            f"  {objective:4s}: T-RRT median {med_t * 1000:7.1f} ms over {len(runs)} seeds "
-            f"(goal <= {TRRT_GOAL_S * 1000:g} ms), median gap to grid optimum {med_gap:6.2%} "
+            f"  {objective:4s}: T-RRT median {med_t * 1000:7.1f} ms (CPU {med_cpu * 1000:.1f} ms) "
+            f"over {len(runs)} seeds (goal <= {TRRT_GOAL_S * 1000:g} ms), "
+            f"median gap to grid optimum {med_gap:6.2%} "
             "(goal <= 10 %), "
             f"grid DP {med_dp * 1000:6.1f} ms"
         )
