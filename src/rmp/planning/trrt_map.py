@@ -115,6 +115,7 @@ class MapModel:
         sat = np.zeros((bad.shape[0] + 1, bad.shape[1] + 1), dtype=self.interval_pref.dtype)
         np.cumsum(self.interval_pref, axis=0, out=sat[1:])
         self.interval_sat = sat
+        self._sat = memoryview(sat)
 
     def _frames(self, problem: Problem, offsets) -> None:
         """Offsets of the planner coordinate per segment, per row and per row interval."""
@@ -220,14 +221,15 @@ class MapModel:
         low = self.lower_pref
         return bool(low[r, j1] == low[r, j0] and row[r + 1, j1] == row[r + 1, j0])
 
-    def segment_valid(self, k1: float, a1: float, k2: float, a2: float) -> bool:
+    def segment_valid(self, k1: float, a1: float, k2: float, a2: float, at2=None) -> bool:
         """Every grid cell the straight segment crosses is valid (one edge frame, k1 < k2).
 
         In interval r the segment spans columns ``j0..j1``; the lower row of the interval (row r,
         or the corner seen from the next edge at a junction) and row r + 1 must be valid there.
+        ``at2``: ``interval(k2)`` when the caller has it.
         """
         r1, _ = self.interval(k1)
-        r2, f2 = self.interval(k2)
+        r2, f2 = self.interval(k2) if at2 is None else at2
         if f2 <= TRRT_ON_ROW and r2 > r1:
             r2 -= 1  # k2 on a row: the last interval is the one below it
         slope = (a2 - a1) / (k2 - k1)
@@ -262,10 +264,10 @@ class MapModel:
         """Every column between those of ``a1`` and ``a2`` is usable in every interval
         ``r1..r2`` (``interval_sat``): a box around the cells of any motion of those ends."""
         j0, j1 = self._cols(a1, a2) if a1 <= a2 else self._cols(a2, a1)
-        sat = self.interval_sat
+        sat = self._sat  # a memoryview: Python ints, the same sum
         j1 += 1
         r2 += 1
-        return bool(sat[r2, j1] - sat[r1, j1] - sat[r2, j0] + sat[r1, j0] == 0)
+        return sat[r2, j1] - sat[r1, j1] - sat[r2, j0] + sat[r1, j0] == 0
 
     def corner_ok(self, n: int, a_from: float, theta: float) -> bool:
         """A valid in-place turn from ``a_from`` to ``theta`` (ending frame) exists."""
@@ -317,12 +319,13 @@ class MapModel:
         a2 = a1 + (t2 - t1)  # no wrap within an edge: δα is an interval there
         if min(a1, a2) < self.a0 - TRRT_GRID or max(a1, a2) > self.a_max + TRRT_GRID:
             return False
-        r, f2 = self.interval(k2)
+        at2 = self.interval(k2)
+        r, f2 = at2
         if f2 <= TRRT_ON_ROW and r > 0:
             r -= 1
         if abs(a2 - a1) > self.rate_per_k[r] * (k2 - k1) + TRRT_GRID:
             return False
-        return self.segment_valid(k1, a1, k2, a2)
+        return self.segment_valid(k1, a1, k2, a2, at2)
 
     def _turning_motion_ok(self, k1: float, t1: float, k2: float, t2: float, off: float) -> bool:
         """``motion_ok`` within one edge whose frame turns along arcs: ``t`` linear in k, so
