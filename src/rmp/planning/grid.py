@@ -284,9 +284,28 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
     )
 
 
+def _edge_columns(problem: Problem, trace: _Trace, members, c, i_first: int, i_last: int, cols):
+    """Backtracking through the in-edge steps from row ``i_last`` to ``i_first`` for every
+    member (batch trace) from its column ``c`` (n_m,) at row ``i_last``: writes the columns of
+    rows ``i_first + 1 .. i_last - 1`` into ``cols`` and returns those of row ``i_first``."""
+    offsets, second = trace.offsets, trace.second
+    one_column = None if second is None else (problem.window == 1).tolist()
+    block = np.empty((i_last - i_first, members.size), dtype=np.int64)
+    for m, (n, col) in enumerate(zip(members.tolist(), c.tolist(), strict=True)):
+        for i1 in range(i_last, i_first, -1):
+            o = offsets.item(i1, n, col)
+            if one_column is not None and one_column[i1 - 1]:  # edge_dp.EdgeRun.second
+                o = 1 if second.item(i1, n, col) else o - 1
+            col += o
+            block[i1 - 1 - i_first, m] = col
+    cols[i_first + 1 : i_last] = block[1:]
+    return block[0]
+
+
 def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult | None]:
-    """``backtrack`` of every member of a batch trace (``run_dp``), all members at once: the
-    columns of each step are read for all reachable members in one index per run."""
+    """``backtrack`` of every member of a batch trace (``run_dp``), all members at once: a
+    corner's choices are read for all reachable members in one index, a stretch of in-edge
+    steps member by member as scalars (fewer calls than an index per row)."""
     n_k = problem.n_k
     f_goal = trace.f_last[:, goal]
     members = np.flatnonzero(np.isfinite(f_goal))
@@ -294,11 +313,11 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
     if members.size == 0:
         return out
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    offsets = trace.offsets
-    one_column = None if trace.second is None else (problem.window == 1).tolist()
     c = np.full(members.size, goal, dtype=np.int64)
-    turns, held = [], []  # turns: (junction, row, from, swept, exit) arrays over the members
-    for i0, i1, kind in reversed(runs(problem)):
+    cols = np.empty((n_k, members.size), dtype=np.int64)
+    cols[n_k - 1] = goal
+    turns = []  # (junction, row, from, swept, exit) arrays over the members
+    for i0, i1, kind in reversed(_grouped_runs(problem)):
         if kind == "corner":
             jj = int(problem.junction_at[i0])
             e_best, _, from_a, from_s = trace.corner[jj]
@@ -306,15 +325,11 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
             a, swept = from_a[members, e], from_s[members, e]
             turns.append((jj, int(i0), a, swept, problem.junctions[jj].exit_b[e]))
             c = a.astype(np.int64)
-        elif kind == "edge":
-            o = offsets[i1, members, c]
-            if one_column is not None and one_column[i0]:  # edge_dp.EdgeRun.second
-                o = np.where(trace.second[i1, members, c], 1, o - 1)
-            c = c + o
-        held.append((i1 - i0, c))  # a hold run keeps the column of its last row
-    length = np.asarray([h[0] for h in held[::-1]], dtype=np.int64)
-    runs_c = np.stack([h[1] for h in held[::-1]])  # (n_runs, n_members)
-    cols = np.concatenate([np.repeat(runs_c, length, axis=0), np.full((1, members.size), goal)])
+        elif kind == "edges":
+            c = _edge_columns(problem, trace, members, c, i0, i1, cols)
+            cols[i0] = c
+            continue
+        cols[i0:i1] = c  # a hold run keeps the column of its last row
     for m, n in enumerate(members.tolist()):
         corners = tuple(
             CornerTurn(
