@@ -7,7 +7,7 @@ other side) is told apart."""
 import numpy as np
 import pytest
 from oracles import dp_steps as oracle
-from synthetic_maps import random_costmap, two_edge_map
+from synthetic_maps import random_costmap, short_edge_map, two_edge_map
 
 from rmp.errors import InfeasibleTaskError
 from rmp.planning import corner_dp, edge_dp, grid, start_goal
@@ -253,3 +253,27 @@ def test_snapping_tracks_as_with_the_whole_cost_array():
             if node is whole:
                 want = _key(res)
         assert _key(res) == want
+
+
+def test_corner_minima_from_the_finite_columns_are_the_whole_rows(monkeypatch):
+    """Narrow tubes (f finite on a few columns at each junction): the corner step's range
+    minima from a table of those columns give the paths of a table of the whole row."""
+    checked = 0
+    for seed in range(6):
+        cm = two_edge_map(seed) if seed % 2 else short_edge_map(4)
+        cm.cost_mm = np.ceil(cm.cost_mm * 20) / 20  # ties
+        cm.corner_cost_mm = np.ceil(cm.corner_cost_mm * 20) / 20
+        start, goal = start_goal(cm)
+        problem = prepare(cm, 2.0)
+        rng = np.random.default_rng(seed)
+        best = solve_objective(problem, "work", EPS, start, goal)
+        paths = [np.clip(best.columns + rng.integers(-3, 4), 0, problem.n_a - 1) for _ in range(5)]
+        for objective in ("work", "mean"):
+            args = (problem, paths, objective, EPS, start, goal, None, 4.0)
+            with monkeypatch.context() as m:
+                m.setattr(corner_dp, "_range_min", oracle.range_min)
+                want = [_key(r) for r in refine_in_tubes(*args)]
+            got = [_key(r) for r in refine_in_tubes(*args)]
+            assert got == want
+            checked += sum(r is not None for r in got)
+    assert checked >= 30

@@ -8,6 +8,8 @@
 * ``complete_corners``: the best corner turns of a fixed path, the sweeps of each junction
   made for its one column and exits (``rmp.planning.grid.complete_corners_many`` makes them
   for the columns and exits of many paths at once);
+* ``range_min``: the range minima of a corner's start columns from a table of the whole row
+  (``rmp.planning.corner_dp._range_min`` tables the columns where f is finite);
 * ``one_winding``: the best end of every corner exit by one lexicographic sort (exit, value,
   turn, full turns) per row; ``rmp.planning.corner_dp._one_winding`` compares each exit's ends
   in turn.
@@ -22,6 +24,7 @@ from rmp.planning.corners import exit_costs, junction_sweeps
 from rmp.planning.edge_dp import work_extra
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
+from rmp.planning.range_extremum import SparseTable
 
 
 def edge_step(f, w, c0, c1, spec, dk, step, extra=None, off=None):
@@ -154,3 +157,9 @@ def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: 
         if ok[e] and (best is None or key < best[0]):
             best = (key, int(ex[e]), float(swept[e]))
     return None if best is None else best[1:]
+
+
+def range_min(values, q, prefer, span):
+    """``rmp.planning.corner_dp._range_min`` from a table of the whole row (``span`` unused)."""
+    del span
+    return SparseTable(values, "min", prefer, with_index=True).arg_extremum(q)

@@ -178,6 +178,35 @@ def _start_values(problem: Problem, jg: JunctionGeometry, st: _Static, f: np.nda
     return f + (enter - st.up[ua] - lin), f + (enter + st.down[ua] + lin)
 
 
+def _finite_span(f: np.ndarray) -> tuple[int, int]:
+    """The columns ``j0 .. j1 - 1`` from the first to the last finite entry of ``f`` (n_w, n_a)
+    in any row; ``(0, 0)`` when there is none."""
+    live = np.isfinite(f).any(axis=0)
+    if not live.any():
+        return 0, 0
+    return int(live.argmax()), int(live.shape[0] - live[::-1].argmax())
+
+
+def _range_min(values: np.ndarray, q: RangeQueries, prefer: str, span: tuple[int, int]):
+    """The minima of ``values`` (n_w, n_a) over the queries ``q`` and where they are (ties by
+    ``prefer``), from a table of the columns ``span`` alone: every finite value lies there, so
+    every finite minimum and its place are those of the whole row; a query outside the span is
+    inf (its place is then of no use)."""
+    j0, j1 = span
+    if (j0, j1) == (0, values.shape[-1]):
+        return SparseTable(values, "min", prefer, with_index=True).arg_extremum(q)
+    if j0 >= j1:
+        shape = (values.shape[0],) + q.first.shape
+        return np.full(shape, np.inf), np.zeros(shape, dtype=np.int64)
+    lo = np.maximum(q.first, j0)
+    hi = np.minimum(q.second + (1 << q.level) - 1, j1 - 1)
+    empty = lo > hi
+    lo, hi = np.where(empty, j0, lo) - j0, np.where(empty, j0, hi) - j0
+    table = SparseTable(values[:, j0:j1], "min", prefer, with_index=True)
+    val, at = table.arg_extremum(range_queries(lo, hi))
+    return np.where(empty[None, :], np.inf, val), at + j0
+
+
 def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) -> _Best:
     """The best start column of every (exit, full turn) end, both senses: one range-minimum
     query per end and sense, shape (n_w, n_x)."""
@@ -185,6 +214,7 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     c_step = problem.corner_step_deg
     f_fwd, f_bwd = _start_values(problem, jg, st, f, spec)
     best = _Best.empty(n_w, st.e_of.shape[0])
+    span = _finite_span(f)
     # forward first: it keeps exact ties; within a sense the shortest turn (``prefer``)
     for direction, values, prefer, sense in (
         (1, f_fwd, "high", st.senses[0]),
@@ -192,8 +222,7 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     ):
         if sense.sel.size == 0:
             continue
-        table = SparseTable(values, "min", prefer, with_index=True)
-        val, a_sel = table.arg_extremum(sense.queries)
+        val, a_sel = _range_min(values, sense.queries, prefer, span)
         if spec.mode == "work":
             val = val + (sense.rise + direction * spec.eps * c_step * sense.x)[None, :]
         swept = np.abs(sense.x[None, :] - (st.ua[a_sel] + st.v_lo)) * c_step
