@@ -257,7 +257,8 @@ def test_snapping_tracks_as_with_the_whole_cost_array():
 
 def test_corner_minima_from_the_finite_columns_are_the_whole_rows(monkeypatch):
     """Narrow tubes (f finite on a few columns at each junction): the corner step's range
-    minima from a table of those columns give the paths of a table of the whole row."""
+    minima from a table of those columns and the move costs made for the tubes' columns row by
+    row give the paths of whole-row tables."""
     checked = 0
     for seed in range(6):
         cm = two_edge_map(seed) if seed % 2 else short_edge_map(4)
@@ -272,8 +273,19 @@ def test_corner_minima_from_the_finite_columns_are_the_whole_rows(monkeypatch):
             args = (problem, paths, objective, EPS, start, goal, None, 4.0)
             with monkeypatch.context() as m:
                 m.setattr(corner_dp, "_range_min", oracle.range_min)
+                m.setattr(grid, "edge_run", oracle.edge_run)
                 want = [_key(r) for r in refine_in_tubes(*args)]
             got = [_key(r) for r in refine_in_tubes(*args)]
             assert got == want
             checked += sum(r is not None for r in got)
     assert checked >= 30
+
+
+def test_move_costs_of_a_span_are_those_of_the_row():
+    rng = np.random.default_rng(8)
+    for w in (1, 2, 3):
+        c0, c1 = np.ceil(rng.random(15) * 4) / 4, np.ceil(rng.random(15) * 4) / 4
+        whole = edge_dp.work_extra(w, c0, c1, EPS, 0.7, 2.5)
+        for j0, j1 in ((0, 15), (0, 4), (3, 9), (11, 15), (7, 7)):
+            got = edge_dp.span_work_extra(w, c0, c1, EPS, 0.7, 2.5, j0, j1)
+            np.testing.assert_array_equal(got, whole[:, j0:j1])

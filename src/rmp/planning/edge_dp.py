@@ -84,11 +84,35 @@ def _work_tables(problem: Problem, eps: float, step: float) -> dict:
         dk = (k[rows + 1] - k[rows])[:, None]
         length = eps * np.hypot(dk, step * np.arange(-w, w + 1)[None, :])  # (n_rows, 2w + 1)
         tab = np.empty((rows.shape[0], 2 * w + 1, n_a))
-        for n in range(2 * w + 1):
-            np.maximum(c1 - cp[:, n : n + n_a], 0.0, out=tab[:, n])
-            tab[:, n] += length[:, n : n + 1]
+        for n in range(2 * w + 1):  # in place: no temporaries of the table's size
+            part = tab[:, n]
+            np.subtract(c1, cp[:, n : n + n_a], out=part)
+            np.maximum(part, 0.0, out=part)
+            part += length[:, n : n + 1]
         out.update(zip(rows.tolist(), tab, strict=True))
     return out
+
+
+def span_work_extra(w, c0, c1, eps, dk, step, j0: int, j1: int) -> np.ndarray:
+    """``work_extra(w, c0, c1, eps, dk, step)[:, j0:j1]`` made for those columns alone (the
+    same operations on the same numbers), shape (2w + 1, j1 - j0)."""
+    n_a, m = c1.shape[0], j1 - j0
+    cp = np.zeros(m + 2 * w)  # c0 of the predecessors j0 - w .. j1 + w - 1, 0 off the grid
+    s0, s1 = max(j0 - w, 0), min(j1 + w, n_a)
+    cp[s0 - j0 + w : s1 - j0 + w] = c0[s0:s1]
+    out = np.empty((2 * w + 1, m))
+    for n, o in enumerate(range(-w, w + 1)):
+        part = out[n]
+        np.subtract(c1[j0:j1], cp[n : n + m], out=part)
+        np.maximum(part, 0.0, out=part)
+        part += eps * float(np.hypot(dk, step * o))
+    return out
+
+
+def _narrow(spans: list[tuple[int, int]], n_a: int) -> bool:
+    """Whether a DP's allowed spans cover less than half the columns on average (a tube's:
+    its move costs are then made row by row for the span, not tabled for the whole map)."""
+    return 2 * sum(j1 - j0 for j0, j1 in spans) < n_a * len(spans)
 
 
 def allowed_spans(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -126,7 +150,8 @@ def _best_offset(pad: np.ndarray, w: int, m: int, extra):
 class EdgeRun:
     """What ``edge_run`` reads of one DP: the problem, the spec, the allowed spans, the tables it
     writes, an extra mask ``keep`` (n_w, n_a) or None (the rotation limit of the segment), and
-    whether to stop at the first row without a state.
+    whether to stop at the first row without a state. ``narrow``: the spans cover less than
+    half the columns (``_narrow``).
 
     ``offsets`` (n_k, n_w, n_a) holds each state's best offset; on a row whose rate window is
     one column it holds whether the middle predecessor beats the lower one and ``second``
@@ -139,6 +164,7 @@ class EdgeRun:
         self.k = np.asarray(problem.costmap.k, dtype=float).tolist()
         self.window = problem.window.tolist()
         self.step = problem.costmap.dalpha_step_deg
+        self.narrow = _narrow(spans, problem.n_a)
 
 
 def offset_tables(problem: Problem, n_w: int):
@@ -180,7 +206,11 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
     offsets, second, mask, keep = run.offsets, run.second, spec.mask, run.keep
     n_w, n_a = f.shape
     work, mode = spec.mode == "work", spec.mode
-    table = cached_work_table(problem, spec) if work else None
+    table = None
+    if work:
+        table = problem.cache.get(("work_extra", float(spec.eps)))
+        if table is None and not run.narrow:
+            table = cached_work_table(problem, spec)
     prev, p0, p1 = f, 0, n_a
     for i0 in range(i_first, i_last):
         i1 = i0 + 1
@@ -196,8 +226,10 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
             extra = None if table is None else table.get(i0)
             if extra is None:
                 dk = run.k[i1] - run.k[i0]
-                extra = work_extra(w, spec.node[i0], spec.node[i1], spec.eps, dk, run.step)
-            extra = extra[:, j0:j1]
+                c0, c1 = spec.node[i0], spec.node[i1]
+                extra = span_work_extra(w, c0, c1, spec.eps, dk, run.step, j0, j1)
+            else:
+                extra = extra[:, j0:j1]
         if w == 1:
             cur = _one_column_window(pad, m, extra, offsets[i1, :, j0:j1], second[i1, :, j0:j1])
         else:
