@@ -19,7 +19,7 @@ import numpy as np
 
 from rmp.planning.problem import Problem
 
-#: Largest work table (states × offsets) ``cached_work_extra`` keeps for a map (8 B each).
+#: Largest work table (states × offsets) ``cached_work_table`` keeps for a map (8 B each).
 WORK_EXTRA_CACHE_STATES = 4_000_000
 
 
@@ -55,18 +55,6 @@ def cached_work_table(problem: Problem, spec) -> dict | None:
         step = problem.costmap.dalpha_step_deg
         table = problem.cache[key] = _work_tables(problem, spec.eps, step)
     return table
-
-
-def cached_work_extra(problem: Problem, spec, i0: int, w: int, dk: float, step: float):
-    """``work_extra`` of row step ``i0`` from ``cached_work_table`` (None without one)."""
-    table = cached_work_table(problem, spec)
-    if table is None:
-        return None
-    extra = table.get(i0)
-    if extra is None:
-        c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
-        extra = table[i0] = work_extra(w, c0, c1, spec.eps, dk, step)
-    return extra
 
 
 def _work_tables(problem: Problem, eps: float, step: float) -> dict:
