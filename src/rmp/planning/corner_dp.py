@@ -58,6 +58,7 @@ class _Static:
     e_of: np.ndarray
     j_of: np.ndarray
     senses: tuple
+    slots: tuple | None = None
 
 
 def _ends(problem: Problem, jg: JunctionGeometry, u0: int, cap: float | None):
@@ -177,6 +178,35 @@ def _start_values(problem: Problem, jg: JunctionGeometry, st: _Static, f: np.nda
     return f + (enter - st.up[ua] - lin), f + (enter + st.down[ua] + lin)
 
 
+def _finite_span(f: np.ndarray) -> tuple[int, int]:
+    """The columns ``j0 .. j1 - 1`` from the first to the last finite entry of ``f`` (n_w, n_a)
+    in any row; ``(0, 0)`` when there is none."""
+    live = np.isfinite(f).any(axis=0)
+    if not live.any():
+        return 0, 0
+    return int(live.argmax()), int(live.shape[0] - live[::-1].argmax())
+
+
+def _range_min(values: np.ndarray, q: RangeQueries, prefer: str, span: tuple[int, int]):
+    """The minima of ``values`` (n_w, n_a) over the queries ``q`` and where they are (ties by
+    ``prefer``), from a table of the columns ``span`` alone: every finite value lies there, so
+    every finite minimum and its place are those of the whole row; a query outside the span is
+    inf (its place is then of no use)."""
+    j0, j1 = span
+    if (j0, j1) == (0, values.shape[-1]):
+        return SparseTable(values, "min", prefer, with_index=True).arg_extremum(q)
+    if j0 >= j1:
+        shape = (values.shape[0],) + q.first.shape
+        return np.full(shape, np.inf), np.zeros(shape, dtype=np.int64)
+    lo = np.maximum(q.first, j0)
+    hi = np.minimum(q.second + (1 << q.level) - 1, j1 - 1)
+    empty = lo > hi
+    lo, hi = np.where(empty, j0, lo) - j0, np.where(empty, j0, hi) - j0
+    table = SparseTable(values[:, j0:j1], "min", prefer, with_index=True)
+    val, at = table.arg_extremum(range_queries(lo, hi))
+    return np.where(empty[None, :], np.inf, val), at + j0
+
+
 def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) -> _Best:
     """The best start column of every (exit, full turn) end, both senses: one range-minimum
     query per end and sense, shape (n_w, n_x)."""
@@ -184,6 +214,7 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     c_step = problem.corner_step_deg
     f_fwd, f_bwd = _start_values(problem, jg, st, f, spec)
     best = _Best.empty(n_w, st.e_of.shape[0])
+    span = _finite_span(f)
     # forward first: it keeps exact ties; within a sense the shortest turn (``prefer``)
     for direction, values, prefer, sense in (
         (1, f_fwd, "high", st.senses[0]),
@@ -191,8 +222,7 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     ):
         if sense.sel.size == 0:
             continue
-        table = SparseTable(values, "min", prefer, with_index=True)
-        val, a_sel = table.arg_extremum(sense.queries)
+        val, a_sel = _range_min(values, sense.queries, prefer, span)
         if spec.mode == "work":
             val = val + (sense.rise + direction * spec.eps * c_step * sense.x)[None, :]
         swept = np.abs(sense.x[None, :] - (st.ua[a_sel] + st.v_lo)) * c_step
@@ -200,21 +230,40 @@ def _best_per_end(problem: Problem, jg: JunctionGeometry, st: _Static, f, spec) 
     return best
 
 
+def _exit_slots(st: _Static) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The exits that have ends (ascending) and, per full-turn rank ``q``, the index of each
+    exit's ``q``-th end in ascending ``j`` (-1 where the exit has fewer): ``_ends`` lists the
+    ends exit by exit, ``j`` ascending. Cached on ``st``."""
+    if st.slots is None:
+        exits, first, count = np.unique(st.e_of, return_index=True, return_counts=True)
+        q = np.arange(int(count.max(initial=0)))
+        slot = np.where(q[None, :] < count[:, None], first[:, None] + q[None, :], -1)
+        st.slots = (exits, [slot[:, n] for n in range(slot.shape[1])])
+    return st.slots
+
+
 def _one_winding(st: _Static, per_end: _Best, n_e: int) -> _Best:
     """Per exit the best of its ends, lexicographically (value, shorter turn, lower j); row by
-    row (one winding, or the members of a batch DP: each row's source is itself)."""
+    row (one winding, or the members of a batch DP: each row's source is itself). The ends of
+    an exit are compared in ascending j, a later one kept only when strictly better."""
     n_r = per_end.value.shape[0]
     out = _Best.empty(n_r, n_e)
-    v, s = per_end.value, per_end.swept
-    e_of = np.broadcast_to(st.e_of, v.shape)
-    order = np.lexsort((np.broadcast_to(st.j_of, v.shape), np.abs(s), v, e_of))  # per row
-    e_sorted = np.sort(st.e_of)  # every row's exits in its order (the first key)
-    first = order[:, np.flatnonzero(np.r_[True, np.diff(e_sorted) != 0])]
-    e = st.e_of[first[0]]
-    out.value[:, e] = np.take_along_axis(v, first, axis=1)
-    out.column[:, e] = np.take_along_axis(per_end.column, first, axis=1)
-    out.swept[:, e] = np.take_along_axis(s, first, axis=1)
-    out.winding[:, e] = np.arange(n_r)[:, None]
+    exits, slots = _exit_slots(st)
+    if exits.size == 0:
+        return out
+    v, s, c = per_end.value, per_end.swept, per_end.column
+    idx = slots[0]
+    bv, bs, bc = v[:, idx], s[:, idx], c[:, idx]
+    for idx in slots[1:]:
+        has = idx >= 0
+        at = np.where(has, idx, 0)
+        cv, cs = v[:, at], s[:, at]
+        better = _better(cv, cs, bv, bs) & has[None, :]
+        bv = np.where(better, cv, bv)
+        bs = np.where(better, cs, bs)
+        bc = np.where(better, c[:, at], bc)
+    out.value[:, exits], out.swept[:, exits], out.column[:, exits] = bv, bs, bc
+    out.winding[:, exits] = np.arange(n_r)[:, None]
     return out
 
 

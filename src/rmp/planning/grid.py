@@ -32,6 +32,7 @@ import numpy as np
 
 from rmp.planning.corner_dp import corner_step
 from rmp.planning.corners import exit_costs, junction_sweeps
+from rmp.planning.edge_dp import EdgeRun, allowed_spans, edge_run, offset_tables
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
 from rmp.tolerances import DP_CAP_ABS, DP_CAP_REL, DP_ROTATION_DEG
@@ -73,6 +74,7 @@ class _Trace:
     n_lo: int
     dead_row: int | None
     batch: bool = False
+    second: np.ndarray | None = None  # edge_dp.EdgeRun.second
 
 
 def _winding_range(problem: Problem, start: int, limit: float | None) -> tuple[int, int]:
@@ -106,86 +108,6 @@ def _exit_rotation_ok(problem, jg, windings, start, limit):
     return _within(jg.exit_b[None, :] + shift + 360.0 * windings[:, None] - alpha0, limit)
 
 
-def _work_extra(w, c0, c1, eps, dk, step) -> np.ndarray:
-    """The work of every in-edge move to row ``i + 1`` (Eq. 12), one row per offset ``-w..w``:
-    ``max(c1 - c0[j + o], 0) + ε·|(Δk, step·o)|``, shape (2w + 1, n_a) (predecessors outside the
-    columns cost 0 here; their f is inf)."""
-    n_a = c1.shape[0]
-    cp = np.zeros(n_a + 2 * w)
-    cp[w : w + n_a] = c0
-    out = np.empty((2 * w + 1, n_a))
-    for n, o in enumerate(range(-w, w + 1)):
-        extra = np.maximum(c1 - cp[w + o : w + o + n_a], 0.0)
-        extra += eps * float(np.hypot(dk, step * o))
-        out[n] = extra
-    return out
-
-
-def _cached_work_extra(problem: Problem, spec: DPSpec, i0: int, w: int, dk: float, step: float):
-    """``_work_extra`` of row step ``i0`` on the map's own costs, kept in ``problem.cache`` per ε
-    (the snapping and tube DPs of every T-RRT tree and the grid optimum share them) while the
-    table stays below ``WORK_EXTRA_CACHE_STATES`` states; None for other node costs."""
-    if spec.node is not problem.cost:
-        return None
-    key = ("work_extra", float(spec.eps))
-    table = problem.cache.get(key)
-    if table is None:
-        if problem.n_k * problem.n_a * (2 * int(problem.window.max(initial=0)) + 1) > (
-            WORK_EXTRA_CACHE_STATES
-        ):
-            return None
-        table = problem.cache[key] = {}
-    extra = table.get(i0)
-    if extra is None:
-        c0, c1 = problem.cost[i0], problem.cost[i0 + 1]
-        extra = table[i0] = _work_extra(w, c0, c1, spec.eps, dk, step)
-    return extra
-
-
-#: Largest work table (states × offsets) ``_cached_work_extra`` keeps for a map (8 B each).
-WORK_EXTRA_CACHE_STATES = 4_000_000
-
-
-def _edge_step(f, w, c0, c1, spec, dk, step, extra=None, span=None, off=None):
-    """One in-edge step: for each column the best predecessor within ``±w`` columns.
-
-    Loops over the 2w + 1 offsets (vectorised over windings and columns; an offset's candidates
-    are the columns whose predecessor is on the grid); ties keep the first, i.e. the lowest
-    predecessor column. ``extra``: ``_work_extra`` of the step (work mode), computed here when
-    None. ``span = (j0, j1)``: only columns ``j0 .. j1 - 1`` of row ``i + 1`` are computed (the
-    others are inf: the caller masks them). Returns f of row ``i + 1`` (n_w, n_a) and the
-    offsets, meaningful where f is finite (the only states backtracking visits), written into
-    ``off`` (n_w, n_a) when given.
-    """
-    n_w, n_a = f.shape
-    j0, j1 = (0, n_a) if span is None else span
-    work = spec.mode == "work"
-    if work and extra is None:
-        extra = _work_extra(w, c0, c1, spec.eps, dk, step)
-    best = np.full((n_w, n_a), np.inf)
-    if off is None:
-        off = np.full((n_w, n_a), -w, dtype=np.int16)
-    else:
-        off.fill(-w)
-    for n, o in enumerate(range(-w, w + 1)):
-        lo, hi = max(-o, j0), min(n_a - o, j1)  # columns j whose predecessor j + o exists
-        if lo >= hi:
-            continue
-        src = f[:, lo + o : hi + o]
-        cand = src + extra[n, lo:hi] if work else src
-        if n == 0:
-            best[:, lo:hi] = cand
-            continue
-        cur = best[:, lo:hi]
-        np.copyto(off[:, lo:hi], o, where=cand < cur)
-        np.minimum(cur, cand, out=cur)  # the candidate where it is lower: the same value
-    if spec.mode == "sum":
-        best += c1
-    elif spec.mode == "max":
-        np.maximum(best, c1, out=best)
-    return best, off
-
-
 def runs(problem: Problem) -> list[tuple[int, int, str]]:
     """The steps of the forward pass: ``(i0, i1, kind)`` moves from row ``i0`` to ``i1``.
 
@@ -216,6 +138,22 @@ def runs(problem: Problem) -> list[tuple[int, int, str]]:
     return out
 
 
+def _grouped_runs(problem: Problem) -> list[tuple[int, int, str]]:
+    """``runs`` with every stretch of consecutive ``"edge"`` steps merged into one
+    ``(i_first, i_last, "edges")`` (``edge_dp.edge_run`` steps through them)."""
+    cached = problem.cache.get("grouped_runs")
+    if cached is not None:
+        return cached
+    out = []
+    for i0, i1, kind in runs(problem):
+        if kind == "edge" and out and out[-1][2] == "edges":
+            out[-1] = (out[-1][0], i1, "edges")
+        else:
+            out.append((i0, i1, "edges" if kind == "edge" else kind))
+    problem.cache["grouped_runs"] = out
+    return out
+
+
 def _hold(f, spec, k, i0, i1):
     """Rows ``i0 + 1 .. i1`` at the column of row ``i0`` (window 0): f at row i1 (n_w, n_a)."""
     rows = spec.node[i0 : i1 + 1]
@@ -239,7 +177,7 @@ def run_dp(
     A batch ``spec`` (mask (n_k, n_b, n_a)) runs its members as the rows of ``f`` (n_b, n_a);
     every step is row by row, so each member gets the numbers of its own run.
     """
-    n_k, n_a = problem.n_k, problem.n_a
+    n_a = problem.n_a
     batch = spec.mask.ndim == 3
     if batch and rotation_limit_deg is not None:
         raise ValueError("a batch of DPs takes no rotation limit")
@@ -248,9 +186,7 @@ def run_dp(
     n_w = spec.mask.shape[1] if batch else windings.shape[0]
     windings_on = rotation_limit_deg is not None
     k = np.asarray(problem.costmap.k, dtype=float)
-    step = problem.costmap.dalpha_step_deg
-    w_max = int(problem.window.max(initial=0))
-    offsets = np.zeros((n_k, n_w, n_a), dtype=np.int8 if w_max <= 127 else np.int16)
+    offsets, second = offset_tables(problem, n_w)
     corner = {}
     f = np.full((n_w, n_a), np.inf)
     first = spec.node[0][..., start] if spec.mode != "work" else 0.0
@@ -259,10 +195,18 @@ def run_dp(
     elif spec.mask[0, start]:
         f[-n_lo, start] = first
     dead = None if np.isfinite(f).any() else 0
-    spans = _allowed_spans(spec.mask)
-    for i0, i1, kind in runs(problem):
+    spans = allowed_spans(spec.mask)
+    run = EdgeRun(problem, spec, spans, offsets, second, None, stop_when_dead)
+    for i0, i1, kind in _grouped_runs(problem):
         if dead is not None and stop_when_dead:
             break
+        if kind == "edges":  # in-edge steps i0 → i1, one segment (edge_dp)
+            if windings_on:
+                run.keep = _rotation_ok(problem, i1, windings, start, rotation_limit_deg)
+            f, dead_at = edge_run(run, f, i0, i1)
+            if dead is None and dead_at is not None:
+                dead = dead_at
+            continue
         if kind == "corner":
             jj = int(problem.junction_at[i0])
             jg = problem.junctions[jj]
@@ -271,15 +215,6 @@ def run_dp(
                 exit_ok = _exit_rotation_ok(problem, jg, windings, start, rotation_limit_deg)
             f, choice = corner_step(problem, jg, f, spec, k[i1] - k[i0], windings_on, exit_ok)
             corner[jj] = choice
-            allowed = spec.mask[i1]
-        elif kind == "edge":
-            w = int(problem.window[i0])
-            dk = k[i1] - k[i0]
-            extra = None
-            if spec.mode == "work":
-                extra = _cached_work_extra(problem, spec, i0, w, dk, step)
-            c0, c1 = spec.node[i0], spec.node[i1]
-            f, _ = _edge_step(f, w, c0, c1, spec, dk, step, extra, spans[i1], offsets[i1])
             allowed = spec.mask[i1]
         else:
             f = _hold(f, spec, k, i0, i1)
@@ -290,18 +225,7 @@ def run_dp(
         f = np.where(allowed, f, np.inf)
         if stop_when_dead and dead is None and not np.isfinite(f).any():
             dead = i1 if before is None else _first_dead(spec, before, i0, i1)
-    return _Trace(offsets, corner, f_last=f, n_lo=n_lo, dead_row=dead, batch=batch)
-
-
-def _allowed_spans(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Per row the columns ``j0 .. j1 - 1`` from the first to the last allowed state of any
-    member, ``mask`` (n_k, n_a) or (n_k, n_b, n_a); ``(0, 0)`` for a row without one."""
-    live = mask if mask.ndim == 2 else mask.any(axis=1)
-    n_a = live.shape[1]
-    some = live.any(axis=1)
-    j0 = np.where(some, live.argmax(axis=1), 0)
-    j1 = np.where(some, n_a - live[:, ::-1].argmax(axis=1), 0)
-    return list(zip(j0.tolist(), j1.tolist(), strict=True))
+    return _Trace(offsets, corner, f, n_lo, dead, batch, second)
 
 
 def _first_dead(spec, f_held, i0, i1) -> int:
@@ -323,6 +247,7 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
     turns, held = [], []  # held: (rows of the run, its column, its winding), last run first
     offsets = trace.offsets
+    one_column = None if trace.second is None else (problem.window == 1).tolist()
     c, n_end = goal, n
     for i0, i1, kind in reversed(runs(problem)):
         if kind == "corner":
@@ -343,7 +268,10 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
             )
             c = a
         elif kind == "edge":
-            c += offsets.item(i1, n, c)
+            o = offsets.item(i1, n, c)
+            if one_column is not None and one_column[i0]:
+                o = 1 if trace.second.item(i1, n, c) else o - 1
+            c += o
         held.append((i1 - i0, c, n))  # a hold run keeps the column of its last row
     length, c_run, n_run = (np.asarray(v[::-1], dtype=np.int64) for v in zip(*held, strict=True))
     cols = np.append(np.repeat(c_run, length), goal)
@@ -354,6 +282,73 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
         corners=tuple(reversed(turns)),
         windings=np.zeros(n_k, dtype=np.int64) if trace.batch else wind + trace.n_lo,
     )
+
+
+def _edge_columns(problem: Problem, trace: _Trace, members, c, i_first: int, i_last: int, cols):
+    """Backtracking through the in-edge steps from row ``i_last`` to ``i_first`` for every
+    member (batch trace) from its column ``c`` (n_m,) at row ``i_last``: writes the columns of
+    rows ``i_first + 1 .. i_last - 1`` into ``cols`` and returns those of row ``i_first``."""
+    offsets, second = trace.offsets, trace.second
+    one_column = None if second is None else (problem.window == 1).tolist()
+    block = np.empty((i_last - i_first, members.size), dtype=np.int64)
+    for m, (n, col) in enumerate(zip(members.tolist(), c.tolist(), strict=True)):
+        for i1 in range(i_last, i_first, -1):
+            o = offsets.item(i1, n, col)
+            if one_column is not None and one_column[i1 - 1]:  # edge_dp.EdgeRun.second
+                o = 1 if second.item(i1, n, col) else o - 1
+            col += o
+            block[i1 - 1 - i_first, m] = col
+    cols[i_first + 1 : i_last] = block[1:]
+    return block[0]
+
+
+def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult | None]:
+    """``backtrack`` of every member of a batch trace (``run_dp``), all members at once: a
+    corner's choices are read for all reachable members in one index, a stretch of in-edge
+    steps member by member as scalars (fewer calls than an index per row)."""
+    n_k = problem.n_k
+    f_goal = trace.f_last[:, goal]
+    members = np.flatnonzero(np.isfinite(f_goal))
+    out: list[DPResult | None] = [None] * f_goal.shape[0]
+    if members.size == 0:
+        return out
+    alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
+    c = np.full(members.size, goal, dtype=np.int64)
+    cols = np.empty((n_k, members.size), dtype=np.int64)
+    cols[n_k - 1] = goal
+    turns = []  # (junction, row, from, swept, exit) arrays over the members
+    for i0, i1, kind in reversed(_grouped_runs(problem)):
+        if kind == "corner":
+            jj = int(problem.junction_at[i0])
+            e_best, _, from_a, from_s = trace.corner[jj]
+            e = e_best[members, c]
+            a, swept = from_a[members, e], from_s[members, e]
+            turns.append((jj, int(i0), a, swept, problem.junctions[jj].exit_b[e]))
+            c = a.astype(np.int64)
+        elif kind == "edges":
+            c = _edge_columns(problem, trace, members, c, i0, i1, cols)
+            cols[i0] = c
+            continue
+        cols[i0:i1] = c  # a hold run keeps the column of its last row
+    for m, n in enumerate(members.tolist()):
+        corners = tuple(
+            CornerTurn(
+                junction=jj,
+                row=row,
+                from_deg=float(alpha[a[m]]),
+                to_deg=float(alpha[a[m]] + swept[m]),
+                exit_deg=float(exit_b[m]),
+                swept_deg=float(swept[m]),
+            )
+            for jj, row, a, swept, exit_b in reversed(turns)
+        )
+        out[n] = DPResult(
+            value=float(f_goal[n]),
+            columns=np.ascontiguousarray(cols[:, m]),
+            corners=corners,
+            windings=np.zeros(n_k, dtype=np.int64),
+        )
+    return out
 
 
 def objective_spec(problem: Problem, objective: str, eps: float, mask=None) -> DPSpec:
@@ -411,8 +406,7 @@ def solve_objective_batch(
     spec = DPSpec(mode=mode, node=problem.cost, mask=member_masks, eps=eps)
     trace = run_dp(problem, spec, start)
     out = []
-    for b in range(member_masks.shape[1]):
-        res = backtrack(problem, trace, goal, member=b)
+    for b, res in enumerate(backtrack_batch(problem, trace, goal)):
         if res is None or objective == "work":
             out.append(res)
         elif objective == "mean":
@@ -448,49 +442,74 @@ def complete_corners(
     For each junction, among every (exit, sense) that is valid and reaches the next row's column
     within the rate limit: the lowest contribution to ``objective``, then the shortest turn.
     """
+    return complete_corners_many(problem, [columns], objective, eps)[0]
+
+
+def complete_corners_many(
+    problem: Problem, paths: list, objective: str, eps: float
+) -> list[tuple[CornerTurn, ...] | None]:
+    """``complete_corners`` of every path of ``paths`` (each (n_k,) columns): per junction the
+    sweeps of all paths' (column, exit) pairs come from one ``junction_sweeps`` call (its tables
+    are element by element the same numbers whatever columns and exits it is given)."""
     alpha = np.asarray(problem.costmap.dalpha_deg, dtype=float)
-    turns = []
+    turns: list[list | None] = [[] for _ in paths]
     for jg in problem.junctions:
-        a, c = int(columns[jg.row]), int(columns[jg.row + 1])
-        best = _fixed_rows_turn(problem, jg, a, c, objective, eps)
-        if best is None:
-            return None
-        e, swept = best
-        turns.append(
-            CornerTurn(
-                junction=jg.index,
-                row=jg.row,
-                from_deg=float(alpha[a]),
-                to_deg=float(alpha[a] + swept),
-                exit_deg=float(jg.exit_b[e]),
-                swept_deg=swept,
+        live = [n for n, t in enumerate(turns) if t is not None]
+        if not live:
+            break
+        a_of = [int(paths[n][jg.row]) for n in live]
+        c_of = [int(paths[n][jg.row + 1]) for n in live]
+        ex_of = [np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window) for c in c_of]
+        cols, exits = np.unique(a_of), np.unique(np.concatenate(ex_of))
+        sweeps = junction_sweeps(problem, jg, objective == "max", cols=cols, exits=exits)
+        for n, a, c, ex in zip(live, a_of, c_of, ex_of, strict=True):
+            ra, at = int(np.searchsorted(cols, a)), np.searchsorted(exits, ex)
+            pairs = [_pair(sw, ra, at) for sw in sweeps]
+            best = _fixed_rows_turn(problem, jg, a, c, ex, pairs, objective, eps)
+            if best is None:
+                turns[n] = None
+                continue
+            e, swept = best
+            turns[n].append(
+                CornerTurn(
+                    junction=jg.index,
+                    row=jg.row,
+                    from_deg=float(alpha[a]),
+                    to_deg=float(alpha[a] + swept),
+                    exit_deg=float(jg.exit_b[e]),
+                    swept_deg=swept,
+                )
             )
-        )
-    return tuple(turns)
+    return [None if t is None else tuple(t) for t in turns]
 
 
-def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: float):
-    """The best turn from column ``a`` of the junction row to column ``c`` of the next row:
-    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
+def _pair(sw, row: int, at: np.ndarray):
+    """The sweeps of ``sw`` from its column ``row`` to its exits ``at``: ``(ok, rise, swept,
+    max_cost or None)``, each (n_ex,)."""
+    top = None if sw.max_cost is None else sw.max_cost[row, at]
+    return sw.ok[row, at], sw.rise[row, at], sw.swept_deg[row, at], top
+
+
+def _fixed_rows_turn(problem: Problem, jg, a, c, ex, pairs, objective: str, eps: float):
+    """The best turn from column ``a`` of the junction row to column ``c`` of the next row
+    through the exits ``ex`` (n_ex,) that reach ``c``, from the sweeps ``pairs`` of both senses
+    (``_pair``): ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
     k = np.asarray(problem.costmap.k, dtype=float)
     step = problem.costmap.dalpha_step_deg
     i = jg.row
-    ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
     cc = problem.corner_cost[jg.index]
     end_cost = exit_costs(problem, jg)[0][ex]
     best = None
-    for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
-        ok = sw.ok[0]
+    for ok, rise, swept, top in pairs:
         if not ok.any():
             continue
-        swept = sw.swept_deg[0]
         if objective == "work":
             enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
             leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
             length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
-            score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
+            score = enter + rise + eps * (np.abs(swept) + length) + leave
         elif objective == "max":
-            score = sw.max_cost[0]
+            score = top
         else:
             score = np.zeros_like(swept)
         order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))

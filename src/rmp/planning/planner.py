@@ -11,7 +11,7 @@ rate limit and valid.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,7 +22,8 @@ from rmp.planning.feasibility import blocking_of
 from rmp.planning.grid import (
     DPSpec,
     backtrack,
-    complete_corners,
+    backtrack_batch,
+    complete_corners_many,
     run_dp,
     runs,
     solve_objective,
@@ -47,7 +48,9 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
 class _Task:
     """What every planner of one ``plan`` call shares: the map and the rate limit, the prepared
     map (None for the baselines: they only score a path), the objective, ε, the rotation limit,
-    the start and goal columns (None for the baselines) and the start time."""
+    the start and goal columns (None for the baselines) and the start time; ``scored`` keeps
+    the metrics of every path scored (a path is often scored again: the chosen tree when it is
+    finished, a refinement that returns its own path)."""
 
     costmap: CostMap
     rate_deg_per_mm: float
@@ -58,11 +61,19 @@ class _Task:
     start: int | None
     goal: int | None
     t0: float
+    scored: dict = field(default_factory=dict, compare=False, repr=False)
 
     def metrics(self, a: np.ndarray, corners):
-        """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits."""
-        cm, rate = self.costmap, self.rate_deg_per_mm
-        return path_metrics(cm, a, corners, self.eps, rate, self.limit)
+        """``path_metrics`` of rows ``a`` (n_k,) and ``corners`` under the task's limits (the
+        same inputs give the same numbers, so a path scored before is not scored again)."""
+        a = np.asarray(a, dtype=float)
+        corners = tuple(corners)
+        key = (a.tobytes(), corners)
+        m = self.scored.get(key)
+        if m is None:
+            cm, rate = self.costmap, self.rate_deg_per_mm
+            m = self.scored[key] = path_metrics(cm, a, corners, self.eps, rate, self.limit)
+        return m
 
     def infeasible(self, fallback: str) -> InfeasibleTaskError:
         """The error naming the first blocked band (``fallback`` when no band blocks)."""
@@ -172,28 +183,46 @@ def snap_all(problem, targets, objective, eps, start, goal, limit):
     tracking DPs of the targets whose nearest grid path is not feasible run side by side
     (``_tracking_paths``). A list of ``(columns (n_k,), corners)`` or None."""
     cm = problem.costmap
-    out, pending = [], []
-    for n, target in enumerate(targets):
-        t = (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
-        cols = _nearest_columns(problem, t, start, goal)
-        corners = None
-        if limit is None and cols[0] == start and _rows_feasible(problem, cols):
-            corners = complete_corners(problem, cols, objective, eps)
-        out.append(None if corners is None else (cols, corners))
-        if corners is None:
-            pending.append((n, t))
-    for n, near in _tracking_paths(problem, pending, start, goal, limit):
-        if near is None:
-            continue
-        cols = near.columns
-        if limit is None:
-            corners = complete_corners(problem, cols, objective, eps)
-        else:
-            only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
-            only[np.arange(problem.n_k), cols] = True
-            corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
+    t_of = [
+        (np.asarray(target, dtype=float) - float(cm.dalpha_deg[0])) / cm.dalpha_step_deg
+        for target in targets
+    ]
+    near = [_nearest_columns(problem, t, start, goal) for t in t_of]
+    usable = [
+        n
+        for n, cols in enumerate(near)
+        if limit is None and cols[0] == start and _rows_feasible(problem, cols)
+    ]
+    out: list = [None] * len(targets)
+    found = complete_corners_many(problem, [near[n] for n in usable], objective, eps)
+    for n, corners in zip(usable, found, strict=True):
+        out[n] = None if corners is None else (near[n], corners)
+    pending = [(n, t) for n, t in enumerate(t_of) if out[n] is None]
+    tracked = [(n, res) for n, res in _tracking_paths(problem, pending, start, goal, limit)]
+    tracked = [(n, res.columns) for n, res in tracked if res is not None]
+    if limit is None:
+        found = complete_corners_many(problem, [cols for _, cols in tracked], objective, eps)
+        for (n, cols), corners in zip(tracked, found, strict=True):
+            out[n] = (cols, corners)
+        return out
+    for n, cols in tracked:
+        only = np.zeros((problem.n_k, problem.n_a), dtype=bool)
+        only[np.arange(problem.n_k), cols] = True
+        corners = solve_objective(problem, objective, eps, start, goal, limit, only).corners
         out[n] = (cols, corners)
     return out
+
+
+class _TrackingCost:
+    """The node costs ``|j - t_i|`` of the tracking DP, row by row on demand (``DPSpec.node``
+    is only indexed by rows and row slices): ``t`` (n_k,) or (n_k, n_b) in column units gives
+    rows (n_a,) or (n_b, n_a), the same numbers as the whole array."""
+
+    def __init__(self, t: np.ndarray, n_a: int):
+        self.t, self.cols = t, np.arange(n_a)
+
+    def __getitem__(self, rows):
+        return np.abs(self.cols - self.t[rows][..., None])
 
 
 def _tracking_paths(problem, pending, start, goal, limit):
@@ -202,20 +231,19 @@ def _tracking_paths(problem, pending, start, goal, limit):
     ``SNAP_BATCH_STATES`` states of members without a rotation limit, else one DP each."""
     n_k, n_a = problem.n_k, problem.n_a
     size = 1 if limit is not None else max(SNAP_BATCH_STATES // (n_k * n_a), 1)
-    cols = np.arange(n_a)
     for g in range(0, len(pending), size):
         group = pending[g : g + size]
         if len(group) == 1:
             n, t = group[0]
-            spec = DPSpec(mode="sum", node=np.abs(cols[None, :] - t[:, None]), mask=problem.valid)
+            spec = DPSpec(mode="sum", node=_TrackingCost(t, n_a), mask=problem.valid)
             yield n, backtrack(problem, run_dp(problem, spec, start, limit), goal)
             continue
         t = np.stack([t for _, t in group], axis=1)  # (n_k, n_b)
         mask = np.broadcast_to(problem.valid[:, None, :], (n_k, len(group), n_a))
-        spec = DPSpec(mode="sum", node=np.abs(cols[None, None, :] - t[:, :, None]), mask=mask)
-        trace = run_dp(problem, spec, start)
-        for b, (n, _) in enumerate(group):
-            yield n, backtrack(problem, trace, goal, member=b)
+        spec = DPSpec(mode="sum", node=_TrackingCost(t, n_a), mask=mask)
+        found = backtrack_batch(problem, run_dp(problem, spec, start), goal)
+        for (n, _), res in zip(group, found, strict=True):
+            yield n, res
 
 
 def _tube(problem, columns, half_width_deg: float) -> np.ndarray:
