@@ -212,9 +212,10 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
     feasible path exists (naming the blocked k band) or the chosen plan is not executable.
     """
     progress = progress or NoProgress()
-    common = dict(objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm)
-    if settings.epsilon is not None:
-        common["epsilon"] = settings.epsilon
+    eps = planning.default_epsilon(costmap) if settings.epsilon is None else settings.epsilon
+    common = dict(  # ε once for the plan, the grid optimum and the baselines (the same value)
+        objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm, epsilon=eps
+    )
     progress.stage(f"planning ({settings.planner}, {settings.objective})")
     try:
         planned = planning.plan(
