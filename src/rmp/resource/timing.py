@@ -58,6 +58,13 @@ def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
     R0, R1 = np.asarray(R0, float), np.asarray(R1, float)
     z0, z1 = _components(R0, 2), _components(R1, 2)
     x0, x1 = _components(R0, 0), _components(R1, 0)
+    swivel, axis = _swivel(z0, z1)
+    return swivel, _rotation_after(axis, swivel, x0, x1, z1)
+
+
+def _swivel(z0, z1) -> tuple[np.ndarray, tuple]:
+    """The swivel angle turning the tool axes ``z0`` into ``z1`` (component vectors) and its
+    unit axis ``z0 × z1`` (any perpendicular of z0 when z0 ∥ z1): (swivel, axis components)."""
     axis = _cross(z0, z1)
     norm = _norm(axis)
     swivel = np.arctan2(norm, _dot(z0, z1))
@@ -70,14 +77,18 @@ def orientation_change(R0, R1) -> tuple[np.ndarray, np.ndarray]:
         for c, f in zip(axis, _cross(zb, e), strict=True):
             c[bad] = f
     length = _norm(axis)
-    axis = tuple(c / length for c in axis)
+    return swivel, tuple(c / length for c in axis)
+
+
+def _rotation_after(axis, swivel, x0, x1, z1) -> np.ndarray:
+    """|turn| of ``x0`` about the new tool axis ``z1`` after the swivel about ``axis``
+    (component vectors; ``axis`` and ``swivel`` may broadcast against the others), rad."""
     c, s = np.cos(swivel), np.sin(swivel)
     turn = _cross(axis, x0)
     along = _dot(axis, x0)
     one_c = 1 - c
     x0r = tuple(x * c + t * s + a * along * one_c for x, t, a in zip(x0, turn, axis, strict=True))
-    rotation = np.abs(np.arctan2(_dot(_cross(x0r, x1), z1), _dot(x0r, x1)))
-    return swivel, rotation
+    return np.abs(np.arctan2(_dot(_cross(x0r, x1), z1), _dot(x0r, x1)))
 
 
 #: Motions per chunk of :func:`lin_joint_speeds` (its temporaries stay in the CPU caches).
@@ -120,11 +131,59 @@ def _lin_joint_speeds(T0, T1, dq, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarra
     """:func:`lin_joint_speeds` of one chunk of motions."""
     d = _norm(tuple(T1[:, i, 3] - T0[:, i, 3] for i in range(3)))
     swivel, rotation = orientation_change(T0[:, :3, :3], T1[:, :3, :3])
-    t = np.maximum.reduce(
-        [d / vel_mm_s, np.degrees(swivel) / ori1_deg_s, np.degrees(rotation) / ori2_deg_s]
+    t = _lin_time(d, swivel, rotation, vel_mm_s, ori1_deg_s, ori2_deg_s)
+    return _axis_speeds(t[:, None], dq)
+
+
+def _lin_time(d, swivel, rotation, vel_mm_s, ori1_deg_s, ori2_deg_s) -> np.ndarray:
+    """The time of LINs: the largest of length ``d`` / ``$VEL.CP``, ``swivel`` / ``$VEL.ORI1``
+    and ``rotation`` / ``$VEL.ORI2`` (broadcast together)."""
+    return np.maximum(
+        np.maximum(d / vel_mm_s, np.degrees(swivel) / ori1_deg_s),
+        np.degrees(rotation) / ori2_deg_s,
     )
+
+
+def _axis_speeds(t, dq) -> np.ndarray:
+    """|dq| / t (..., 6) for times ``t`` broadcast against ``dq`` (inf for a joint change in
+    zero time)."""
     dq = np.abs(dq)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(
-            t[:, None] > 0, dq / t[:, None], np.where(dq > JOINT_STILL_RAD, np.inf, 0.0)
-        )
+        return np.where(t > 0, dq / t, np.where(dq > JOINT_STILL_RAD, np.inf, 0.0))
+
+
+def row_steps_too_fast(T, dq, vel_mm_s, ori1_deg_s, ori2_deg_s, qdot_max) -> np.ndarray | None:
+    """Whether the LIN from every frame of ``T (r, c, 4, 4)`` to the one below it,
+    ``T[i, j] → T[i + 1, j]``, with joint changes ``dq (r - 1, c, 6)`` turns an axis faster
+    than ``qdot_max (6,)``: (r - 1, c) bool, the decisions of :func:`lin_joint_speeds` ``>
+    qdot_max``; None unless every row of ``T`` holds one tool axis and one position (frames
+    turned about their tool axis by the column, as the rows of the cost map).
+
+    The length and the swivel of a step are then the same along its row, computed once per
+    row; their time ``t_row`` bounds the LIN's time from below, so a step whose
+    ``|dq| / t_row`` keeps within every limit keeps within it at the true time too (rounded
+    division is monotone). Only the other steps get their turn about the tool axis and their
+    exact speeds, from the same bits as :func:`lin_joint_speeds` would use.
+    """
+    T = np.asarray(T, float)
+    zp = T[..., :3, 2:4]  # tool axis and position
+    if T.shape[1] > 1 and not np.array_equal(zp, np.broadcast_to(zp[:, :1], zp.shape)):
+        return None
+    z = tuple(np.ascontiguousarray(T[:, 0, i, 2]) for i in range(3))
+    p = tuple(np.ascontiguousarray(T[:, 0, i, 3]) for i in range(3))
+    d = _norm(tuple(b[1:] - b[:-1] for b in p))
+    swivel, axis = _swivel(tuple(c[:-1] for c in z), tuple(c[1:] for c in z))
+    t_row = np.maximum(d / vel_mm_s, np.degrees(swivel) / ori1_deg_s)
+    qdot_max = np.asarray(qdot_max, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fast = np.any(np.abs(dq) / t_row[:, None, None] > qdot_max, axis=-1)
+    i, j = np.nonzero(fast)
+    if i.size:
+        x0 = tuple(T[i, j, m, 0] for m in range(3))
+        x1 = tuple(T[i + 1, j, m, 0] for m in range(3))
+        z1 = tuple(c[1:][i] for c in z)
+        rotation = _rotation_after(tuple(a[i] for a in axis), swivel[i], x0, x1, z1)
+        t = _lin_time(d[i], swivel[i], rotation, vel_mm_s, ori1_deg_s, ori2_deg_s)
+        with np.errstate(invalid="ignore"):
+            fast[i, j] = np.any(_axis_speeds(t[:, None], dq[i, j]) > qdot_max, axis=-1)
+    return fast

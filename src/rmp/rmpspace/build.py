@@ -30,7 +30,7 @@ from rmp.resource import (
     tcp_deviation,
     wrap_angle,
 )
-from rmp.resource.timing import lin_joint_speeds
+from rmp.resource.timing import lin_joint_speeds, row_steps_too_fast
 from rmp.rmpspace.collision import GridCollisions, collision_fields, corner_collisions
 from rmp.rmpspace.costmap import CostMap
 from rmp.rmpspace.parallel import (
@@ -239,11 +239,12 @@ def _step_too_fast(job: Job, T: np.ndarray, q: np.ndarray, ori_deg_s: float) -> 
     feed = float(job.process.feed_mm_min) / 60.0
     dq = q[1:] - q[:-1]
     dq[..., WRIST_TURNS] = wrap_angle(dq[..., WRIST_TURNS])  # A4/A6 unwrapped, as in the motion
-    dq = dq.reshape(-1, 6)
-    speed = lin_joint_speeds(
-        T[:-1].reshape(-1, 4, 4), T[1:].reshape(-1, 4, 4), dq, feed, ori_deg_s, ori_deg_s
-    )
     qdot_max = np.asarray(job.cell.robot.qdot_max, float)
+    fast = row_steps_too_fast(T, dq, feed, ori_deg_s, ori_deg_s, qdot_max)  # rows share parts
+    if fast is not None:
+        return fast
+    T0, T1 = T[:-1].reshape(-1, 4, 4), T[1:].reshape(-1, 4, 4)
+    speed = lin_joint_speeds(T0, T1, dq.reshape(-1, 6), feed, ori_deg_s, ori_deg_s)
     with np.errstate(invalid="ignore"):
         return np.any(speed > qdot_max, axis=-1).reshape(shape)
 
