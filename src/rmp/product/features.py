@@ -97,33 +97,81 @@ def _segments(mesh: Mesh, angle_deg: float):
     unique = mesh.edges_unique  # (U, 2)
     counts = np.bincount(inverse, minlength=len(unique))
     order = np.argsort(inverse, kind="stable")
-    groups = np.split(edges_face[order], np.cumsum(counts)[:-1])
+    faces_sorted = edges_face[order]
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     normals = mesh.face_normals
-    two = counts == 2
-    idx2 = np.flatnonzero(two)
+    idx2 = np.flatnonzero(counts == 2)
     sharp = np.zeros(len(unique), bool)
     if len(idx2):
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[idx2]
-        f1 = edges_face[order][starts]
-        f2 = edges_face[order][starts + 1]
+        f1 = faces_sorted[starts[idx2]]
+        f2 = faces_sorted[starts[idx2] + 1]
         cosang = np.einsum("ij,ij->i", normals[f1], normals[f2])
         sharp[idx2] = cosang < np.cos(np.radians(angle_deg))
     feature = sharp | (counts != 2)
     seg_idx = np.flatnonzero(feature)
     seg = unique[seg_idx]
-    faces = [groups[i] for i in seg_idx]
-    kinds = []
-    centroids = mesh.triangles_center
-    verts = mesh.vertices
-    for (a, _b), fs, c in zip(seg, faces, counts[seg_idx], strict=True):
-        if c == 1:
-            kinds.append("boundary")
-        elif c > 2:
-            kinds.append("non-manifold")
-        else:
-            below = (centroids[fs[1]] - verts[a]) @ normals[fs[0]]
-            kinds.append("convex" if below < 0 else "concave")
-    return seg, faces, kinds
+    faces = [faces_sorted[a : a + c] for a, c in zip(starts[seg_idx], counts[seg_idx], strict=True)]
+    c = counts[seg_idx]
+    kinds = np.where(c == 1, "boundary", "non-manifold").astype(object)
+    two = np.flatnonzero(c == 2)
+    if two.size:  # the other face's centroid below the first face's plane: convex
+        f0, f1 = faces_sorted[starts[seg_idx[two]]], faces_sorted[starts[seg_idx[two]] + 1]
+        rel = mesh.triangles_center[f1] - mesh.vertices[seg[two, 0]]
+        below = _dots(rel, normals[f0])
+        kinds[two] = np.where(below < 0, "convex", "concave")
+    return seg, faces, kinds.tolist()
+
+
+def _dots(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a[i] @ b[i]`` of vectors (n, 3) → (n,), computed as each product alone is (a stack of
+    vector products: the same bits)."""
+    return (a[:, None, :] @ b[:, :, None])[:, 0, 0]
+
+
+def _sorted_normals(fn: np.ndarray, seg_faces) -> list[np.ndarray]:
+    """The normals of every segment's faces, sorted as :func:`_sort_normals` sorts them (the
+    segments of two faces at once)."""
+    out: list = [None] * len(seg_faces)
+    two = [i for i, f in enumerate(seg_faces) if len(f) == 2]
+    for i in set(range(len(seg_faces))) - set(two):
+        out[i] = _sort_normals(fn[np.asarray(seg_faces[i])])
+    if two:
+        n = fn[np.array([seg_faces[i] for i in two])]  # (s, 2, 3)
+        key = -(np.round(n, 6) + 0.0)  # lexsort keys: z first, then y, then x
+        a, b = key[:, 0], key[:, 1]
+        swap = b[:, 0] < a[:, 0]
+        for j in (1, 2):  # decided by the last key where they differ
+            swap = (b[:, j] < a[:, j]) | ((b[:, j] == a[:, j]) & swap)
+        n[swap] = n[swap][:, ::-1]
+        for i, m in zip(two, n, strict=True):
+            out[i] = m
+    return out
+
+
+def _interior_vertices(verts, seg, kinds, seg_normals, incident, cos_col, cos_nrm) -> dict:
+    """Whether each vertex joins exactly two segments of one kind, collinear and bordering
+    the same faces (merged into one edge there)."""
+    interior = dict.fromkeys(incident, False)
+    pairs = [(v, ss) for v, ss in incident.items() if len(ss) == 2 and kinds[ss[0]] == kinds[ss[1]]]
+    if not pairs:
+        return interior
+    v = np.array([p[0] for p in pairs])
+    s = np.array([p[1] for p in pairs])  # (P, 2)
+    ends = seg[s]  # (P, 2, 2)
+    far = np.where(ends[..., 0] == v[:, None], ends[..., 1], ends[..., 0])
+    u0, u1 = verts[far[:, 0]] - verts[v], verts[far[:, 1]] - verts[v]
+    c = _dots(u0, u1) / (np.sqrt(_dots(u0, u0)) * np.sqrt(_dots(u1, u1)))
+    straight = np.flatnonzero(c < -cos_col)
+    two = [i for i in straight if len(seg_normals[s[i, 0]]) == len(seg_normals[s[i, 1]]) == 2]
+    for i in set(straight.tolist()) - set(two):
+        interior[int(v[i])] = _same_normals(seg_normals[s[i, 0]], seg_normals[s[i, 1]], cos_nrm)
+    if two:  # _same_normals of two faces each, at once
+        na = np.array([seg_normals[a] for a in s[two, 0]])
+        nb = np.array([seg_normals[b] for b in s[two, 1]])
+        d = na @ nb.transpose(0, 2, 1)  # (P', 2, 2), each as a @ b.T
+        same = np.all(d.max(axis=2) > cos_nrm, axis=1) & np.all(d.max(axis=1) > cos_nrm, axis=1)
+        interior.update(zip(v[two].tolist(), same.tolist(), strict=True))
+    return interior
 
 
 def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[FeatureEdge, ...]:
@@ -137,28 +185,20 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
         return ()
     verts = mesh.vertices
     fn = mesh.face_normals
-    seg_normals = [_sort_normals(fn[np.asarray(f)]) for f in seg_faces]
+    seg_normals = _sorted_normals(fn, seg_faces)
     cos_col = np.cos(np.radians(COLLINEAR_TOL_DEG))
     cos_nrm = np.cos(np.radians(NORMAL_TOL_DEG))
 
     incident: dict[int, list[int]] = {}
-    for s, (a, b) in enumerate(seg):
-        incident.setdefault(int(a), []).append(s)
-        incident.setdefault(int(b), []).append(s)
+    for s, (a, b) in enumerate(seg.tolist()):
+        incident.setdefault(a, []).append(s)
+        incident.setdefault(b, []).append(s)
 
     def other(s: int, v: int) -> int:
         a, b = seg[s]
         return int(b) if a == v else int(a)
 
-    interior = {}
-    for v, ss in incident.items():
-        ok = False
-        if len(ss) == 2 and kinds[ss[0]] == kinds[ss[1]]:
-            u0 = verts[other(ss[0], v)] - verts[v]
-            u1 = verts[other(ss[1], v)] - verts[v]
-            c = (u0 @ u1) / (np.linalg.norm(u0) * np.linalg.norm(u1))
-            ok = c < -cos_col and _same_normals(seg_normals[ss[0]], seg_normals[ss[1]], cos_nrm)
-        interior[v] = ok
+    interior = _interior_vertices(verts, seg, kinds, seg_normals, incident, cos_col, cos_nrm)
 
     visited = np.zeros(len(seg), bool)
     chains = []
