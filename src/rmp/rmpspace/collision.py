@@ -142,11 +142,18 @@ def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
     gap = np.full(at.shape + (sel.size,), -np.inf)
     gap[r_at, c_at] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
     rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
-    anchor = np.ix_(np.arange(n_r) // row_stride, np.arange(n_c) // COARSE)
-    moved = np.abs(q - q[np.ix_(rows, cols)][anchor]) @ rho.T  # (n_r, n_c, B')
-    with np.errstate(invalid="ignore"):
-        clear = at[anchor][..., None] & (moved < gap[anchor])
+    moved = np.abs(q - _spread(q[np.ix_(rows, cols)], row_stride, check.shape)) @ rho.T
+    with np.errstate(invalid="ignore"):  # moved (n_r, n_c, B')
+        clear = moved < _spread(gap, row_stride, check.shape)
+        clear &= _spread(at, row_stride, check.shape)[..., None]
     return check[..., None] & ~clear
+
+
+def _spread(anchored: np.ndarray, row_stride: int, shape) -> np.ndarray:
+    """Values at the anchors ``(n_ar, n_ac, ...)`` spread to every state ``shape = (n_r, n_c)``
+    of their cells (state (i, j) takes anchor (i // row_stride, j // COARSE))."""
+    rows = np.repeat(anchored, row_stride, axis=0)[: shape[0]]
+    return np.repeat(rows, COARSE, axis=1)[:, : shape[1]]
 
 
 def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
