@@ -137,15 +137,22 @@ def _retract_feed(program: RobotProgram) -> float:
     return program.retract_feed_m_s or program.entering_feed_m_s
 
 
-def _edge_motion(program: RobotProgram, i: int, edge_ids) -> _Motion:
-    """LIN along the edge of path point ``i``, blended (C_DIS) into a next point on that edge."""
-    kind, edge = program.kind, program.edge
-    e = int(edge[i])
-    nxt = i + 1
-    blend = nxt < program.n_points and program.cdis_mm > 0 and kind[nxt] == "path"
-    blend = blend and int(edge[nxt]) == e
-    eid = edge_ids[e] if edge_ids is not None and 0 <= e < len(edge_ids) else None
-    return _Motion("LIN", i, bool(blend), edge_title(e, eid), program.feed_m_s, False)
+def _edge_motions(program: RobotProgram, edge_ids) -> dict[int, _Motion]:
+    """LIN along the edge of every path point, blended (C_DIS) into a next point on that edge:
+    ``{point index: motion}`` (each edge's fold title made once)."""
+    kind, edge = program.kind.tolist(), [int(e) for e in program.edge]
+    n, cdis = program.n_points, program.cdis_mm > 0
+    titles: dict[int, str] = {}
+    out = {}
+    for i in (i for i, kd in enumerate(kind) if kd == "path"):
+        e = edge[i]
+        nxt = i + 1
+        blend = cdis and nxt < n and kind[nxt] == "path" and edge[nxt] == e
+        if e not in titles:
+            eid = edge_ids[e] if edge_ids is not None and 0 <= e < len(edge_ids) else None
+            titles[e] = edge_title(e, eid)
+        out[i] = _Motion("LIN", i, bool(blend), titles[e], program.feed_m_s, False)
+    return out
 
 
 def _corner_motion(program: RobotProgram, i: int, path_idx: np.ndarray) -> _Motion:
@@ -169,9 +176,9 @@ def _motions(program: RobotProgram, edge_ids) -> list[_Motion]:
 
 def _section_motions(program: RobotProgram, edge_ids) -> list[_Motion]:
     path_idx = np.flatnonzero(program.kind == "path")
+    along = _edge_motions(program, edge_ids)
     out: list[_Motion] = []
-    for i in range(program.n_points):
-        kd = str(program.kind[i])
+    for i, kd in enumerate(program.kind.tolist()):
         if kd == "approach":
             out.append(_Motion("PTP", i, False, g.APPROACH, None, False))
         elif kd in ("plunge", "leadin", "ramp"):
@@ -179,7 +186,7 @@ def _section_motions(program: RobotProgram, edge_ids) -> list[_Motion]:
         elif kd in ("overlap", "leadout"):
             out.append(_Motion("LIN", i, False, kd.upper(), program.feed_m_s, False))
         elif kd == "path":
-            out.append(_edge_motion(program, i, edge_ids))
+            out.append(along[i])
         elif kd == "corner":
             out.append(_corner_motion(program, i, path_idx))
         else:  # retract
