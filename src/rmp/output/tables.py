@@ -37,8 +37,10 @@ DEC_NM = 4
 DEC_DQ_DEG = 7
 
 
-#: Map rows formatted at a time when writing costmap.csv (bounds the memory of the text).
-CSV_BLOCK_ROWS = 256
+#: Map rows formatted at a time when writing costmap.csv: the slots of a block of 361 columns
+#: (about 1 MB) stay in the CPU caches while its fields are written and compacted; 256 rows were
+#: a third slower per row. The text does not depend on it.
+CSV_BLOCK_ROWS = 32
 
 #: The ``valid`` field of costmap.csv with its comma, as a slot (``0,`` or ``1,``).
 _VALID_SLOTS = np.array([ord("0") | ord(",") << 8, ord("1") | ord(",") << 8], SLOT)
