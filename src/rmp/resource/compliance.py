@@ -35,8 +35,24 @@ def eq6_deflection_deg(c: JointCompliance | ComplianceColumns, t: np.ndarray) ->
     ``S_c τ + S_d`` for ``τ < S_min``; ``S_e τ³ + S_f τ² + S_g τ + S_h`` for
     ``S_min ≤ τ ≤ S_max``; ``S_a τ + S_b`` for ``τ > S_max``.
     """
-    low, mid, high = _pieces(c, t)
-    return np.where(t < c.s_min, low, np.where(t > c.s_max, high, mid))
+    t = np.asarray(t, float)
+    if t.ndim == 0:
+        low, mid, high = _pieces(c, t)
+        return np.where(t < c.s_min, low, np.where(t > c.s_max, high, mid))
+    # the operations of _pieces in place (three arrays instead of ten)
+    out = c.s_e * t
+    out += c.s_f
+    out *= t
+    out += c.s_g
+    out *= t
+    out += c.s_h
+    line = c.s_a * t
+    line += c.s_b
+    np.copyto(out, line, where=t > c.s_max)
+    np.multiply(c.s_c, t, out=line)
+    line += c.s_d
+    np.copyto(out, line, where=t < c.s_min)
+    return out
 
 
 def deflection_deg(compliance: JointCompliance, tau_Nmm) -> np.ndarray:

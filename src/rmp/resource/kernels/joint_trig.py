@@ -52,10 +52,17 @@ def _cos_sin_of_change(d: np.ndarray) -> CosSin:
     :data:`~rmp.tolerances.SMALL_ANGLE_SERIES_MAX` (error below 1e-19)."""
     if d.size and float(np.max(np.abs(d))) <= SMALL_ANGLE_SERIES_MAX:
         d2 = d * d
-        return CosSin(
-            1.0 - d2 * (0.5 - d2 * (1.0 / 24.0)),
-            d * (1.0 - d2 * ((1.0 / 6.0) - d2 * (1.0 / 120.0))),
-        )
+        # 1 - d2 (1/2 - d2/24) and d (1 - d2 (1/6 - d2/120)), operation by operation in place
+        c = d2 * (1.0 / 24.0)
+        np.subtract(0.5, c, out=c)
+        c *= d2
+        np.subtract(1.0, c, out=c)
+        s = d2 * (1.0 / 120.0)
+        np.subtract(1.0 / 6.0, s, out=s)
+        s *= d2
+        np.subtract(1.0, s, out=s)
+        np.multiply(d, s, out=s)
+        return CosSin(c, s)
     return CosSin(np.cos(d), np.sin(d))
 
 
@@ -64,5 +71,9 @@ def add_angles(trig: JointTrig, deltas) -> JointTrig:
     out = []
     for (c, s), d in zip(trig, deltas, strict=True):
         cd, sd = _cos_sin_of_change(d)
-        out.append(CosSin(c * cd - s * sd, s * cd + c * sd))
+        cos = c * cd  # c cd - s sd and s cd + c sd, into two new arrays
+        cos -= s * sd
+        sin = s * cd
+        sin += c * sd
+        out.append(CosSin(cos, sin))
     return JointTrig(*out)

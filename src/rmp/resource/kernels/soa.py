@@ -55,7 +55,12 @@ def weighted_sum(coefs, comps):
         c = float(c)
         if c == 0.0 or is_structural_zero(x):
             continue
-        acc = c * x if acc is None else acc + c * x
+        if acc is None:
+            acc = c * x  # a new array (or a float): summed into in place
+        elif isinstance(acc, np.ndarray) and isinstance(x, np.ndarray) and acc.shape == x.shape:
+            acc += c * x
+        else:
+            acc = acc + c * x
     return ZERO if acc is None else acc
 
 
@@ -119,6 +124,15 @@ def norm(v: Vec3):
 
 def turn(t: CosSin, x, y):
     """Counter-clockwise planar turn of ``(x, y)`` by the angle ``t``."""
+    arrays = (t.cos, t.sin, x, y)
+    if all(type(a) is np.ndarray for a in arrays) and len({a.shape for a in arrays}) == 1:
+        u = t.cos * x  # the same operations, into three new arrays instead of six
+        tmp = t.sin * y
+        u -= tmp
+        v = t.sin * x
+        np.multiply(t.cos, y, out=tmp)
+        v += tmp
+        return u, v
     return sub(mul(t.cos, x), mul(t.sin, y)), add(mul(t.sin, x), mul(t.cos, y))
 
 
