@@ -104,18 +104,31 @@ def vscale(k: float, a: Vec3) -> Vec3:
     return Vec3(k * a.x, k * a.y, k * a.z)
 
 
+def _diff_of_products(a, b, c, d):
+    """``a·b − c·d`` as :func:`sub` of :func:`mul` computes it (the difference written into
+    the first product when both are arrays of one shape)."""
+    left, right = mul(a, b), mul(c, d)
+    if type(left) is np.ndarray and type(right) is np.ndarray and left.shape == right.shape:
+        left -= right
+        return left
+    return sub(left, right)
+
+
 def cross(a: Vec3, b: Vec3) -> Vec3:
     """Cross product ``a × b``."""
     return Vec3(
-        sub(mul(a.y, b.z), mul(a.z, b.y)),
-        sub(mul(a.z, b.x), mul(a.x, b.z)),
-        sub(mul(a.x, b.y), mul(a.y, b.x)),
+        _diff_of_products(a.y, b.z, a.z, b.y),
+        _diff_of_products(a.z, b.x, a.x, b.z),
+        _diff_of_products(a.x, b.y, a.y, b.x),
     )
 
 
 def norm(v: Vec3):
     """Euclidean norm ``sqrt(x² + y² + z²)`` of array components."""
-    return np.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
+    out = v.x * v.x  # summed and rooted in place
+    out += v.y * v.y
+    out += v.z * v.z
+    return np.sqrt(out, out=out) if type(out) is np.ndarray else np.sqrt(out)
 
 
 # --------------------------------------------------------------------------------------------
@@ -133,7 +146,7 @@ def turn(t: CosSin, x, y):
         np.multiply(t.cos, y, out=tmp)
         v += tmp
         return u, v
-    return sub(mul(t.cos, x), mul(t.sin, y)), add(mul(t.sin, x), mul(t.cos, y))
+    return _diff_of_products(t.cos, x, t.sin, y), add(mul(t.sin, x), mul(t.cos, y))
 
 
 def inverse(t: CosSin) -> CosSin:
