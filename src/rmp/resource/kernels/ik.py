@@ -128,11 +128,17 @@ def solve_joints23(arm: ArmGeometry, x_arm, wrist_z, elbow):
     # D: joint 2 → wrist point; γ: angle from (joint 2 → 3) to (joint 3 → wrist), law of cosines.
     d_x = x_arm - arm.d2[0]
     d_y = float(arm.d2[2]) - wrist_z
-    d_sq = d_x * d_x + d_y * d_y
-    cos_g = (d_sq - (arm.l2 * arm.l2 + arm.l3 * arm.l3)) * (0.5 / (arm.l2 * arm.l3))
+    cos_g = d_x * d_x  # (|D|² - (l2² + l3²)) / (2 l2 l3), in place
+    cos_g += d_y * d_y
+    cos_g -= arm.l2 * arm.l2 + arm.l3 * arm.l3
+    cos_g *= 0.5 / (arm.l2 * arm.l3)
     ok = np.abs(cos_g) <= 1.0 + REACH_ELBOW_COS_TOL
-    cos_g = np.minimum(np.maximum(cos_g, -1.0), 1.0)
-    sin_g = elbow * np.sqrt(1.0 - cos_g * cos_g)
+    np.maximum(cos_g, -1.0, out=cos_g)
+    np.minimum(cos_g, 1.0, out=cos_g)
+    sin_g = cos_g * cos_g
+    np.subtract(1.0, sin_g, out=sin_g)
+    np.sqrt(sin_g, out=sin_g)
+    sin_g = elbow * sin_g
     cos_g0, sin_g0 = np.cos(arm.gamma0), np.sin(arm.gamma0)
     # θ3 = γ - γ0
     t3 = CosSin(cos_g * cos_g0 + sin_g * sin_g0, sin_g * cos_g0 - cos_g * sin_g0)
@@ -182,8 +188,10 @@ def joint_values(arm: ArmGeometry, trig: JointTrig) -> list:
     q5 = th[4] - arm.phi
     if arm.phi != 0.0:
         q5 = wrap_kernel_angle(q5)
-    q = [th[0], arm.s2 * th[1], arm.s3 * th[2], th[3], q5, th[5]]
-    return [np.where(x <= -np.pi, x + TWO_PI, x) for x in q]
+    q = [th[0], arm.s2 * th[1], arm.s3 * th[2], th[3], q5, th[5]]  # six new arrays
+    for x in q:
+        np.add(x, TWO_PI, out=x, where=x <= -np.pi)  # x + 2π where x <= -π, in place
+    return q
 
 
 def ik_branch(tc: ToolConstants, pose: Pose, signs: BranchSigns):

@@ -99,6 +99,20 @@ def vadd(a: Vec3, b: Vec3) -> Vec3:
     return Vec3(add(a.x, b.x), add(a.y, b.y), add(a.z, b.z))
 
 
+def vadd_new(a: Vec3, b: Vec3) -> Vec3:
+    """``a + b`` componentwise, where ``b`` is a new vector of the caller's (a product or a
+    cross product nothing else holds): its arrays take the sums in place (``b + a``, the same
+    bits as ``a + b``)."""
+    out = []
+    for x, y in zip(a, b, strict=True):
+        if type(x) is np.ndarray and type(y) is np.ndarray and x.shape == y.shape:
+            y += x
+            out.append(y)
+        else:
+            out.append(add(x, y))
+    return Vec3(*out)
+
+
 def vscale(k: float, a: Vec3) -> Vec3:
     """Constant ``k`` times ``a`` (a structural zero stays one: ``k · 0.0`` is a float)."""
     return Vec3(k * a.x, k * a.y, k * a.z)

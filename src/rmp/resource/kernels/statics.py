@@ -20,6 +20,7 @@ from rmp.resource.kernels.soa import (
     ry,
     rz,
     vadd,
+    vadd_new,
     vscale,
     weighted_sum,
 )
@@ -52,17 +53,17 @@ def loads_in_link_frames(tc: ToolConstants, trig: JointTrig, loads: list) -> Fra
 
 def wrist_moments(tc: ToolConstants, trig: JointTrig, fl: FrameLoads) -> tuple:
     """Moments about the wrist point in K7, K6 and K5 coordinates (joints 6, 5, 4)."""
-    m7 = vadd(cross(tc.tcp_in_k7, fl.k7[0]), cross(tc.mass_moment_link6, fl.k7[1]))
+    m7 = vadd_new(cross(tc.tcp_in_k7, fl.k7[0]), cross(tc.mass_moment_link6, fl.k7[1]))
     if len(fl.k7) > 2:
         m7 = vadd(m7, fl.k7[2])
-    m6 = vadd(rz(trig.q6, m7), cross(tc.mass_moment_link5, fl.k6[1]))
-    m5 = vadd(ry(trig.beta, m6), cross(tc.mass_moment_link4, fl.k5[1]))
+    m6 = vadd_new(rz(trig.q6, m7), cross(tc.mass_moment_link5, fl.k6[1]))
+    m5 = vadd_new(ry(trig.beta, m6), cross(tc.mass_moment_link4, fl.k5[1]))
     return m7, m6, m5
 
 
 def _moment_at_joint(turned: Vec3, link: Vec3, force: Vec3, mass_moment: Vec3, gravity: Vec3):
     """Eq. 3 for one link: ``R τ_B + V × F + h × g`` (h the link's mass moment)."""
-    return vadd(vadd(turned, cross(link, force)), cross(mass_moment, gravity))
+    return vadd_new(vadd_new(turned, cross(link, force)), cross(mass_moment, gravity))
 
 
 def arm_moments(tc: ToolConstants, trig: JointTrig, fl: FrameLoads, m5: Vec3) -> tuple:
@@ -70,16 +71,16 @@ def arm_moments(tc: ToolConstants, trig: JointTrig, fl: FrameLoads, m5: Vec3) ->
     wrist point, the link weights at their centres of mass."""
     arm = tc.arm
     mass = tc.mass_wrist_kg
-    f4 = vadd(fl.l3[0], vscale(mass, fl.l3[1]))
+    f4 = vadd_new(fl.l3[0], vscale(mass, fl.l3[1]))
     m4 = mat_vec(arm.q.T, rz(trig.q4, m5))
     m3 = _moment_at_joint(m4, const_vec3(arm.d4), f4, tc.mass_moment_link3, fl.l3[1])
     mass = mass + tc.mass_link3_kg
-    f3 = vadd(fl.l2[0], vscale(mass, fl.l2[1]))
+    f3 = vadd_new(fl.l2[0], vscale(mass, fl.l2[1]))
     m2 = _moment_at_joint(
         ry(trig.theta3, m3), const_vec3(arm.d3), f3, tc.mass_moment_link2, fl.l2[1]
     )
     mass = mass + tc.mass_link2_kg
-    f2 = vadd(fl.l1[0], vscale(mass, fl.l1[1]))
+    f2 = vadd_new(fl.l1[0], vscale(mass, fl.l1[1]))
     m1 = _moment_at_joint(
         ry(trig.theta2, m2), const_vec3(arm.d2), f2, tc.mass_moment_link1, fl.l1[1]
     )
