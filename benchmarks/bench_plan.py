@@ -247,6 +247,82 @@ def big_job(n_edges: int) -> dict:
     return r
 
 
+#: CPU seconds per stage of one ``rmp plan --no-plots`` in one process (``RMP_THREADS=1``: the
+#: cost map's and costmap.csv's blocks are then computed here, not in worker processes), and
+#: the cost map's parts: the state-cost chain, the collision layer, the joint-speed steps, the
+#: frames and forces of the rows.
+_STAGES = r"""
+import json, sys, time
+from pathlib import Path
+import rmp.pipeline as P
+import rmp.rmpspace.build as B
+import rmp.rmpspace.space as S
+from rmp.job import load_job
+from rmp.motion import build_motion
+from rmp.motion.collisions import check_motion_collisions
+from rmp.motion.gouge import check_gouges
+from rmp.settings import PlanOptions, resolve_settings
+parts = {}
+def timed(owner, name, label):
+    f = getattr(owner, name)
+    def g(*a, **k):
+        t = time.process_time()
+        try:
+            return f(*a, **k)
+        finally:
+            parts[label] = parts.get(label, 0.0) + time.process_time() - t
+    setattr(owner, name, g)
+timed(B, "_evaluate", "state-cost chain")
+timed(B.GridCollisions, "__call__", "collision layer")
+timed(B, "_step_too_fast", "joint-speed steps")
+timed(S.RmpSpace, "grid_transform", "frames and forces")
+timed(B, "grid_forces", "frames and forces")
+out, t = {}, time.process_time()
+def stage(name):
+    global t
+    now = time.process_time()
+    out[name], t = now - t, now
+job = load_job(Path(sys.argv[1]))
+settings = resolve_settings(job, PlanOptions(plots=False))
+stage("job read")
+space = B.RmpSpace.from_job(job)
+grid = B.GridSpec(settings.dk, settings.dalpha_step_deg, settings.wrist_margin_deg,
+                  settings.corner_speed_deg_s, clearance_mm=settings.collision_clearance_mm)
+cm = B.build_costmap(job, space, grid, status=settings.status)
+stage("cost map")
+plans = P.run_planners(job, cm, settings)
+stage("planners")
+motion = build_motion(job, space, cm, plans.planned, settings)
+check_gouges(job, motion)
+check_motion_collisions(job, motion, settings.collision_clearance_mm)
+stage("motion and its checks")
+P.write_outputs(job, Path(sys.argv[2]), settings, cm, 0.0, plans, motion, space=space)
+stage("outputs")
+print(json.dumps({"stages": out, "costmap": parts, "states": int(cm.valid.size)}))
+"""
+
+
+def stage_times(n_edges: int) -> dict:
+    """CPU seconds per stage of the generated ``n_edges`` job in one process (:data:`_STAGES`),
+    printed with the cost map's parts (where the time goes; on two cores the cost map and
+    costmap.csv take about half of their figures in wall time)."""
+    from _jobgen import write_polygon_job
+
+    with tempfile.TemporaryDirectory() as tmp:
+        job = write_polygon_job(Path(tmp) / "poly", "poly", n_edges, 300.0)
+        env = {**os.environ, "RMP_THREADS": "1"}
+        proc = subprocess.run([sys.executable, "-c", _STAGES, str(job), str(Path(tmp) / "out")],
+                              env=env, capture_output=True, text=True, check=True)  # fmt: skip
+    r = json.loads(proc.stdout)
+    print(f"  CPU per stage, one process (RMP_THREADS=1, {r['states']} states):")
+    for name, sec in r["stages"].items():
+        print(f"    {name:24s} {sec:6.2f} s")
+        if name == "cost map":
+            for part, p in r["costmap"].items():
+                print(f"      {part:22s} {p:6.2f} s  ({1e6 * p / r['states']:.2f} us/state)")
+    return r
+
+
 def scaling(edges: list[int]) -> list[dict]:
     """``rmp plan --no-plots`` wall time for each number of edges, and µs per map state."""
     rows = []
@@ -327,6 +403,7 @@ def main() -> None:
         arc_jobs(Path(tmp))
     costmap_threads(args.threads_edges)
     big_job(args.edges)
+    stage_times(args.edges)
     if args.scaling:
         print("rmp plan --no-plots on generated pockets:")
         scaling(args.scaling)

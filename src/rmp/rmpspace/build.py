@@ -50,8 +50,9 @@ MAX_ALPHA_COLUMNS = 1441
 #: States per block of map rows evaluated at once: bounds the memory of the frames of a block
 #: (the state-cost chain itself runs in cache-sized chunks inside ``rmp.resource``).
 BLOCK_STATES = 65536
-#: Axes whose values the motion unwraps (A4, A6): a row step turns them the short way.
-WRIST_TURNS = [3, 5]
+#: Axes whose values the motion unwraps (A4, A6): a row step turns them the short way (a slice
+#: of the joint axis: a view, not a gathered copy).
+WRIST_TURNS = slice(3, 6, 2)
 
 
 @dataclass(frozen=True)
