@@ -30,9 +30,10 @@ Path_ = str | PathLike | None
 
 def local(el) -> str:
     """Local name of an element ('' for comments and processing instructions)."""
-    if not isinstance(el.tag, str):
+    tag = el.tag
+    if not isinstance(tag, str):
         return ""
-    return etree.QName(el).localname
+    return tag.rpartition("}")[2]  # "{namespace}name" or "name"
 
 
 def children(el, name: str) -> list:

@@ -17,6 +17,7 @@ feature angle).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -128,6 +129,11 @@ def _dots(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (a[:, None, :] @ b[:, :, None])[:, 0, 0]
 
 
+def _length(v: np.ndarray) -> float:
+    """``np.linalg.norm(v)`` of a vector (3,): the root of ``v · v``, as it computes it."""
+    return math.sqrt(v.dot(v))
+
+
 def _sorted_normals(fn: np.ndarray, seg_faces) -> list[np.ndarray]:
     """The normals of every segment's faces, sorted as :func:`_sort_normals` sorts them (the
     segments of two faces at once)."""
@@ -210,7 +216,7 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
         ends = []
         a0, b0 = int(seg[s0][0]), int(seg[s0][1])
         d0 = verts[b0] - verts[a0]
-        d0 = d0 / np.linalg.norm(d0)
+        d0 = d0 / _length(d0)
         for v_start, out_dir in ((b0, d0), (a0, -d0)):
             v, s = v_start, s0
             while interior[v]:
@@ -219,7 +225,7 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
                     break  # closed loop of collinear segments (degenerate); stop
                 w = other(nxt, v)
                 d = verts[w] - verts[v]
-                if d @ out_dir < cos_col * np.linalg.norm(d):
+                if d @ out_dir < cos_col * _length(d):
                     break  # a slowly curving chain: stay straight w.r.t. the first segment
                 visited[nxt] = True
                 members.append(nxt)
