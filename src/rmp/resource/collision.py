@@ -195,11 +195,21 @@ def body_aabbs(scene: CollisionScene, parents: np.ndarray, sel) -> tuple[np.ndar
 def aabb_gaps(scene: CollisionScene, lo: np.ndarray, hi: np.ndarray, sel) -> np.ndarray:
     """Least distance (N, B') between the AABBs ``lo, hi (N, B', 3)`` of bodies ``sel`` and
     the obstacles' AABBs they are tested against (0 where they overlap), mm."""
-    d = np.maximum(scene.lo[None, None] - hi[:, :, None], lo[:, :, None] - scene.hi[None, None])
-    d = np.maximum(d, 0.0)  # (N, B', M, 3)
-    gap = np.sqrt(np.sum(d * d, axis=-1))
-    allowed = scene.allowed[np.asarray(sel, int)][None]
-    return np.min(np.where(allowed, gap, np.inf), axis=2, initial=np.inf)
+    allowed = scene.allowed[np.asarray(sel, int)]  # (B', M)
+    best = np.full(lo.shape[:2], np.inf)
+    for m in range(len(scene.obstacles)):  # component by component: (N, B') arrays
+        sq = None
+        for c in range(3):
+            d = np.maximum(scene.lo[m, c] - hi[..., c], lo[..., c] - scene.hi[m, c])
+            np.maximum(d, 0.0, out=d)
+            d *= d
+            if sq is None:
+                sq = d
+            else:
+                sq += d  # (x² + y²) + z², the order of np.sum over the last axis
+        np.sqrt(sq, out=sq)
+        np.minimum(best, np.where(allowed[:, m], sq, np.inf), out=best)
+    return best
 
 
 def broad_phase(scene: CollisionScene, parents: np.ndarray, sel=None) -> np.ndarray:
