@@ -55,7 +55,12 @@ def weighted_sum(coefs, comps):
         c = float(c)
         if c == 0.0 or is_structural_zero(x):
             continue
-        acc = c * x if acc is None else acc + c * x
+        if acc is None:
+            acc = c * x  # a new array (or a float): summed into in place
+        elif isinstance(acc, np.ndarray) and isinstance(x, np.ndarray) and acc.shape == x.shape:
+            acc += c * x
+        else:
+            acc = acc + c * x
     return ZERO if acc is None else acc
 
 
@@ -94,23 +99,50 @@ def vadd(a: Vec3, b: Vec3) -> Vec3:
     return Vec3(add(a.x, b.x), add(a.y, b.y), add(a.z, b.z))
 
 
+def vadd_new(a: Vec3, b: Vec3) -> Vec3:
+    """``a + b`` componentwise, where ``b`` is a new vector of the caller's (a product or a
+    cross product nothing else holds): its arrays take the sums in place (``b + a``, the same
+    bits as ``a + b``)."""
+    out = []
+    for x, y in zip(a, b, strict=True):
+        if type(x) is np.ndarray and type(y) is np.ndarray and x.shape == y.shape:
+            y += x
+            out.append(y)
+        else:
+            out.append(add(x, y))
+    return Vec3(*out)
+
+
 def vscale(k: float, a: Vec3) -> Vec3:
     """Constant ``k`` times ``a`` (a structural zero stays one: ``k · 0.0`` is a float)."""
     return Vec3(k * a.x, k * a.y, k * a.z)
 
 
+def _diff_of_products(a, b, c, d):
+    """``a·b − c·d`` as :func:`sub` of :func:`mul` computes it (the difference written into
+    the first product when both are arrays of one shape)."""
+    left, right = mul(a, b), mul(c, d)
+    if type(left) is np.ndarray and type(right) is np.ndarray and left.shape == right.shape:
+        left -= right
+        return left
+    return sub(left, right)
+
+
 def cross(a: Vec3, b: Vec3) -> Vec3:
     """Cross product ``a × b``."""
     return Vec3(
-        sub(mul(a.y, b.z), mul(a.z, b.y)),
-        sub(mul(a.z, b.x), mul(a.x, b.z)),
-        sub(mul(a.x, b.y), mul(a.y, b.x)),
+        _diff_of_products(a.y, b.z, a.z, b.y),
+        _diff_of_products(a.z, b.x, a.x, b.z),
+        _diff_of_products(a.x, b.y, a.y, b.x),
     )
 
 
 def norm(v: Vec3):
     """Euclidean norm ``sqrt(x² + y² + z²)`` of array components."""
-    return np.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
+    out = v.x * v.x  # summed and rooted in place
+    out += v.y * v.y
+    out += v.z * v.z
+    return np.sqrt(out, out=out) if type(out) is np.ndarray else np.sqrt(out)
 
 
 # --------------------------------------------------------------------------------------------
@@ -119,7 +151,16 @@ def norm(v: Vec3):
 
 def turn(t: CosSin, x, y):
     """Counter-clockwise planar turn of ``(x, y)`` by the angle ``t``."""
-    return sub(mul(t.cos, x), mul(t.sin, y)), add(mul(t.sin, x), mul(t.cos, y))
+    arrays = (t.cos, t.sin, x, y)
+    if all(type(a) is np.ndarray for a in arrays) and len({a.shape for a in arrays}) == 1:
+        u = t.cos * x  # the same operations, into three new arrays instead of six
+        tmp = t.sin * y
+        u -= tmp
+        v = t.sin * x
+        np.multiply(t.cos, y, out=tmp)
+        v += tmp
+        return u, v
+    return _diff_of_products(t.cos, x, t.sin, y), add(mul(t.sin, x), mul(t.cos, y))
 
 
 def inverse(t: CosSin) -> CosSin:
