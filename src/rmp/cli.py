@@ -10,6 +10,7 @@ and the traceback only when ``RMP_DEBUG=1``.
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 
@@ -78,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     if ended_by is not None:
         print_error(f"interrupted by {signals.signal_name(ended_by)}")
         code = EXIT_SIGNAL_BASE + ended_by
-    if argv is None:
+    if argv is None:  # the process ends: its objects need no more collecting (at exit the
+        gc.freeze()  # interpreter's collections of them took ~30 ms of a cold plan run)
         sys.exit(code)
     return code
 
