@@ -6,7 +6,7 @@
 the batch, load, family, compensation, gouge and collision benchmarks; without it everything
 runs (much longer), and the output of the benchmarks that only print (``bench_batch``,
 ``bench_load``, ``bench_planners``, ``bench_planners_synthetic``, ``bench_compensation``,
-``bench_gouge``, ``bench_collisions``) follows the table.
+``bench_gouge``, ``bench_collisions``, ``bench_plots``) follows the table.
 The load average of the machine is printed before and after: on a busy machine wall times
 are inflated (the CPU-time figures less so). ``benchmarks/README.md`` lists every benchmark.
 """
@@ -38,6 +38,7 @@ PRINTING = [
     ("bench_load.py", ["--jobs", "20", "60"]),
     ("bench_planners_synthetic.py", ["--seeds", "5", "--big-seeds", "2"]),
     ("bench_planners.py", ["--jobs", "50"]),
+    ("bench_plots.py", ["--repeat", "5", "--fresh", "3"]),
 ]
 
 
