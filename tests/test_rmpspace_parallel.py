@@ -28,7 +28,6 @@ def test_costmap_on_two_workers_is_the_same_bytes(monkeypatch, tmp_path):
     them, computed in two worker processes equal the map computed in this one."""
     job = load_job(PAPER_JOB)
     space = RmpSpace.from_job(job)
-    monkeypatch.setattr(parallel, "PARALLEL_MIN_STATES", 0)
     seen = tmp_path / "pids"
     real = build_costmap.__globals__["_evaluate_rows"]
 
@@ -43,7 +42,7 @@ def test_costmap_on_two_workers_is_the_same_bytes(monkeypatch, tmp_path):
     assert set(seen.read_text().split()) == {str(os.getpid())}
     seen.unlink()
     monkeypatch.setenv(parallel.THREADS_ENV, "2")
-    two = build_costmap(job, space)
+    two = build_costmap(job, space, parallel_from=0)  # in worker processes whatever its size
     pids = set(seen.read_text().split())
     if hasattr(os, "fork"):
         assert pids and str(os.getpid()) not in pids  # the worker processes

@@ -60,7 +60,7 @@ from rmp.pipeline_passes import (
 )
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
-from rmp.rmpspace.parallel import IDLE_MIN_STATES, PARALLEL_MIN_STATES, worker_threads
+from rmp.rmpspace.parallel import IDLE_MIN_STATES, worker_threads
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
 
 #: The files every run writes besides the KRL program (for removing outputs of earlier runs).
@@ -132,7 +132,7 @@ def plan_job(
         idle = plotter is None and worker_threads() > 1  # cores to spare for this run alone?
         runs = run_passes(
             job, settings, reporter, drawing.plans_made,
-            parallel_from=IDLE_MIN_STATES if idle else PARALLEL_MIN_STATES,
+            parallel_from=IDLE_MIN_STATES if idle else None,
             beside=beside if idle and can_fork() else None,
         )  # fmt: skip
         reporter.stage("writing program and files")
@@ -156,7 +156,7 @@ def run_passes(
     settings: Settings,
     reporter,
     on_planned=None,
-    parallel_from: int = PARALLEL_MIN_STATES,
+    parallel_from: int | None = None,
     beside: ExitStack | None = None,
 ) -> list[PassRun]:
     """Cost map, plans and motion of every depth pass in order (one pass for most jobs).

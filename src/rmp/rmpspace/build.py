@@ -418,7 +418,7 @@ def build_costmap(
     on_progress: Callable[[int, int], None] | None = None,
     grid_source: str | None = None,
     status: int | None = None,
-    parallel_from: int = PARALLEL_MIN_STATES,
+    parallel_from: int | None = None,
     meanwhile: Callable[[], object] | None = None,
 ) -> CostMap:
     """Compute the cost map of a job's RMP space (Eq. 7-11 on a grid, with validity layers).
@@ -438,8 +438,8 @@ def build_costmap(
     status : int, optional
         The KUKA Status to plan in (the job's setting); chosen from the map when None.
     parallel_from : int, optional
-        Fewest states for which the map's rows run in worker processes
-        (:data:`~rmp.rmpspace.parallel.PARALLEL_MIN_STATES`;
+        Fewest states for which the map's rows run in worker processes (default
+        :data:`~rmp.rmpspace.parallel.PARALLEL_MIN_STATES`;
         :data:`~rmp.rmpspace.parallel.IDLE_MIN_STATES` when nothing else of the run uses the
         cores meanwhile). The map is the same bytes either way.
     meanwhile : callable, optional

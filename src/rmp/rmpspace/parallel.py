@@ -130,14 +130,14 @@ def _release_free_memory() -> None:
         trim(0)
 
 
-def block_workers(n_items: int, n_states: int, min_states: int = PARALLEL_MIN_STATES) -> int:
+def block_workers(n_items: int, n_states: int, min_states: int | None = None) -> int:
     """Workers :func:`map_blocks` uses for ``n_items`` blocks of a map of ``n_states`` states:
     :func:`worker_threads` of them (an InputError for a bad ``RMP_THREADS``, whatever the map)
-    on a map of at least ``min_states`` states (:data:`PARALLEL_MIN_STATES`, or
+    on a map of at least ``min_states`` states (default :data:`PARALLEL_MIN_STATES`;
     :data:`IDLE_MIN_STATES` for a map with the cores to itself), else 1 (the blocks run in this
     process, one after the other)."""
     threads = worker_threads()
-    if n_states < min_states:
+    if n_states < (PARALLEL_MIN_STATES if min_states is None else min_states):
         return 1
     return max(1, min(threads, n_items))
 
