@@ -1,7 +1,8 @@
 """Oracle of :func:`rmp.product.features.feature_edges`: the same feature edges found segment
 by segment and vertex by vertex in Python (the sorting of each segment's normals, its kind and
 the merge test at each vertex one at a time), where the module does them for all segments and
-vertices at once."""
+vertices at once. The straight chains through the merged vertices and their numbering are the
+module's own (:func:`~rmp.product.features.straight_chains`, ``numbered_edges``)."""
 
 from __future__ import annotations
 
@@ -10,24 +11,14 @@ import numpy as np
 from rmp.product.features import (
     COLLINEAR_TOL_DEG,
     DEFAULT_FEATURE_ANGLE_DEG,
-    ID_DECIMALS,
     NORMAL_TOL_DEG,
     FeatureEdge,
+    _same_normals,
+    _sort_normals,
+    numbered_edges,
+    straight_chains,
 )
 from rmp.product.mesh import Mesh
-
-
-def _sort_normals(n: np.ndarray) -> np.ndarray:
-    r = np.round(n, 6) + 0.0
-    order = np.lexsort((-r[:, 0], -r[:, 1], -r[:, 2]))
-    return n[order]
-
-
-def _same_normals(a: np.ndarray, b: np.ndarray, cos_tol: float) -> bool:
-    if len(a) != len(b):
-        return False
-    d = a @ b.T  # (ka, kb)
-    return bool(np.all(d.max(axis=1) > cos_tol) and np.all(d.max(axis=0) > cos_tol))
 
 
 def _segments(mesh: Mesh, angle_deg: float):
@@ -100,43 +91,5 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
             ok = c < -cos_col and _same_normals(seg_normals[ss[0]], seg_normals[ss[1]], cos_nrm)
         interior[v] = ok
 
-    visited = np.zeros(len(seg), bool)
-    chains = []
-    for s0 in range(len(seg)):
-        if visited[s0]:
-            continue
-        visited[s0] = True
-        members = [s0]
-        ends = []
-        a0, b0 = int(seg[s0][0]), int(seg[s0][1])
-        d0 = verts[b0] - verts[a0]
-        d0 = d0 / np.linalg.norm(d0)
-        for v_start, out_dir in ((b0, d0), (a0, -d0)):
-            v, s = v_start, s0
-            while interior[v]:
-                nxt = incident[v][0] if incident[v][1] == s else incident[v][1]
-                if visited[nxt]:
-                    break  # closed loop of collinear segments (degenerate); stop
-                w = other(nxt, v)
-                d = verts[w] - verts[v]
-                if d @ out_dir < cos_col * np.linalg.norm(d):
-                    break  # a slowly curving chain: stay straight w.r.t. the first segment
-                visited[nxt] = True
-                members.append(nxt)
-                v, s = w, nxt
-            ends.append(v)
-        p, q = verts[ends[0]], verts[ends[1]]
-        faces = tuple(sorted({int(f) for m in members for f in seg_faces[m]}))
-        chains.append((p, q, seg_normals[s0], kinds[s0], faces))
-
-    out = []
-    for p, q, n, kind, faces in chains:
-        rp, rq = tuple(np.round(p, ID_DECIMALS) + 0.0), tuple(np.round(q, ID_DECIMALS) + 0.0)
-        if rq < rp:
-            p, q, rp, rq = q, p, rq, rp
-        out.append(((rp, rq), p.copy(), q.copy(), n, kind, faces))
-    out.sort(key=lambda t: t[0])
-    return tuple(
-        FeatureEdge(f"E{i + 1}", p, q, n, kind, faces)
-        for i, (_key, p, q, n, kind, faces) in enumerate(out)
-    )
+    return numbered_edges(straight_chains(verts, seg, seg_faces, seg_normals, kinds, incident,
+                                          interior))  # fmt: skip

@@ -199,12 +199,21 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
     for s, (a, b) in enumerate(seg.tolist()):
         incident.setdefault(a, []).append(s)
         incident.setdefault(b, []).append(s)
+    interior = _interior_vertices(verts, seg, kinds, seg_normals, incident, cos_col, cos_nrm)
+    chains = straight_chains(verts, seg, seg_faces, seg_normals, kinds, incident, interior)
+    return numbered_edges(chains)
+
+
+def straight_chains(verts, seg, seg_faces, seg_normals, kinds, incident, interior) -> list:
+    """The segments ``seg (s, 2)`` joined into straight edges through their ``interior``
+    vertices (``incident``: the segments at each vertex), each walked both ways from its first
+    segment while it stays within ``COLLINEAR_TOL_DEG`` of that segment's direction:
+    ``(p, q, normals, kind, faces)`` per edge."""
+    cos_col = np.cos(np.radians(COLLINEAR_TOL_DEG))
 
     def other(s: int, v: int) -> int:
         a, b = seg[s]
         return int(b) if a == v else int(a)
-
-    interior = _interior_vertices(verts, seg, kinds, seg_normals, incident, cos_col, cos_nrm)
 
     visited = np.zeros(len(seg), bool)
     chains = []
@@ -234,7 +243,13 @@ def feature_edges(mesh, angle_deg: float = DEFAULT_FEATURE_ANGLE_DEG) -> tuple[F
         p, q = verts[ends[0]], verts[ends[1]]
         faces = tuple(sorted({int(f) for m in members for f in seg_faces[m]}))
         chains.append((p, q, seg_normals[s0], kinds[s0], faces))
+    return chains
 
+
+def numbered_edges(chains) -> tuple[FeatureEdge, ...]:
+    """The :class:`FeatureEdge` of each chain of :func:`straight_chains`, each running from its
+    lexicographically smaller rounded end, numbered ``E1``, ``E2`` ... in the order of their
+    rounded end points (stable ids)."""
     out = []
     for p, q, n, kind, faces in chains:
         rp, rq = tuple(np.round(p, ID_DECIMALS) + 0.0), tuple(np.round(q, ID_DECIMALS) + 0.0)
