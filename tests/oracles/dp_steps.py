@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from rmp.planning import grid
 from rmp.planning.corner_dp import _Best
-from rmp.planning.corners import exit_costs, junction_sweeps
+from rmp.planning.corners import junction_sweeps
 from rmp.planning.edge_dp import work_extra
 from rmp.planning.path import CornerTurn
 from rmp.planning.problem import Problem
@@ -114,49 +115,19 @@ def complete_corners(
         if best is None:
             return None
         e, swept = best
-        turns.append(
-            CornerTurn(
-                junction=jg.index,
-                row=jg.row,
-                from_deg=float(alpha[a]),
-                to_deg=float(alpha[a] + swept),
-                exit_deg=float(jg.exit_b[e]),
-                swept_deg=swept,
-            )
-        )
+        turns.append(CornerTurn.turning(jg.index, jg.row, alpha[a], swept, jg.exit_b[e]))
     return tuple(turns)
 
 
 def _fixed_rows_turn(problem: Problem, jg, a: int, c: int, objective: str, eps: float):
     """The best turn from column ``a`` of the junction row to column ``c`` of the next row:
-    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``."""
-    k = np.asarray(problem.costmap.k, dtype=float)
-    step = problem.costmap.dalpha_step_deg
-    i = jg.row
+    ``(exit, signed swept angle)`` or None when no valid turn reaches ``c``. The sweeps are
+    this path's own (``junction_sweeps`` of column ``a`` and the exits that reach ``c``); they
+    are scored by the module's ``grid._fixed_rows_turn``, as the shared sweeps are."""
     ex = np.flatnonzero(np.abs(c - jg.exit_col) <= jg.window)  # exits that reach column c
-    cc = problem.corner_cost[jg.index]
-    end_cost = exit_costs(problem, jg)[0][ex]
-    best = None
-    for sw in junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex):
-        ok = sw.ok[0]
-        if not ok.any():
-            continue
-        swept = sw.swept_deg[0]
-        if objective == "work":
-            enter = max(cc[problem.col_corner[a]] - problem.cost[i, a], 0.0)
-            leave = np.maximum(problem.cost[i + 1, c] - end_cost, 0.0)
-            length = np.hypot(k[i + 1] - k[i], step * (c - jg.exit_col[ex]))
-            score = enter + sw.rise[0] + eps * (np.abs(swept) + length) + leave
-        elif objective == "max":
-            score = sw.max_cost[0]
-        else:
-            score = np.zeros_like(swept)
-        order = np.lexsort((np.abs(swept), np.where(ok, score, np.inf)))
-        e = int(order[0])
-        key = (float(score[e]), float(abs(swept[e])))
-        if ok[e] and (best is None or key < best[0]):
-            best = (key, int(ex[e]), float(swept[e]))
-    return None if best is None else best[1:]
+    sweeps = junction_sweeps(problem, jg, objective == "max", cols=[a], exits=ex)
+    pairs = [grid._pair(sw, 0, np.arange(ex.size)) for sw in sweeps]
+    return grid._fixed_rows_turn(problem, jg, a, c, ex, pairs, objective, eps)
 
 
 def range_min(values, q, prefer, span):

@@ -256,16 +256,7 @@ def backtrack(problem: Problem, trace: _Trace, goal: int, member: int = 0) -> DP
             jg = problem.junctions[jj]
             e = int(e_best[n, c])
             a, swept, n = int(from_a[n, e]), float(from_s[n, e]), int(from_n[n, e])
-            turns.append(
-                CornerTurn(
-                    junction=jj,
-                    row=int(i0),
-                    from_deg=float(alpha[a]),
-                    to_deg=float(alpha[a] + swept),
-                    exit_deg=float(jg.exit_b[e]),
-                    swept_deg=swept,
-                )
-            )
+            turns.append(CornerTurn.turning(jj, i0, alpha[a], swept, jg.exit_b[e]))
             c = a
         elif kind == "edge":
             o = offsets.item(i1, n, c)
@@ -332,14 +323,7 @@ def backtrack_batch(problem: Problem, trace: _Trace, goal: int) -> list[DPResult
         cols[i0:i1] = c  # a hold run keeps the column of its last row
     for m, n in enumerate(members.tolist()):
         corners = tuple(
-            CornerTurn(
-                junction=jj,
-                row=row,
-                from_deg=float(alpha[a[m]]),
-                to_deg=float(alpha[a[m]] + swept[m]),
-                exit_deg=float(exit_b[m]),
-                swept_deg=float(swept[m]),
-            )
+            CornerTurn.turning(jj, row, alpha[a[m]], swept[m], exit_b[m])
             for jj, row, a, swept, exit_b in reversed(turns)
         )
         out[n] = DPResult(
@@ -470,16 +454,7 @@ def complete_corners_many(
                 turns[n] = None
                 continue
             e, swept = best
-            turns[n].append(
-                CornerTurn(
-                    junction=jg.index,
-                    row=jg.row,
-                    from_deg=float(alpha[a]),
-                    to_deg=float(alpha[a] + swept),
-                    exit_deg=float(jg.exit_b[e]),
-                    swept_deg=swept,
-                )
-            )
+            turns[n].append(CornerTurn.turning(jg.index, jg.row, alpha[a], swept, jg.exit_b[e]))
     return [None if t is None else tuple(t) for t in turns]
 
 

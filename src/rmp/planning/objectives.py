@@ -332,5 +332,5 @@ def best_turn(
         key = (not bool(ok.all()), score, abs(swept))
         if best_key is None or key < best_key:
             best_key = key
-            best = CornerTurn(junction, row, from_deg, from_deg + swept, exit_deg, swept)
+            best = CornerTurn.turning(junction, row, from_deg, swept, exit_deg)
     return best

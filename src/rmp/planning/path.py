@@ -24,6 +24,14 @@ class CornerTurn:
     exit_deg: float
     swept_deg: float
 
+    @classmethod
+    def turning(cls, junction, row, from_deg, swept_deg, exit_deg) -> CornerTurn:
+        """The turn at ``junction`` (row ``row``) by ``swept_deg`` from ``from_deg``, leaving
+        with ``exit_deg``: ``to_deg = from_deg + swept_deg``."""
+        from_deg, swept_deg = float(from_deg), float(swept_deg)
+        return cls(int(junction), int(row), from_deg, from_deg + swept_deg, float(exit_deg),
+                   swept_deg)  # fmt: skip
+
     @property
     def direction(self) -> int:
         """+1 for a turn towards larger δα, -1 towards smaller, 0 for no turn."""
