@@ -87,7 +87,7 @@ def test_closing_early_ends_the_workers():
 def test_without_fork_the_blocks_run_on_threads(monkeypatch):
     import threading
 
-    monkeypatch.setattr(parallel, "_forks", lambda: False)
+    monkeypatch.setattr(parallel, "can_fork", lambda: False)
     monkeypatch.setenv(parallel.THREADS_ENV, "2")
     out = list(parallel.map_blocks(lambda i: (i, threading.current_thread().name), range(9), 0, 2))
     assert [i for i, _ in out] == list(range(9))

@@ -43,7 +43,7 @@ from rmp.output import (
     write_path_csv,
     write_summary,
 )
-from rmp.output.beside import FileBeside, can_fork
+from rmp.output.beside import FileBeside
 from rmp.output.plot_worker import plot_worker
 from rmp.output.tables import costmap_csv_to, path_csv_text
 from rmp.pipeline_drawing import Drawing
@@ -60,8 +60,9 @@ from rmp.pipeline_passes import (
 )
 from rmp.planning import PlannedPath
 from rmp.rmpspace import CostMap, GridSpec, RmpSpace, build_costmap
-from rmp.rmpspace.parallel import IDLE_MIN_STATES, worker_threads
+from rmp.rmpspace.parallel import IDLE_MIN_STATES
 from rmp.settings import Planner, PlanOptions, Settings, resolve_settings
+from rmp.threads import can_fork, worker_threads
 
 #: The files every run writes besides the KRL program (for removing outputs of earlier runs).
 FIXED_FILES = (

@@ -8,6 +8,7 @@ nothing but the standard library and :mod:`rmp.errors`.
 from __future__ import annotations
 
 import os
+import sys
 
 from rmp.errors import InputError
 
@@ -35,3 +36,10 @@ def worker_threads() -> int:
     except AttributeError:  # not on Linux
         cores = os.cpu_count() or 1
     return max(1, min(cores, DEFAULT_MAX_THREADS))
+
+
+def can_fork() -> bool:
+    """Worker processes are forked here: on Linux, with ``fork``. Elsewhere (no ``fork``, or one
+    that system libraries do not support after threads started) the cost map's blocks run on
+    threads and files made beside a run are made in it."""
+    return sys.platform.startswith("linux") and hasattr(os, "fork")

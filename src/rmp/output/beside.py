@@ -21,15 +21,10 @@ from pathlib import Path
 from typing import BinaryIO
 
 from rmp.signals import ending_signals
+from rmp.threads import can_fork
 
 #: Bytes copied at a time from the temporary file into the output folder.
 COPY_BYTES = 1 << 20
-
-
-def can_fork() -> bool:
-    """A child process can be forked here (Linux with ``fork``; elsewhere files are made in the
-    run's own process)."""
-    return sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
 class FileBeside:

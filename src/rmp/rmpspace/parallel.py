@@ -29,7 +29,7 @@ from itertools import islice
 import numpy as np
 
 from rmp.signals import ending_signals
-from rmp.threads import DEFAULT_MAX_THREADS, THREADS_ENV, worker_threads
+from rmp.threads import DEFAULT_MAX_THREADS, THREADS_ENV, can_fork, worker_threads
 
 __all__ = [
     "DEFAULT_MAX_THREADS",
@@ -142,12 +142,6 @@ def block_workers(n_items: int, n_states: int, min_states: int | None = None) ->
     return max(1, min(threads, n_items))
 
 
-def _forks() -> bool:
-    """Worker processes are forked on Linux; elsewhere (no ``fork``, or a ``fork`` that system
-    libraries do not support after threads started) the blocks run on threads."""
-    return sys.platform.startswith("linux") and hasattr(os, "fork")
-
-
 def map_blocks(
     fn: Callable,
     items: Iterable,
@@ -156,10 +150,11 @@ def map_blocks(
     meanwhile: Callable[[], object] | None = None,
 ):
     """``fn(item)`` for every item, in order: in ``workers`` forked processes (default
-    :func:`block_workers`; on threads where processes are not forked, :func:`_forks`), else
-    one after the other in this process. ``meanwhile()`` (if given) is called once in this
-    process while the workers compute (before the first item when there are none): work of
-    the run that does not depend on the results, such as an import, costs no wall time then.
+    :func:`block_workers`; on threads where processes are not forked,
+    :func:`~rmp.threads.can_fork`), else one after the other in this process.
+    ``meanwhile()`` (if given) is called once in this process while the workers compute
+    (before the first item when there are none): work of the run that does not depend on the
+    results, such as an import, costs no wall time then.
 
     A worker process has its own interpreter lock, so the short array operations of the
     state-cost chain (cache-sized chunks, where threads mostly wait for the lock) run on every
@@ -171,7 +166,7 @@ def map_blocks(
     """
     items = list(items)
     workers = block_workers(len(items), n_states) if workers is None else workers
-    if workers < 2 or not _forks():
+    if workers < 2 or not can_fork():
         if meanwhile is not None:
             meanwhile()
         if workers < 2:
