@@ -22,8 +22,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from bench_scene import cpu_ms
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = ("costmap_png", "deviation_png")
@@ -70,17 +71,6 @@ def figure_calls(job_aml: Path, out: Path) -> dict[str, tuple[tuple, dict]]:
     return got
 
 
-def cpu_ms(fn, repeat: int) -> float:
-    """Median CPU time of ``fn()`` over ``repeat`` calls after one untimed call, ms."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.process_time()
-        fn()
-        times.append(time.process_time() - t0)
-    return 1e3 * statistics.median(times)
-
-
 def fresh_ms(pickled: Path, name: str, runs: int) -> tuple[float, float]:
     """Median CPU ms of importing the plots and of the first ``name`` call, fresh processes."""
     env = dict(os.environ)
@@ -124,7 +114,7 @@ def main() -> None:
                 pickled = Path(tmp) / f"{job}-{name}.pickle"
                 pickled.write_bytes(pickle.dumps((a, kw)))
                 same = cpu_ms(lambda a=a, kw=kw, name=name: getattr(plots, name)(*a, **kw),
-                              args.repeat)  # fmt: skip
+                              args.repeat, warm=True)  # fmt: skip
                 imp, first = fresh_ms(pickled, name, args.fresh)
                 kb = len(getattr(plots, name)(*a, **kw)) / 1e3
                 print(f"{job:14s} {name:14s} {same:12.0f} {first:8.0f} {imp:8.0f} {kb:6.0f}")

@@ -48,8 +48,11 @@ def scene_parts_of(job: str, out: Path):
     return got[0]
 
 
-def cpu_ms(fn, repeat: int) -> float:
-    """Median CPU time of ``fn()`` over ``repeat`` calls, ms."""
+def cpu_ms(fn, repeat: int, warm: bool = False) -> float:
+    """Median CPU time of ``fn()`` over ``repeat`` calls (after one untimed call with
+    ``warm``), ms."""
+    if warm:
+        fn()
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
