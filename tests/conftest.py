@@ -9,6 +9,7 @@ exactly where ``pyproject.toml`` installs it, so nothing is skipped where T-RRT 
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -73,6 +74,15 @@ def cli(capsys):
         return CliResult(code, out, err)
 
     return run
+
+
+def process_gone(pid: int) -> bool:
+    """Process ``pid`` no longer exists (it ended and was reaped)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
 
 
 def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:

@@ -11,21 +11,13 @@ import sys
 import time
 
 import pytest
-from conftest import JOBS
+from conftest import JOBS, process_gone
 from test_pinned_outputs import PINS
 
 from rmp.output import beside
 from rmp.output.beside import FileBeside
 
 pytestmark = pytest.mark.skipif(not beside.can_fork(), reason="needs fork")
-
-
-def _gone(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
 
 
 def test_child_makes_the_bytes(tmp_path):
@@ -42,7 +34,7 @@ def test_child_makes_the_bytes(tmp_path):
     head, body = data.split(b"\n", 1)
     assert head == b"made by %d" % child and child != parent
     assert body == bytes(range(256)) * 5000
-    assert _gone(child)
+    assert process_gone(child)
 
 
 def test_failed_child_means_the_file_is_made_here(tmp_path):
@@ -66,7 +58,7 @@ def test_close_ends_an_unfinished_child(tmp_path):
     child = made._pid
     t0 = time.monotonic()
     made.close()
-    assert time.monotonic() - t0 < 10 and _gone(child)
+    assert time.monotonic() - t0 < 10 and process_gone(child)
     made.close()  # twice is harmless
 
 

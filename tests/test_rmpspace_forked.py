@@ -11,18 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import process_gone
 
 from rmp.rmpspace import parallel
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
-
-
-def _gone(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
 
 
 def test_blocks_run_in_other_processes_in_order():
@@ -38,7 +31,7 @@ def test_blocks_run_in_other_processes_in_order():
     assert out[:, 1].tolist() == [i * i for i in range(n)]
     pids = set(out[:, 2].tolist())
     assert os.getpid() not in pids and 1 <= len(pids) <= 2  # written by the workers
-    assert all(_gone(p) for p in pids)  # and they are reaped
+    assert all(process_gone(p) for p in pids)  # and they are reaped
 
 
 def test_shared_arrays_are_plain_arrays_when_not_shared():
@@ -80,7 +73,7 @@ def test_closing_early_ends_the_workers():
     with closing(parallel.map_blocks(fn, range(40), 0, workers=2)) as it:
         assert next(it) == 0
     started = {int(p) for p in pids if p}
-    assert started and all(_gone(p) for p in started)
+    assert started and all(process_gone(p) for p in started)
     assert np.count_nonzero(pids) <= 2 * (parallel.QUEUED + 1)  # the others never ran
 
 
@@ -162,4 +155,4 @@ def test_a_signal_while_the_workers_compute_ends_them_and_the_run(tmp_path, sign
     assert stderr.splitlines()[-1] == f"error: interrupted by {signal.Signals(signum).name}"
     assert "Traceback" not in stderr
     assert not (tmp_path / "out").exists()
-    assert all(_gone(p) for p in workers)
+    assert all(process_gone(p) for p in workers)
