@@ -284,12 +284,15 @@ def _write_tables(
     ``costmap_csv``: the passes' costmap.csv files made beside the run (None: made here)."""
     cut = is_kind(program.kind, CUTTING)
     made = list(costmap_csv or [])
-    made += [None] * (1 + len(passes or []) - len(made))
-    _write_costmap(tmp / "costmap.csv", costmap, made[0])
+
+    def made_of(i: int) -> FileBeside | None:  # pass i's file made beside the run, if any
+        return made[i] if i < len(made) else None
+
+    _write_costmap(tmp / "costmap.csv", costmap, made_of(0))
     files = ["costmap.csv"]
     for run in (passes or [])[1:]:
         files.append(PASS_COSTMAP.format(run.index + 1))
-        _write_costmap(tmp / files[-1], run.costmap, made[run.index])
+        _write_costmap(tmp / files[-1], run.costmap, made_of(run.index))
     nominal = program.T_base_tcp if compensated is None else compensated.T_nominal
     columns = dict(
         k=program.k[cut],

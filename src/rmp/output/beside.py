@@ -55,12 +55,11 @@ class FileBeside:
         """Write the file to ``path``: the child's bytes once it has ended well, else made
         here."""
         path = Path(path)
-        if self._finished():
-            self._file.seek(0)
-            with path.open("wb") as out:
+        with path.open("wb") as out:
+            if self._finished():
+                self._file.seek(0)
                 shutil.copyfileobj(self._file, out, COPY_BYTES)
-        else:
-            with path.open("wb") as out:
+            else:
                 self._write(out)
         self.close()
         return path
