@@ -25,9 +25,11 @@ from rmp.job.scene import collision_scene
 from rmp.process import feed_frame, force_in_base
 from rmp.resource import (
     evaluate_tcp_poses,
+    ik_tcp_for_status,
     joint_deflection,
     joint_torques,
     tcp_deviation,
+    within_limits,
     wrap_angle,
 )
 from rmp.resource.timing import lin_joint_speeds, row_steps_too_fast
@@ -173,6 +175,32 @@ def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad
     return cost, dx, ok, limits, wrist, ev.q
 
 
+def status_sample(
+    space: RmpSpace, k: np.ndarray, dalpha: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The coarse sub-grid the Status is chosen on: about 41 × 37 of the map's rows and columns.
+
+    Returns the row indices (r,), the column indices (c,) and their TCP poses (r * c, 4, 4).
+    """
+    ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
+    ai = np.unique(np.linspace(0, len(dalpha) - 1, min(len(dalpha), 37)).round().astype(int))
+    return ki, ai, space.grid_transform(k[ki], dalpha[ai]).reshape(-1, 4, 4)
+
+
+def status_counts(job: Job, T: np.ndarray, wrist_margin_deg: float) -> list[int]:
+    """For each KUKA Status 0-7, how many of the TCP poses ``T (n, 4, 4)`` it reaches within the
+    joint limits and the wrist margin: only the IK of that Status (the same q, bit for bit, as
+    the map's state-cost chain, which runs the same kernel on the same chunks)."""
+    robot, ee = job.cell.robot, job.cell.end_effector
+    margin = np.deg2rad(wrist_margin_deg)
+    counts = []
+    for status in range(8):
+        q, ok = ik_tcp_for_status(robot, ee, T, status)
+        valid = ok & within_limits(robot, q) & (np.abs(q[:, 4]) >= margin)
+        counts.append(int(np.count_nonzero(valid)))
+    return counts
+
+
 def choose_status(
     job: Job,
     space: RmpSpace,
@@ -184,21 +212,13 @@ def choose_status(
     """The arm configuration valid over most of the map (sampled on a coarse sub-grid).
 
     The job may name one (``named``, its ``Status`` setting); otherwise every Status 0-7 is
-    tried on about 40 × 36 states and the one with the most valid states wins (lowest Status on
+    tried on about 40 × 36 states (:func:`status_sample`) and the one with the most states
+    within the joint limits and the wrist margin wins (:func:`status_counts`; lowest Status on
     a tie).
     """
     if named is not None:
         return int(named)
-    ki = np.unique(np.linspace(0, len(k) - 1, min(len(k), 41)).round().astype(int))
-    ai = np.unique(np.linspace(0, len(dalpha) - 1, min(len(dalpha), 37)).round().astype(int))
-    T = space.grid_transform(k[ki], dalpha[ai])
-    force = grid_forces(job, space, k[ki], T).reshape(-1, 3)
-    T = T.reshape(-1, 4, 4)
-    margin = np.deg2rad(grid.wrist_margin_deg)
-    counts = []
-    for status in range(8):
-        _, _, _, limits, wrist, _ = _evaluate(job, T, force, status, margin)
-        counts.append(int(np.count_nonzero(limits & wrist)))
+    counts = status_counts(job, status_sample(space, k, dalpha)[2], grid.wrist_margin_deg)
     best = int(np.argmax(counts))
     if counts[best] == 0:
         raise InfeasibleTaskError(
