@@ -1,14 +1,18 @@
-"""Output files made beside the run (``rmp.output.beside.FileBeside``): the child's bytes, the
-same bytes made here when the child fails, an unfinished child ended, and a run's cost maps
-formatted beside it the same bytes as in one process."""
+"""Output files made beside the run (``rmp.output.beside.FileBeside``): the child's bytes (named
+in the output folder's file system, or copied), the same bytes made here when the child fails,
+an unfinished child ended, and a run's cost maps formatted beside it the same bytes as in one
+process."""
 
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+import stat
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from conftest import JOBS, process_gone
@@ -35,6 +39,31 @@ def test_child_makes_the_bytes(tmp_path):
     assert head == b"made by %d" % child and child != parent
     assert body == bytes(range(256)) * 5000
     assert process_gone(child)
+
+
+def _no_copy(*args, **kwargs):
+    raise AssertionError("copied, not named")
+
+
+def test_a_file_made_near_its_folder_is_named_there_not_copied(tmp_path, monkeypatch):
+    def write(fh):
+        fh.write(b"named\n" * 100_000)
+
+    with FileBeside(write, tmp_path) as made:
+        monkeypatch.setattr(shutil, "copyfileobj", _no_copy)
+        path = made.copy_to(tmp_path / "out.csv")
+    assert path.read_bytes() == b"named\n" * 100_000
+    plain = tmp_path / "plain.csv"
+    plain.write_bytes(b"")  # the same permissions as a file the run opens itself (umask)
+    assert stat.S_IMODE(path.stat().st_mode) == stat.S_IMODE(plain.stat().st_mode)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv", "plain.csv"]
+
+
+def test_an_unnamed_file_that_cannot_be_named_is_copied(tmp_path):
+    with FileBeside(lambda fh: fh.write(b"copied"), None) as made:  # the system's temp folder
+        assert not beside.link_unnamed(beside.unnamed_file(None), tmp_path / "no.csv")
+        assert made.copy_to(tmp_path / "out.csv").read_bytes() == b"copied"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
 
 
 def test_failed_child_means_the_file_is_made_here(tmp_path):
@@ -84,3 +113,24 @@ def test_multipass_cost_maps_beside_or_not_are_the_pinned_bytes(tmp_path, thread
     pins = PINS["multipass_slot"]
     for name, want in pins.items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == want, name
+
+
+def test_an_idle_run_names_its_costmap_csv_in_the_output_folder(cli, tmp_path, monkeypatch):
+    """With two cores and no plots, paper_square's costmap.csv is made beside the run and named
+    in its output folder (never copied), and it is the pinned bytes."""
+    monkeypatch.setenv("RMP_THREADS", "2")
+    named = []
+    link = beside.link_unnamed
+
+    def counted(fh, path):
+        named.append(Path(path).name)
+        return link(fh, path)
+
+    monkeypatch.setattr(beside, "link_unnamed", counted)
+    monkeypatch.setattr(shutil, "copyfileobj", _no_copy)
+    out = tmp_path / "build" / "paper"  # its parent does not exist yet
+    result = cli("plan", JOBS / "paper_square" / "job.aml", "-o", out, "--quiet", "--no-plots")
+    assert result.returncode == 0, result.stderr
+    assert named == ["costmap.csv"]
+    data = (out / "costmap.csv").read_bytes()
+    assert hashlib.sha256(data).hexdigest() == PINS["paper_square"]["costmap.csv"]

@@ -135,6 +135,7 @@ def plan_job(
             job, settings, reporter, drawing.plans_made,
             parallel_from=IDLE_MIN_STATES if idle else None,
             beside=beside if idle and can_fork() else None,
+            folder=_existing_parent(Path(out_dir)),
         )  # fmt: skip
         reporter.stage("writing program and files")
         motion = join_motions([r.motion for r in runs])
@@ -159,6 +160,7 @@ def run_passes(
     on_planned=None,
     parallel_from: int | None = None,
     beside: ExitStack | None = None,
+    folder: Path | None = None,
 ) -> list[PassRun]:
     """Cost map, plans and motion of every depth pass in order (one pass for most jobs).
 
@@ -167,7 +169,8 @@ def run_passes(
     fewest states of a map computed in worker processes (``build_costmap``); while pass 1's
     map is, this process chooses the planner (for T-RRT, OMPL's import). With ``beside``, each
     pass's ``costmap.csv`` is formatted in a child process while the pass plans
-    (:class:`~rmp.output.beside.FileBeside`, ended with ``beside``)."""
+    (:class:`~rmp.output.beside.FileBeside`, ended with ``beside``), on the file system of
+    ``folder`` (where the outputs go)."""
     refusals = entry_refusals(job)
     if refusals:
         raise InputError(refusals[0], job.process.path or job.path)
@@ -195,7 +198,7 @@ def run_passes(
             meanwhile=lambda: settings.planner_choice,
         )
         costmap_seconds = time.perf_counter() - t0
-        csv = None if beside is None else beside.enter_context(costmap_csv_beside(costmap))
+        csv = None if beside is None else beside.enter_context(costmap_csv_beside(costmap, folder))
         plans = run_planners(job_i, costmap, settings, reporter)
         if i == 0 and on_planned is not None:
             on_planned(costmap, plans)
@@ -263,10 +266,16 @@ def _warnings(job: Job, plans: Plans) -> list[str]:
     return out
 
 
-def costmap_csv_beside(costmap: CostMap) -> FileBeside:
+def costmap_csv_beside(costmap: CostMap, folder: Path | None = None) -> FileBeside:
     """``costmap.csv`` of ``costmap`` formatted in a child process from now on (one process:
-    the run plans on the other core)."""
-    return FileBeside(lambda fh: costmap_csv_to(fh, costmap, workers=1))
+    the run plans on the other core), in an unnamed file on ``folder``'s file system."""
+    return FileBeside(lambda fh: costmap_csv_to(fh, costmap, workers=1), folder)
+
+
+def _existing_parent(out_dir: Path) -> Path | None:
+    """The nearest existing folder above ``out_dir``: the file system its temporary output
+    folder is made on (beside ``out_dir``)."""
+    return next((p for p in out_dir.absolute().parents if p.is_dir()), None)
 
 
 def _write_costmap(path: Path, costmap: CostMap, made: FileBeside | None) -> None:

@@ -3,10 +3,12 @@
 ``costmap.csv`` depends only on the cost map, which exists before the planners start; on a
 machine with a core to spare, :class:`FileBeside` formats it in a child process while this one
 plans and checks. The child writes into an unnamed temporary file (gone with the last process
-holding it, whatever happens), and :meth:`FileBeside.copy_to` waits for it and copies the bytes
-into the run's output folder. A child that failed (a full temporary disk, a signal) is no
-error: the file is then made here, by the same function, so the bytes are the same either way.
-Where ``fork`` does not exist, the file is always made here.
+holding it, whatever happens), and :meth:`FileBeside.copy_to` waits for it and puts the bytes
+into the run's output folder: by giving the unnamed file its name there (no copy: the file was
+made on the output folder's file system, Linux ``O_TMPFILE``), else by copying them. A child
+that failed (a full disk, a signal) is no error: the file is then made here, by the same
+function, so the bytes are the same either way. Where ``fork`` does not exist, the file is
+always made here.
 """
 
 from __future__ import annotations
@@ -31,10 +33,12 @@ class FileBeside:
     """The bytes ``write(fh)`` writes to a binary file ``fh``, made in a forked child (started
     at once) or, where that is not possible or it failed, here when asked for.
 
+    ``folder``: where the file will be put (any folder on the same file system), so that it
+    can be named there instead of copied; the system's temporary folder when None.
     Use it as a context manager, or call :meth:`close`: an unfinished child is then ended.
     """
 
-    def __init__(self, write: Callable[[BinaryIO], object]) -> None:
+    def __init__(self, write: Callable[[BinaryIO], object], folder: Path | None = None) -> None:
         self._write, self._pid, self._file = write, None, None
         if not can_fork():
             return
@@ -42,7 +46,7 @@ class FileBeside:
             if stream is not None:
                 stream.flush()
         try:
-            self._file = tempfile.TemporaryFile()
+            self._file = unnamed_file(folder)
             pid = os.fork()
         except OSError:  # no temporary file or no process to spare: made here when asked
             self.close()
@@ -52,15 +56,16 @@ class FileBeside:
         self._pid = pid
 
     def copy_to(self, path: Path) -> Path:
-        """Write the file to ``path``: the child's bytes once it has ended well, else made
-        here."""
+        """Write the file to ``path`` (which must not exist): the child's bytes once it has
+        ended well (named there, or copied where that is not possible), else made here."""
         path = Path(path)
-        with path.open("wb") as out:
-            if self._finished():
+        if not self._finished():
+            with path.open("wb") as out:
+                self._write(out)
+        elif not link_unnamed(self._file, path):
+            with path.open("wb") as out:
                 self._file.seek(0)
                 shutil.copyfileobj(self._file, out, COPY_BYTES)
-            else:
-                self._write(out)
         self.close()
         return path
 
@@ -90,6 +95,37 @@ class FileBeside:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def unnamed_file(folder: Path | None) -> BinaryIO:
+    """A new unnamed file for reading and writing: on ``folder``'s file system and linkable
+    there (:func:`link_unnamed`) where the system allows it (Linux ``O_TMPFILE`` without
+    ``O_EXCL``), else an unnamed file in the system's temporary folder."""
+    if folder is not None and hasattr(os, "O_TMPFILE"):
+        try:
+            fd = os.open(folder, os.O_TMPFILE | os.O_RDWR, 0o666)  # the umask applies
+        except OSError:  # no such support on this file system (or no folder)
+            pass
+        else:
+            return os.fdopen(fd, "w+b")
+    return tempfile.TemporaryFile()
+
+
+def link_unnamed(fh: BinaryIO, path: Path) -> bool:
+    """Give the unnamed file ``fh`` the name ``path`` (``linkat`` of ``/proc/self/fd``); False
+    where that is not possible (another file system, a file made with ``O_EXCL``, no
+    ``/proc``)."""
+    try:
+        fds = os.open("/proc/self/fd", os.O_RDONLY | os.O_DIRECTORY)
+    except (OSError, AttributeError):
+        return False
+    try:
+        os.link(str(fh.fileno()), path, src_dir_fd=fds, follow_symlinks=True)
+    except (OSError, NotImplementedError):
+        return False
+    finally:
+        os.close(fds)
+    return True
 
 
 def _child(write: Callable[[BinaryIO], object], fh) -> None:
