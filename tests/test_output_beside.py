@@ -115,9 +115,12 @@ def test_multipass_cost_maps_beside_or_not_are_the_pinned_bytes(tmp_path, thread
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == want, name
 
 
-def test_an_idle_run_names_its_costmap_csv_in_the_output_folder(cli, tmp_path, monkeypatch):
-    """With two cores and no plots, paper_square's costmap.csv is made beside the run and named
-    in its output folder (never copied), and it is the pinned bytes."""
+@pytest.mark.parametrize("plots", [[], ["--no-plots"]], ids=["plots", "no-plots"])
+def test_a_run_on_two_cores_names_its_costmap_csv_in_the_output_folder(
+    cli, tmp_path, monkeypatch, plots
+):
+    """With two cores, with plots or without, paper_square's costmap.csv is made beside the run
+    and named in its output folder (never copied), and it is the pinned bytes."""
     monkeypatch.setenv("RMP_THREADS", "2")
     named = []
     link = beside.link_unnamed
@@ -129,7 +132,7 @@ def test_an_idle_run_names_its_costmap_csv_in_the_output_folder(cli, tmp_path, m
     monkeypatch.setattr(beside, "link_unnamed", counted)
     monkeypatch.setattr(shutil, "copyfileobj", _no_copy)
     out = tmp_path / "build" / "paper"  # its parent does not exist yet
-    result = cli("plan", JOBS / "paper_square" / "job.aml", "-o", out, "--quiet", "--no-plots")
+    result = cli("plan", JOBS / "paper_square" / "job.aml", "-o", out, "--quiet", *plots)
     assert result.returncode == 0, result.stderr
     assert named == ["costmap.csv"]
     data = (out / "costmap.csv").read_bytes()

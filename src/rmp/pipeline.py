@@ -130,11 +130,12 @@ def plan_job(
         ExitStack() as beside,
     ):
         drawing = Drawing(job, settings, plotter)
-        idle = plotter is None and worker_threads() > 1  # cores to spare for this run alone?
+        spare = worker_threads() > 1  # a second core: costmap.csv is formatted beside the run
+        idle = spare and plotter is None  # and no plotting process: the map's workers, too
         runs = run_passes(
             job, settings, reporter, drawing.plans_made,
             parallel_from=IDLE_MIN_STATES if idle else None,
-            beside=beside if idle and can_fork() else None,
+            beside=beside if spare and can_fork() else None,
             folder=_existing_parent(Path(out_dir)),
         )  # fmt: skip
         reporter.stage("writing program and files")
