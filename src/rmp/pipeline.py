@@ -51,6 +51,8 @@ from rmp.pipeline_passes import (
     PASS_COSTMAP,
     PASS_FILE_PATTERNS,
     PassRun,
+    ends_entries,
+    ends_notes,
     entry_block,
     join_motions,
     pass_index,
@@ -250,11 +252,12 @@ def _with_baselines(costmap, common: dict, planned, optimum, fallback) -> Plans:
     return Plans(planned, optimum, baseline, fallback=fallback, executable=executable)
 
 
-def _warnings(job: Job, plans: Plans) -> list[str]:
+def _warnings(job: Job, plans: Plans, passes: list[PassRun] | None = None) -> list[str]:
     out = [str(w) for w in job.warnings]
     out += [str(w) for w in job.process.warnings]
     if plans.fallback is not None:
         out.append(f"{plans.fallback}; wrote the grid optimum instead")
+    out += ends_notes([plans.planned] if passes is None else [r.plans.planned for r in passes])
     if not plans.planned.valid:
         out += [f"planned path: {v}" for v in plans.planned.violations]
     if not plans.baseline.valid:
@@ -348,7 +351,9 @@ def _compensation_block(job, space, costmap, plans, program, before, compensated
     }
 
 
-def _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra) -> dict:
+def _summary(
+    job, settings, costmap, costmap_seconds, plans, program, files, extra, passes=None
+) -> dict:
     planned, baseline = plans.planned, plans.baseline
     return build_summary(
         job=job.name,
@@ -366,6 +371,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files, ext
             "mechanical_work": float(planned.work),
             "objective_value": float(planned.value),
             "fallback": plans.fallback,
+            **ends_entries(planned),
         },
         baseline={
             "valid": bool(baseline.valid),
@@ -376,7 +382,7 @@ def _summary(job, settings, costmap, costmap_seconds, plans, program, files, ext
         files=files,
         optimum_objective_value=None if plans.optimum is None else float(plans.optimum.value),
         executable_baseline=_executable_entry(plans.executable),
-        warnings=_warnings(job, plans),
+        warnings=_warnings(job, plans, passes),
         planner_requested=settings.planner_choice.requested,
         planner_fallback=settings.planner_choice.fallback,
         extra=extra,
@@ -448,6 +454,8 @@ def write_outputs(
         files += _write_tables(tmp, costmap, program, loads, compensated, passes, costmap_csv)
         files += drawing.write(tmp)
         files.append("summary.json")
-        summary = _summary(job, settings, costmap, costmap_seconds, plans, program, files, extra)
+        summary = _summary(
+            job, settings, costmap, costmap_seconds, plans, program, files, extra, passes
+        )
         write_summary(tmp / "summary.json", summary)
     return summary

@@ -82,7 +82,26 @@ def passes_block(runs: list[PassRun]) -> list[dict]:
             "max_dev_mm": float(planned.max_mm),
             "points": int(len(run.motion.kind)),
             "costmap": "costmap.csv" if run.index == 0 else PASS_COSTMAP.format(run.index + 1),
+            **ends_entries(planned),
         })  # fmt: skip
+    return out
+
+
+def ends_entries(path) -> dict:
+    """The summary's ``start`` and ``goal`` of a ``PlannedPath``: the rule that chose each end
+    and Eq. 15's choice (``planning.Ends``); none for the δα = 0 baseline."""
+    ends = path.extra.get("ends")
+    return {} if ends is None else {end: ends.entry(end) for end in ("start", "goal")}
+
+
+def ends_notes(paths) -> list[str]:
+    """The warnings of the ``PlannedPath`` of each pass whose start or goal is not Eq. 15's
+    (``pass i: `` before them when there are several passes)."""
+    out = []
+    for i, path in enumerate(paths):
+        ends = path.extra.get("ends")
+        notes = [] if ends is None else ends.notes()
+        out += [f"pass {i + 1}: {n}" if len(paths) > 1 else n for n in notes]
     return out
 
 

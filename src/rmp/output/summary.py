@@ -35,6 +35,26 @@ _RESIDUAL = {
     },
 }
 
+_END = {
+    "type": "object",
+    "required": ["rule", "deg", "eq15_deg", "reason"],
+    "properties": {
+        "rule": {
+            "type": "string",
+            "enum": ["Eq. 15", "reachable minimum"],
+            "description": "Eq. 15: the valid minimum-cost δα of the row; reachable minimum: "
+            "the valid minimum among the δα a feasible path joins to the other end, used when "
+            "no feasible path joins Eq. 15's start and goal",
+        },
+        "deg": {**_NUM, "description": "the δα the plan starts or ends with"},
+        "eq15_deg": {**_NUM, "description": "Eq. 15's choice"},
+        "reason": {
+            "type": ["string", "null"],
+            "description": "why the end is not Eq. 15's; null: it is",
+        },
+    },
+}
+
 SUMMARY_SCHEMA: dict = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
     "title": "rmp plan summary.json",
@@ -103,6 +123,8 @@ SUMMARY_SCHEMA: dict = {
                     "type": ["string", "null"],
                     "description": "why the grid optimum replaced the chosen planner's path",
                 },
+                "start": {**_END, "description": "RMP_ini (absent for the δα = 0 baseline)"},
+                "goal": {**_END, "description": "RMP_goal (absent for the δα = 0 baseline)"},
             },
         },
         "baseline": {

@@ -11,14 +11,14 @@ rate limit and valid.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from rmp.errors import InfeasibleTaskError, InputError
 from rmp.median import median
 from rmp.planning.baseline import baseline_path, constant_orientation_path
-from rmp.planning.feasibility import blocking_of
+from rmp.planning.feasibility import Ends, blocking_of, plan_ends
 from rmp.planning.grid import (
     DPSpec,
     backtrack,
@@ -48,7 +48,8 @@ def _columns(cm: CostMap, a: np.ndarray) -> np.ndarray:
 class _Task:
     """What every planner of one ``plan`` call shares: the map and the rate limit, the prepared
     map (None for the baselines: they only score a path), the objective, ε, the rotation limit,
-    the start and goal columns (None for the baselines) and the start time; ``scored`` keeps
+    the start and goal columns (None for the baselines) and the start time; ``ends`` how they
+    were chosen (``feasibility.plan_ends``; None: Eq. 15's, not yet checked); ``scored`` keeps
     the metrics of every path scored (a path is often scored again: the chosen tree when it is
     finished, a refinement that returns its own path)."""
 
@@ -61,6 +62,7 @@ class _Task:
     start: int | None
     goal: int | None
     t0: float
+    ends: Ends | None = None
     scored: dict = field(default_factory=dict, compare=False, repr=False)
 
     def metrics(self, a: np.ndarray, corners):
@@ -349,16 +351,32 @@ def plan(
     task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
         return _plan_grid(task)
-    return _plan_trrt(task, seed, time_limit_s, settings)
+    return _plan_trrt(_with_ends(task), seed, time_limit_s, settings)
+
+
+def _with_ends(task: _Task) -> _Task:
+    """The task with the ends every planner uses (``feasibility.plan_ends``: Eq. 15's pair
+    when a feasible path joins it). Raises InfeasibleTaskError when no pair is joined."""
+    ends = plan_ends(task.problem, task.limit)
+    return replace(task, start=ends.start, goal=ends.goal, ends=ends)
 
 
 def _plan_grid(task: _Task) -> PlannedPath:
-    """The exact grid optimum (``grid.solve_objective``)."""
+    """The exact grid optimum (``grid.solve_objective``); between Eq. 15's ends, or when no
+    path joins them between the ends of ``plan_ends`` (checked only then: no DP more)."""
+    alpha = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)
     res = solve_objective(task.problem, task.objective, task.eps, task.start, task.goal, task.limit)
     if res is None:
-        raise task.infeasible("no feasible path")
-    alpha = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)
+        task = _with_ends(task)
+        if task.ends.moved:
+            args = (task.objective, task.eps, task.start, task.goal, task.limit)
+            res = solve_objective(task.problem, *args)
+        if res is None:
+            raise task.infeasible("no feasible path")
+    else:
+        task = replace(task, ends=Ends(task.start, task.goal, task.start, task.goal, alpha))
     extra = {"start_column": task.start, "goal_column": task.goal, "dp_value": res.value}
+    extra["ends"] = task.ends
     return _finish(task, "grid", alpha[res.columns], res.corners, None, extra)
 
 
@@ -386,6 +404,7 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
     extra = {
         "start_column": task.start,
         "goal_column": task.goal,
+        "ends": task.ends,
         "vertices_k": sol.k,
         "vertices_coordinate_deg": sol.coordinate,
         "frame_offsets_deg": run.offsets,
