@@ -125,7 +125,7 @@ def test_unreachable_goal_moves_to_the_reachable_minimum():
         "rule": REACHABLE_MINIMUM,
         "deg": 7.0,
         "eq15_deg": 0.0,
-        "reason": "Eq. 15's goal rotation 0 deg is not reachable from the start",
+        "reason": "Eq. 15's goal is not reachable from the start",
     }
     assert find_blocking(cm) is None  # a feasible path exists
     for planner in PLANNERS:
@@ -142,7 +142,10 @@ def test_start_moves_when_no_goal_is_reachable_from_eq15s():
     assert (ends.start, ends.goal) == _rule_by_pairs(problem) == (12, 18)
     assert best_start(problem) == best_start(problem, rotation_limit_deg=1e3) == 12
     assert ends.rule("start") == REACHABLE_MINIMUM
-    assert "no goal is reachable from Eq. 15's start rotation 0 deg" in ends.notes()[0]
+    assert ends.notes() == [
+        "start rotation 12 deg instead of Eq. 15's 0 deg: no goal is reachable from Eq. 15's "
+        "start (the reachable minimum)",
+    ]
     for planner in PLANNERS:
         p = plan(cm, planner, seed=1, time_limit_s=5.0)
         assert p.valid and p.j[0] == 12 and p.j[-1] == 18, planner

@@ -86,10 +86,8 @@ class Ends:
         if self.rule(end) == EQ15:
             return None
         if self.start != self.eq15_start:
-            eq15 = float(self.dalpha_deg[self.eq15_start])
-            return f"no goal is reachable from Eq. 15's start rotation {eq15:g} deg"
-        eq15 = float(self.dalpha_deg[self.eq15_goal])
-        return f"Eq. 15's goal rotation {eq15:g} deg is not reachable from the start"
+            return "no goal is reachable from Eq. 15's start"
+        return "Eq. 15's goal is not reachable from the start"
 
     def entry(self, end: str) -> dict:
         """The summary entry of the ``"start"`` or ``"goal"``: ``rule``, ``deg``, ``eq15_deg``
@@ -108,10 +106,10 @@ class Ends:
         for end in ("start", "goal"):
             col, eq15 = self._columns(end)
             if col != eq15:
+                new, old = float(self.dalpha_deg[col]), float(self.dalpha_deg[eq15])
                 out.append(
-                    f"{end} rotation {float(self.dalpha_deg[col]):g} deg instead of Eq. 15's "
-                    f"{float(self.dalpha_deg[eq15]):g} deg ({REACHABLE_MINIMUM}): "
-                    f"{self.reason(end)}"
+                    f"{end} rotation {new:g} deg instead of Eq. 15's {old:g} deg: "
+                    f"{self.reason(end)} (the {REACHABLE_MINIMUM})"
                 )
         return out
 

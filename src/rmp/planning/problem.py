@@ -318,6 +318,8 @@ def start_goal(costmap: CostMap) -> tuple[int, int]:
     """Columns of RMP_ini and RMP_goal, Eq. 15: the valid minimum-cost δα at k = 0 and k = k_max.
 
     Ties go to the lowest column. Raises InfeasibleTaskError when an end has no valid state.
+    Each end is chosen alone; the planners keep this pair when a feasible path joins it, else
+    they use ``feasibility.plan_ends``'s reachable minimum.
     """
     valid = np.asarray(costmap.valid, dtype=bool)
     cost = np.asarray(costmap.cost_mm, dtype=float)
