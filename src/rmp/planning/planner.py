@@ -309,6 +309,9 @@ def plan(
 ) -> PlannedPath:
     """Plan the tool rotation along the path over ``costmap`` (Algorithm 2).
 
+    The T-RRT and the grid plan between Eq. 15's start and goal when a feasible path joins them,
+    else between the reachable minimum of ``feasibility.plan_ends`` (``extra["ends"]``).
+
     Parameters
     ----------
     planner : ``"trrt"`` (OMPL T-RRT, the paper's planner), ``"grid"`` (exact DP optimum) or
@@ -327,7 +330,8 @@ def plan(
         Unknown planner or objective, non-positive time limit or rate, negative ε, bad map;
         ``trrt`` where OMPL is not available.
     InfeasibleTaskError
-        No valid start or goal, or no feasible path (names the first blocked k band and edge).
+        No valid start or goal, or no feasible path joins any start and goal (names the first
+        k band and edge that blocks Eq. 15's start).
     PlannerGaveUp
         (an ``InfeasibleTaskError``) the T-RRT found no path although the grid finds one.
     """
