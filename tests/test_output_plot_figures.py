@@ -1,6 +1,7 @@
-"""What the two PNG figures contain and how they are drawn: the layout fits every text inside
-the figure, the cost map image equals matplotlib's own image of the map, its hatching
-matplotlib's hatches, and the PNG writer's bytes decode (by Pillow) to the drawn pixels."""
+"""What the two PNG figures contain and how they are drawn: the ticks drawn are the axes' own
+(``FixedTicks``), the layout fits every text inside the figure, the cost map image equals
+matplotlib's own image of the map, its hatching matplotlib's hatches, and the PNG writer's
+bytes decode (by Pillow) to the drawn pixels."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from PIL import Image
 from rmp.output import plots
 from rmp.output.plot_data import MapView
 from rmp.output.png import png_bytes
+from rmp.output.ticks import FixedTicks
 
 
 def map_view(n_edges=4, rows=40, cost_scale=1.0, cost_offset=0.3, collisions=True) -> MapView:
@@ -56,21 +58,29 @@ def drawn(fig):
     return fig, fig.canvas.get_renderer()
 
 
-def tick_labels(axis) -> list[Text]:
-    """The drawn major tick labels of ``axis`` (its ticks inside the view)."""
-    lo, hi = sorted(axis.get_view_interval())
-    slack = 1e-9 * (hi - lo)
-    ticks = axis.get_major_ticks(len(axis.get_majorticklocs()))
-    return [t.label1 for t in ticks if lo - slack <= t.get_loc() <= hi + slack]
+def fixed(ax) -> FixedTicks:
+    """The ticks ``ax`` draws (its matplotlib axes are hidden)."""
+    assert not ax.xaxis.get_visible() and not ax.yaxis.get_visible()
+    (ticks,) = [a for a in ax.artists if isinstance(a, FixedTicks)]
+    return ticks
+
+
+def tick_labels(ax, name: str) -> list[Text]:
+    """The drawn tick labels of axis ``name`` of ``ax``."""
+    return fixed(ax).labels.get(name, [])
+
+
+def axis_label(ax, name: str) -> str:
+    """The drawn label of axis ``name`` of ``ax``."""
+    return fixed(ax).axis_labels[name].get_text()
 
 
 def visible_texts(fig) -> list[Text]:
-    """Every text a reader sees: tick labels in view, axis labels, offsets, the axes' texts,
-    legends and the title."""
+    """Every text a reader sees: tick labels, axis labels, offsets, the axes' texts, legends
+    and the title."""
     out = list(fig.texts)  # the title
     for ax in fig.axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            out += [*tick_labels(axis), axis.label, axis.offsetText]
+        out += fixed(ax).texts()
         out += ax.texts
         if ax.get_legend() is not None:
             out += ax.get_legend().get_texts()
@@ -84,9 +94,10 @@ def test_costmap_figure_has_its_parts():
     view = map_view()
     fig, _ = drawn(costmap(view))
     ax, cax = fig.axes
-    assert ax.get_xlabel() == "path parameter k (path units, l per edge)"
-    assert ax.get_ylabel() == "tool rotation δα (deg)"
-    assert cax.get_ylabel() == "TCP deviation |δx| (mm)"
+    assert axis_label(ax, "x") == "path parameter k (path units, l per edge)"
+    assert axis_label(ax, "y") == "tool rotation δα (deg)"
+    assert axis_label(cax, "y") == "TCP deviation |δx| (mm)"
+    assert "x" not in fixed(cax).marks and fixed(cax).labels["y"]  # the bar's ticks: right
     assert [t.get_text() for t in fig.texts] == ["paper_square: trrt / work"]
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend == ["baseline", "planned", "invalid", "collision"]
@@ -101,6 +112,12 @@ def test_costmap_figure_has_its_parts():
                                            view.k[-1] + 0.5 * (view.k[1] - view.k[0])))  # fmt: skip
     (junctions,) = [c for c in ax.collections if isinstance(c, LineCollection)]
     assert len(junctions.get_segments()) == view.junction_rows.size == 3
+    for axes, name in ((ax, "x"), (ax, "y"), (cax, "y")):  # the ticks matplotlib would draw
+        axis = axes.xaxis if name == "x" else axes.yaxis
+        lo, hi = sorted(axis.get_view_interval())
+        locs = [v for v in axis.get_majorticklocs() if lo <= v <= hi]
+        assert len(locs) >= 3 and len(tick_labels(axes, name)) == len(locs)
+        assert np.allclose(fixed(axes).marks[name].get_offsets()[:, int(name == "y")], locs)
     names = [t.get_text() for t in ax.texts]
     assert names == ["edge 1\nAB", "edge 2\nBC", "edge 3\nCD", "edge 4\nDA"]
 
@@ -115,12 +132,17 @@ def test_deviation_figure_has_its_parts():
     view = map_view()
     fig, _ = drawn(deviation(view))
     top, bottom = fig.axes
-    assert top.get_ylabel() == "|δx| (mm)"
-    assert bottom.get_ylabel() == "deviation (mm), robot base frame"
-    assert bottom.get_xlabel() == "path parameter k (path units, l per edge)"
+    assert axis_label(top, "y") == "|δx| (mm)"
+    assert axis_label(bottom, "y") == "deviation (mm), robot base frame"
+    assert axis_label(bottom, "x") == "path parameter k (path units, l per edge)"
     assert top.get_shared_x_axes().joined(top, bottom)
-    assert not any(t.get_visible() for t in tick_labels(top.xaxis))
-    assert all(ax.xaxis._major_tick_kw.get("gridOn") for ax in (top, bottom))
+    assert not tick_labels(top, "x") and "x" in fixed(top).marks  # ticks without labels
+    assert [t.get_text() for t in tick_labels(bottom, "x")][:2] == ["0", "50"]
+    for ax in (top, bottom):  # grid lines at the ticks of both axes
+        for name in ("x", "y"):
+            ticks = fixed(ax).marks[name].get_offsets()[:, int(name == "y")]
+            grid = np.asarray(fixed(ax).grid[name].get_segments())[:, 0, int(name == "y")]
+            assert ticks.size >= 3 and np.allclose(grid, ticks)
     assert [t.get_text() for t in top.get_legend().get_texts()] == [
         "baseline", "baseline, infeasible states", "planned, uncompensated",
         "planned, compensated",
@@ -164,11 +186,10 @@ def test_every_text_is_inside_the_figure_and_clear_of_the_others(case, kind):
         )
     for ax in fig.axes:
         # axis labels clear of their tick labels; texts above the axes clear of the title
-        for axis in (ax.xaxis, ax.yaxis):
-            if axis.label.get_text():
-                for tick in tick_labels(axis):
-                    if tick.get_visible() and tick.get_text():
-                        assert not boxes[id(axis.label)].overlaps(boxes[id(tick)])
+        for name, label in fixed(ax).axis_labels.items():
+            for tick in tick_labels(ax, name):
+                if tick.get_visible() and tick.get_text():
+                    assert not boxes[id(label)].overlaps(boxes[id(tick)])
         for t in ax.texts:
             if t.get_visible():
                 assert not boxes[id(t)].overlaps(boxes[id(fig.texts[0])])

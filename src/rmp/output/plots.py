@@ -5,9 +5,11 @@ The figures are made as :class:`matplotlib.figure.Figure` on their own Agg canva
 ``pyplot`` (no figure manager, and ``pyplot``'s import is not paid by a run). Each figure is
 laid out once, before it is drawn, from the sizes of the texts at its borders (tick labels,
 axis labels, title, edge labels): no tight layout, which measures every artist and lays out the
-ticks a second time. The cost map, its grey invalid states and their hatching are one RGBA
-image at the axes' size in pixels, the edge junctions one line collection per axes, and the
-drawn pixels are stored by :func:`rmp.output.png.png_bytes`.
+ticks a second time. Once laid out, each axes' ticks, tick labels, axis labels and grid are
+made once as plain artists (:func:`rmp.output.ticks.fix_ticks`: the same ticks and pixels as
+matplotlib's axes, at a fraction of their CPU time). The cost map, its grey invalid states and
+their hatching are one RGBA image at the axes' size in pixels, the edge junctions one line
+collection per axes, and the drawn pixels are stored by :func:`rmp.output.png.png_bytes`.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from matplotlib.patches import Patch
 from matplotlib.transforms import IdentityTransform
 
 from rmp.output.png import png_bytes
+from rmp.output.ticks import axis_ticks, fix_ticks
 
 DPI = 130
 #: Space (points) between the figure's border and its texts, and between the two axes of the
@@ -49,6 +52,8 @@ INVALID_GREY = "#c8c8c8"
 #: rising lines, ``xx`` rising and falling), and the lines' width in points (matplotlib's).
 HATCH_LINES_PER_INCH = {"///": 9.0, "xx": 6.0}
 HATCH_WIDTH_PT = 1.0
+#: Opacity of the deviation plot's grid lines.
+GRID_ALPHA = 0.3
 
 
 def _figure(figsize: tuple[float, float]) -> Figure:
@@ -73,11 +78,8 @@ def _px(fig, points: float) -> float:
 
 
 def _tick_labels(axis) -> list[str]:
-    """The major tick labels ``axis`` draws: its locator's ticks inside the view, formatted."""
-    lo, hi = sorted(axis.get_view_interval())
-    slack = 1e-9 * (hi - lo)
-    locs = [x for x in axis.get_majorticklocs() if lo - slack <= x <= hi + slack]
-    return list(axis.get_major_formatter().format_ticks(locs))
+    """The major tick labels ``axis`` draws at its current view and size."""
+    return list(axis_ticks(axis).labels)
 
 
 def _text_box(renderer, strings, size: str) -> tuple[float, float]:
@@ -440,6 +442,8 @@ def costmap_figure(
     ax.legend(handles=handles, loc="lower right", framealpha=0.9, fontsize=9)
     title_text = fig.suptitle(title, fontsize=11) if title else None
     _layout_costmap(fig, ax, cax, title_text, costmap, edge_labels)
+    fix_ticks(ax)
+    fix_ticks(cax, x=None, y="right")
     colours = cmap(norm(np.ma.masked_where(~valid, cost)), bytes=True)
     box = ax.bbox
     size = (round(box.x1) - round(box.x0), round(box.y1) - round(box.y0))
@@ -498,7 +502,6 @@ def deviation_figure(
     fig = _figure((11, 6.8))
     top = fig.add_axes((0.1, 0.55, 0.8, 0.35))  # fig.axes: top, bottom (as subplots made them)
     bottom = fig.add_axes((0.1, 0.1, 0.8, 0.35), sharex=top)
-    top.tick_params(axis="x", labelbottom=False)  # as subplots(sharex=True) does
     if baseline_k is not None and baseline_dx_mm is not None:
         bk = np.asarray(baseline_k, float)
         bdev = np.linalg.norm(np.asarray(baseline_dx_mm, float).reshape(-1, 3), axis=1)
@@ -518,7 +521,6 @@ def deviation_figure(
                  label="planned, compensated")  # fmt: skip
     top.set_ylabel("|δx| (mm)")
     top.legend(loc="upper right", fontsize=9)
-    top.grid(alpha=0.3)
     for i, (name, color) in enumerate(zip(("δx", "δy", "δz"), ("#1f77b4", "#2ca02c", "#9467bd"),
                                           strict=True)):  # fmt: skip
         bottom.plot(k, dx[:, i], color=color, lw=1.5, label=f"{name} planned")
@@ -526,7 +528,6 @@ def deviation_figure(
     bottom.set_ylabel("deviation (mm), robot base frame")
     bottom.set_xlabel("path parameter k (path units, l per edge)")
     bottom.legend(loc="upper right", fontsize=9, ncol=3)
-    bottom.grid(alpha=0.3)
     if k.size:
         bottom.set_xlim(float(np.nanmin(k)), float(np.nanmax(k)))
     if costmap is not None:
@@ -534,6 +535,8 @@ def deviation_figure(
         _junction_lines(bottom, costmap)
     title_text = fig.suptitle(title, fontsize=11) if title else None
     _layout_deviation(fig, top, bottom, title_text, costmap, edge_labels)
+    fix_ticks(top, x_labels=False, grid_alpha=GRID_ALPHA)  # as subplots(sharex=True): no labels
+    fix_ticks(bottom, grid_alpha=GRID_ALPHA)
     return fig
 
 
