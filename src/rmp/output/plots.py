@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.image import AxesImage
 from matplotlib.patches import Patch
+from matplotlib.text import Text
 from matplotlib.transforms import IdentityTransform
 
 from rmp.output.png import png_bytes
@@ -82,18 +83,21 @@ def _tick_labels(axis) -> list[str]:
     return list(axis_ticks(axis).labels)
 
 
-def _text_box(renderer, strings, size: str) -> tuple[float, float]:
-    """Largest width and height (pixels) of ``strings`` in the font of ``size``; the height is
-    at least that of ``"lp"`` (a line's ascent and descent, as matplotlib lays out a label)."""
+def _text_box(fig, renderer, strings, size: str) -> tuple[float, float]:
+    """Largest width and height (pixels) of ``strings`` in the font of ``size``, as texts of
+    ``fig`` (whose sizes the drawn tick labels then reuse); the height is at least that of a
+    line (matplotlib's ``"lp"``)."""
     prop = FontProperties(size=size)
-    wh = [renderer.get_text_width_height_descent(s, prop, ismath=False)[:2]
-          for s in [*strings, "lp"]]  # fmt: skip
-    return max(w for w, _ in wh[:-1]) if len(wh) > 1 else 0.0, max(h for _, h in wh)
+    boxes = [Text(0.0, 0.0, s, fontproperties=prop, figure=fig).get_window_extent(renderer)
+             for s in [*strings, "lp"]]  # fmt: skip
+    width = max(b.width for b in boxes[:-1]) if len(boxes) > 1 else 0.0
+    return width, max(b.height for b in boxes)
 
 
 def _y_ticks_width(fig, ax, renderer) -> float:
     """Pixels left of ``ax`` taken by its y tick labels, ticks and y label."""
-    width, _ = _text_box(renderer, _tick_labels(ax.yaxis), matplotlib.rcParams["ytick.labelsize"])
+    size = matplotlib.rcParams["ytick.labelsize"]
+    width, _ = _text_box(fig, renderer, _tick_labels(ax.yaxis), size)
     label = ax.yaxis.label.get_window_extent(renderer).width
     return width + _px(fig, TICK_PT + matplotlib.rcParams["axes.labelpad"]) + label
 
@@ -101,7 +105,7 @@ def _y_ticks_width(fig, ax, renderer) -> float:
 def _x_ticks_height(fig, ax, renderer) -> tuple[float, float]:
     """Pixels below ``ax`` taken by its x tick labels, ticks and x label, and the width of its
     widest x tick label."""
-    width, height = _text_box(renderer, _tick_labels(ax.xaxis),
+    width, height = _text_box(fig, renderer, _tick_labels(ax.xaxis),
                               matplotlib.rcParams["xtick.labelsize"])  # fmt: skip
     label = ax.xaxis.label.get_window_extent(renderer).height
     return height + _px(fig, TICK_PT + matplotlib.rcParams["axes.labelpad"]) + label, width
