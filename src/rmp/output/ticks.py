@@ -68,6 +68,7 @@ class FixedTicks(Artist):
         self._ax = ax
         # axis name: its side, how far its marks reach out (points), its axis label's pad
         self._sides: dict[str, tuple[str, float, float]] = {}
+        self._placed_for: tuple | None = None  # renderer, resolution, axes box last placed for
 
     def get_children(self) -> list[Artist]:
         labels = [t for texts in self.labels.values() for t in texts]
@@ -89,8 +90,13 @@ class FixedTicks(Artist):
 
     def _place(self, renderer) -> None:
         """Put the axis labels and offset texts outside the tick labels as drawn by
-        ``renderer`` (as matplotlib's axis does on each draw)."""
+        ``renderer`` (as matplotlib's axis does on each draw; again only when the
+        resolution or the axes' box changed)."""
         fig = self.get_figure(root=False)
+        key = (type(renderer), fig.dpi, tuple(self._ax.bbox.extents))
+        if key == self._placed_for:
+            return
+        self._placed_for = key
         for name, (side, out_pt, pad) in self._sides.items():
             outer = _outer_pt(self._ax, side, self.labels.get(name, []), renderer)
             sign = -1.0 if side in ("bottom", "left") else 1.0
