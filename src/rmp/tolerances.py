@@ -200,3 +200,8 @@ CONTAINS_MAX_PAIRS = 1 << 20
 #: gouge check leaves out the poses that cannot gouge: covers the rounding of computing a
 #: coordinate from another pose of the group (~1e-12 mm at a few metres), with room to spare.
 GOUGE_PRUNE_SLACK_MM = 1e-6
+
+# --- Plot ticks (rmp.output.ticks) ------------------------------------------------------------
+#: A tick within this fraction of the view's span beyond its end is drawn (matplotlib's
+#: ``_interval_contains_close``), so the fixed ticks are the ones the axis would draw.
+TICK_IN_VIEW_RTOL = 1e-10

@@ -21,8 +21,8 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.text import Text
 from matplotlib.transforms import Affine2D, Bbox, ScaledTranslation
 
-#: Matplotlib's relative slack of a tick at the end of the view (``_interval_contains_close``).
-VIEW_RTOL = 1e-10
+from rmp.tolerances import TICK_IN_VIEW_RTOL
+
 #: Gap (points) between an axis' tick labels and its offset text (``Axis.OFFSETTEXTPAD``).
 OFFSET_PAD_PT = 3.0
 #: Drawing order of ticks, labels and grid: matplotlib's axis with ``axes.axisbelow: line``.
@@ -46,7 +46,7 @@ def axis_ticks(axis) -> AxisTicks:
     formatter = axis.get_major_formatter()
     labels = formatter.format_ticks(locs)
     lo, hi = sorted(axis.get_view_interval())
-    slack = VIEW_RTOL * (hi - lo)
+    slack = TICK_IN_VIEW_RTOL * (hi - lo)
     keep = (locs >= lo - slack) & (locs <= hi + slack)
     return AxisTicks(locs[keep], tuple(np.asarray(labels, object)[keep]), formatter.get_offset())
 
