@@ -218,17 +218,21 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
         objective=settings.objective.value, rate_deg_per_mm=settings.rate_deg_per_mm, epsilon=eps
     )
     progress.stage(f"planning ({settings.planner}, {settings.objective})")
+    problem = None  # one prepared map for the plan and the grid optimum
+    if settings.planner is not Planner.none:
+        problem = planning.prepare(costmap, settings.rate_deg_per_mm)
     try:
         planned = planning.plan(
             costmap,
             planner=settings.planner.value,
             seed=settings.seed,
             time_limit_s=settings.time_limit_s,
+            problem=problem,
             **common,
         )
     except planning.PlannerGaveUp as exc:
         progress.stage("grid optimum (fallback)")
-        planned = planning.plan(costmap, planner=Planner.grid.value, **common)
+        planned = planning.plan(costmap, planner=Planner.grid.value, problem=problem, **common)
         return _with_baselines(costmap, common, planned, planned, exc.message)
     if not planned.valid:
         what = "the baseline (δα = 0)" if settings.planner is Planner.none else "the plan"
@@ -237,7 +241,7 @@ def run_planners(job: Job, costmap: CostMap, settings: Settings, progress=None) 
     optimum = None
     if settings.planner is Planner.trrt and settings.compute_optimum:
         progress.stage("grid optimum")
-        optimum = planning.plan(costmap, planner=Planner.grid.value, **common)
+        optimum = planning.plan(costmap, planner=Planner.grid.value, problem=problem, **common)
     elif settings.planner is Planner.grid:
         optimum = planned
     return _with_baselines(costmap, common, planned, optimum, None)

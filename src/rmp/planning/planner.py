@@ -304,6 +304,7 @@ def plan(
     rate_deg_per_mm: float = 2.0,
     rotation_limit_deg: float | None = None,
     settings=None,
+    problem: Problem | None = None,
 ) -> PlannedPath:
     """Plan the tool rotation along the path over ``costmap`` (Algorithm 2).
 
@@ -318,6 +319,8 @@ def plan(
     rate_deg_per_mm : rotation-rate limit along the path.
     rotation_limit_deg : bound on the accumulated tool rotation, None for no bound.
     settings : ``trrt.TRRTSettings`` for the T-RRT.
+    problem : ``prepare(costmap, rate_deg_per_mm)`` when the caller has it: the plans of one
+        map then share its checks and the tables the planners cache in it (the same numbers).
 
     Raises
     ------
@@ -343,13 +346,23 @@ def plan(
         task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
         a, corners = baseline_path(costmap, objective, eps)
         return _finish(task, "none", a, corners, None, {})
-    problem = prepare(costmap, rate_deg_per_mm)
+    problem = _prepared(costmap, rate_deg_per_mm, problem)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
     start, goal = start_goal(costmap)
     task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
         return _plan_grid(task)
     return _plan_trrt(task, seed, time_limit_s, settings)
+
+
+def _prepared(costmap: CostMap, rate_deg_per_mm: float, problem: Problem | None) -> Problem:
+    """``prepare(costmap, rate_deg_per_mm)``, or ``problem`` when it is that (ValueError when
+    it was prepared from another map or rate)."""
+    if problem is None:
+        return prepare(costmap, rate_deg_per_mm)
+    if problem.costmap is not costmap or problem.rate_deg_per_mm != float(rate_deg_per_mm):
+        raise ValueError("problem was prepared from another cost map or rate limit")
+    return problem
 
 
 def _plan_grid(task: _Task) -> PlannedPath:

@@ -317,16 +317,25 @@ def make_objective(objective: str, si, costs: MapCosts, eps: float, transition: 
 
 
 class MapMotionValidator(base.MotionValidator):
-    """OMPL's motion check by ``MapModel.motion_ok``; ``checks`` counts the calls."""
+    """OMPL's motion check by ``MapModel.motion_ok``; ``checks`` counts the calls, ``budget``
+    those of the current search (``CheckBudget``: one per T-RRT iteration)."""
 
     def __init__(self, si, model: MapModel, inv: float):
         super().__init__(si)
         self._ok = model.motion_ok
         self._inv = inv
-        self.checks = 0
+        self.budget = CheckBudget()
+
+    @property
+    def checks(self) -> int:
+        """Motion checks of all searches so far."""
+        return self.budget.done + self.budget.n
 
     def checkMotion(self, s1, s2, *rest):  # noqa: N802 (OMPL's name)
-        self.checks += 1
+        b = self.budget
+        b.n += 1
+        if b.n == b.budget:
+            b.ptc.terminate()
         inv = self._inv
         return self._ok(s1[0], s1[1] * inv, s2[0], s2[1] * inv)
 
@@ -364,15 +373,17 @@ class RowSampler(base.StateSampler):
         self._box.sampleGaussian(state, mean, std)
 
 
-class ConnectGoal(base.GoalSampleableRegion):
+class ConnectGoal(base.GoalStates):
     """RMP_goal (Eq. 15) as a region: a state is in it when a valid motion (``motion_ok``,
     at most ``reach`` long in k) joins it to one of the goal states; the goal states are what
-    goal biasing samples. ``joined(s)`` is the goal state that state ``s`` reaches, or None."""
+    goal biasing samples (OMPL's ``GoalStates``: in turn, without a Python call).
+    ``joined(s)`` is the goal state that state ``s`` reaches, or None."""
 
     def __init__(self, si, model: MapModel, goals: list, reach: float, inv: float):
         super().__init__(si)
         self._ok, self._goals, self._reach, self._inv = model.motion_ok, goals, reach, inv
-        self._next = 0
+        for g in goals:
+            self.addState(g)
         self.setThreshold(0.5)  # joined: 0; not joined: at least 1
 
     def joined(self, s):
@@ -389,14 +400,6 @@ class ConnectGoal(base.GoalSampleableRegion):
         if self.joined(s) is not None:
             return 0.0
         return min(math.hypot(g[0] - s[0], g[1] - s[1]) for g in self._goals) + 1.0
-
-    def sampleGoal(self, s):  # noqa: N802
-        g = self._goals[self._next % len(self._goals)]
-        self._next += 1
-        s[0], s[1] = g[0], g[1]
-
-    def maxSampleCount(self):  # noqa: N802
-        return len(self._goals)
 
 
 class ProcessSeed:
@@ -444,6 +447,36 @@ class IterationBudget:
         return over or self.clock() >= self.deadline
 
 
+class CheckBudget:
+    """The iteration budget of one search counted by the motion validator, with OMPL's timed
+    condition for the deadline: no Python call per T-RRT iteration for the termination.
+
+    Every iteration of OMPL's ``TRRT::solve`` checks exactly one motion (from the nearest tree
+    state toward the sample, before any other test) and nothing else calls the validator;
+    ``MapMotionValidator`` counts the checks in ``n``. The ``budget``-th check terminates
+    ``ptc``, so the search stops after that iteration, as ``IterationBudget`` stops before
+    iteration ``budget + 1``: the same iterations, the same trees. ``iterations(solved)`` is
+    what ``IterationBudget`` counts (its calls: one per iteration, and the one that stopped an
+    unsolved search; a solved search leaves the loop without another call).
+    """
+
+    def __init__(self):
+        self.n, self.done, self.budget, self.ptc = 0, 0, -1, None
+
+    def arm(self, budget: int | None, seconds: float):
+        """A fresh count (``done`` adds the last one) and the termination condition of a search
+        of at most ``budget`` iterations (None: no cap) and ``seconds``."""
+        self.done += self.n
+        self.n, self.budget = 0, -1 if budget is None else int(budget)
+        self.ptc = ptc = base.timedPlannerTerminationCondition(max(float(seconds), 0.0))
+        if budget is not None and budget <= 0:
+            ptc.terminate()
+        return ptc
+
+    def iterations(self, solved: bool) -> int:
+        return self.n if solved else self.n + 1
+
+
 def coordinate_scale(problem: Problem, settings: TRRTSettings) -> float:
     """The factor of the planner's second coordinate (``TRRTSettings.dalpha_scale``)."""
     if settings.dalpha_scale is not None:
@@ -473,6 +506,10 @@ class TRRTSearch:
     ``goal_values`` are the goal's planner coordinates (on a full-circle map every
     representative of the goal column within the bounds).
     """
+
+    COUNT_IN_CHECKS = True
+    """Count the iterations in the motion validator (``CheckBudget``); False: the termination
+    condition is ``IterationBudget`` (a Python call per iteration; for comparisons)."""
 
     def __init__(self, problem, objective, eps, start, goal, settings: TRRTSettings):
         cm = problem.costmap
@@ -561,14 +598,34 @@ class TRRTSearch:
         planner.setup()
         return planner
 
-    def attempt(self, stop: IterationBudget):
-        """One T-RRT search from the start until ``stop``; the raw path (k, δα + offset) of an
-        exact solution, else None."""
+    def attempt(self, budget: int | None, deadline: float, clock=time.perf_counter):
+        """One T-RRT search from the start for at most ``budget`` iterations (None: no cap) up
+        to ``deadline`` (``clock`` time); the raw path (k, δα + offset) of an exact solution or
+        None, and the iterations (``IterationBudget``'s count).
+
+        The motion validator counts the iterations (``CheckBudget``); with ``COUNT_IN_CHECKS``
+        False, ``IterationBudget`` is OMPL's termination condition instead (the same trees)."""
         pdef = self.problem_definition()
         planner = self.planner(pdef)
-        planner.solve(base.PlannerTerminationCondition(base.PlannerTerminationConditionFn(stop)))
-        if not pdef.hasExactSolution():
-            return None
+        if self.COUNT_IN_CHECKS:
+            count = self.validator.budget
+            planner.solve(count.arm(budget, deadline - clock()))
+            solved = pdef.hasExactSolution()
+            iterations = count.iterations(solved)
+        else:
+            self.validator.budget.arm(None, 0.0)
+            stop = IterationBudget(budget, deadline, clock)
+            planner.solve(
+                base.PlannerTerminationCondition(base.PlannerTerminationConditionFn(stop))
+            )
+            solved, iterations = pdef.hasExactSolution(), stop.iterations
+        if not solved:
+            return None, iterations
+        return self._raw_path(pdef), iterations
+
+    def _raw_path(self, pdef):
+        """The solution path of ``pdef`` as (k, δα + offset) arrays, with the motion into
+        RMP_goal of a ``ConnectGoal``."""
         path = pdef.getSolutionPath()
         states = [path.getState(n) for n in range(path.getStateCount())]
         points = [(st[0], st[1]) for st in states]
@@ -591,10 +648,9 @@ def grow_tree(search: TRRTSearch, deadline: float, clock=time.perf_counter):
     budget = search.settings.restart_after
     tries, iterations = 0, 0
     while clock() < deadline:
-        stop = IterationBudget(budget, deadline, clock)
-        raw = search.attempt(stop)
+        raw, n = search.attempt(budget, deadline, clock)
         tries += 1
-        iterations += stop.iterations
+        iterations += n
         if raw is not None:
             k, coordinate = raw
             seconds = clock() - t_tree

@@ -360,7 +360,7 @@ class MapModel:
         alpha = self.a0 + self.step * np.arange(self.n_a)
         count = valid.sum(axis=1)
         if not self.turning:  # row by row, as np.nonzero orders the states
-            t = (alpha[None, :] + np.asarray(self.off_row)[:, None])[valid]
+            t = np.broadcast_to(alpha, valid.shape)[valid] + np.repeat(self.off_row, count)
         else:
             rows, cols = np.nonzero(valid)
             t = alpha[cols] + np.asarray(self.off_row)[rows]
