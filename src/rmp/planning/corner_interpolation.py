@@ -12,15 +12,19 @@ from __future__ import annotations
 import numpy as np
 
 
-def on_corner_circle(cost: np.ndarray, valid: np.ndarray, pos, tol: float):
+def on_corner_circle(cost: np.ndarray, valid: np.ndarray, pos, tol: float, circle=None):
     """Cost and validity at positions ``pos`` (m,) on a circle of samples ``cost``, ``valid``
-    (n_c,); returns ``(cost (m,), ok (m,))``. ``tol`` 0: only an exact sample is on it."""
-    n_c = cost.shape[0]
+    (n_c,); returns ``(cost (m,), ok (m,))``. ``tol`` 0: only an exact sample is on it.
+    ``circle`` (m,): the row of ``cost``, ``valid`` (n_circles, n_c) each position lies on."""
+    n_c = cost.shape[-1]
     pos = np.asarray(pos, dtype=float)
     q0f = np.floor(pos + tol)
     fr = pos - q0f
     on = np.abs(fr) <= tol
     q0 = q0f.astype(np.int64) % n_c
     q1 = (q0 + 1) % n_c
+    if circle is not None:  # flat indices into the (n_circles, n_c) tables
+        cost, valid = cost.ravel(), valid.ravel()
+        q0, q1 = q0 + circle * n_c, q1 + circle * n_c
     c = np.where(on, cost[q0], (1 - fr) * cost[q0] + fr * cost[q1])
     return c, valid[q0] & (on | valid[q1])

@@ -165,43 +165,71 @@ class _Walk:
 
 
 def _walk(cm: CostMap, a: np.ndarray, row_cost: np.ndarray, corners: tuple) -> _Walk:
-    """Walk the path row by row and through every corner turn (the sequence of Eq. 12)."""
+    """Walk the path row by row and through every corner turn (the sequence of Eq. 12), all
+    corners at once: the sequence is the rows with each corner's swept samples after its row."""
     k = np.asarray(cm.k, dtype=float)
-    shifts = np.asarray(cm.corner_shift_deg, dtype=float)
+    n_j = len(corners)
     move = np.diff(a)
     increments = move.copy()
-    corner_ok = np.ones(len(corners), dtype=bool)
-    corner_swept = np.zeros(len(corners))
-    seq_cost, seq_len = [], []
-    start = 0
-    for n, turn in enumerate(corners):
-        i = turn.row
-        if start == 0:
-            lead = 0.0
-        else:
-            prev = corners[n - 1]
-            lead = np.hypot(k[start] - k[start - 1], a[start] - prev.exit_deg)
-        seq_cost.append(row_cost[start : i + 1])
-        seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start : i + 1]), move[start:i])]))
-        c, ok, ang = _sweep_samples(cm, n, turn.from_deg, turn.swept_deg)
-        seq_cost.append(c)
-        seq_len.append(np.concatenate([[0.0], np.abs(np.diff(ang))]))
-        corner_ok[n] = _turn_consistent(turn, a[i], shifts[n]) and bool(ok.all())
-        move[i] = a[i + 1] - turn.exit_deg
-        increments[i] = turn.swept_deg + move[i]
-        corner_swept[n] = turn.swept_deg
-        start = i + 1
-    lead = 0.0 if start == 0 else np.hypot(k[start] - k[start - 1], move[start - 1])
-    seq_cost.append(row_cost[start:])
-    seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start:]), move[start:])]))
-    return _Walk(
-        seq_cost=np.concatenate(seq_cost),
-        length=float(np.concatenate(seq_len).sum()),
-        move=move,
-        increments=increments,
-        corner_ok=corner_ok,
-        corner_swept=corner_swept,
+    if n_j == 0:
+        seq_len = np.concatenate([[0.0], np.hypot(np.diff(k), move)])
+        return _Walk(row_cost.copy(), float(seq_len.sum()), move, increments, np.ones(0, bool),
+                     np.zeros(0))  # fmt: skip
+    rows = np.asarray([t.row for t in corners], dtype=np.int64)
+    from_deg = np.asarray([t.from_deg for t in corners], dtype=float)
+    to_deg = np.asarray([t.to_deg for t in corners], dtype=float)
+    exit_deg = np.asarray([t.exit_deg for t in corners], dtype=float)
+    swept = np.asarray([t.swept_deg for t in corners], dtype=float)
+    c, ok, ang, first = _all_sweep_samples(cm, from_deg, swept)
+    shifts = np.asarray(cm.corner_shift_deg, dtype=float)
+    consistent = (
+        (np.abs(from_deg - a[rows]) <= PATH_CHECK_DEG)
+        & (np.abs(to_deg - from_deg - swept) <= PATH_CHECK_DEG)
+        & (np.abs(wrap_deg(to_deg - shifts - exit_deg)) <= PATH_CHECK_DEG)
     )
+    corner_ok = consistent & np.logical_and.reduceat(ok, first)
+    move[rows] = a[rows + 1] - exit_deg
+    increments[rows] = swept + move[rows]
+    row_len = np.concatenate([[0.0], np.hypot(np.diff(k), move)])  # the move into each row
+    corner_len = np.concatenate([[0.0], np.abs(np.diff(ang))])
+    corner_len[first] = 0.0  # each corner's walk starts at its row's state
+    # the samples of corner n follow row rows[n]: every later state moves by their count
+    n_samples = np.diff(np.append(first, c.shape[0]))
+    before = np.concatenate([[0], np.cumsum(n_samples)])
+    row_at = np.arange(cm.n_k) + before[np.searchsorted(rows, np.arange(cm.n_k), side="left")]
+    corner_of = np.repeat(np.arange(n_j), n_samples)
+    corner_at = np.arange(c.shape[0]) + (rows + 1)[corner_of]
+    seq_cost = np.empty(cm.n_k + c.shape[0])
+    seq_len = np.empty_like(seq_cost)
+    seq_cost[row_at], seq_cost[corner_at] = row_cost, c
+    seq_len[row_at], seq_len[corner_at] = row_len, corner_len
+    return _Walk(seq_cost, float(seq_len.sum()), move, increments, corner_ok, swept)
+
+
+def _all_sweep_samples(cm: CostMap, from_deg: np.ndarray, swept: np.ndarray):
+    """``_sweep_samples`` of every corner (n_j,) in one sequence: costs, validity and angles
+    of all corners' samples (m,) and the index of each corner's first sample (n_j,)."""
+    c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
+    step = 360.0 / c_alpha.shape[0]
+    tol = GRID_SNAP
+    ua = (from_deg - c_alpha[0]) / step
+    ub = ua + swept / step
+    still = np.abs(swept) <= tol * step
+    fwd = swept > 0
+    lo = np.where(fwd, np.floor(ua + tol) + 1, np.ceil(ua - tol) - 1)  # the inner samples
+    hi = np.where(fwd, np.ceil(ub - tol), np.floor(ub + tol))
+    inner = np.maximum(np.where(fwd, hi - lo, lo - hi), 0.0).astype(np.int64)
+    size = np.where(still, 1, inner + 2)
+    first = np.concatenate([[0], np.cumsum(size)[:-1]])
+    corner = np.repeat(np.arange(size.shape[0]), size)
+    local = np.arange(corner.shape[0]) - first[corner]
+    sense = np.where(fwd, 1.0, -1.0)[corner]
+    pos = np.where(local == 0, ua[corner], lo[corner] + sense * (local - 1))
+    pos = np.where((local == size[corner] - 1) & ~still[corner], ub[corner], pos)
+    cc = np.asarray(cm.corner_cost_mm, dtype=float)
+    cv = np.asarray(cm.corner_valid, dtype=bool)
+    c, ok = on_corner_circle(cc, cv, pos, tol, circle=corner)
+    return c, ok, pos * step, first
 
 
 def _violations(cm, row_ok, rate_ok, corner_ok, rot_all, rotation_limit_deg) -> list[str]:
