@@ -11,7 +11,9 @@ import pytest
 from synthetic_maps import narrow_band_map, short_edge_map, synthetic_costmap, two_edge_map
 
 from rmp.planning import plan, prepare, start_goal
+from rmp.planning.prefix_sums import prefix_sum
 from rmp.planning.trrt_map import MapModel, frame_offsets
+from rmp.tolerances import TRRT_GRID, TRRT_ON_ROW
 
 TESTS = Path(__file__).resolve().parent
 
@@ -142,3 +144,43 @@ def test_row_samples_are_the_valid_states_of_the_full_table(cm):
     assert t.tobytes() == want_t.tobytes()
     assert np.array_equal(start, want_start) and np.array_equal(count, want_count)
     assert t.size > 0
+
+
+def _plain_state_valid(model: MapModel, row, low, kv: float, tv: float) -> bool:
+    """``MapModel.state_valid`` by prefix counts of the unusable columns (a range is usable
+    when its count is 0): ``row``, ``low`` of ``row_bad``, ``lower_bad``."""
+    r, fr = model.interval(kv)
+    off = model.off_row[r] if fr <= TRRT_ON_ROW else model.off_up[r]
+    if model.turning:
+        off += model.turn_at(r, fr)
+    av = model.to_dalpha(tv, off)
+    if av < model.a0 - TRRT_GRID or av > model.a_max + TRRT_GRID:
+        return False
+    j0, j1 = model._cols(av, av)
+    j1 += 1
+    if fr <= TRRT_ON_ROW:
+        return bool(row[r, j1] == row[r, j0])
+    if fr >= 1 - TRRT_ON_ROW:
+        return bool(row[r + 1, j1] == row[r + 1, j0])
+    return bool(low[r, j1] == low[r, j0] and row[r + 1, j1] == row[r + 1, j0])
+
+
+@pytest.mark.parametrize("cm", [two_edge_map(0), synthetic_costmap(n_edges=4, seed=3)])
+def test_state_validity_reads_the_columns_the_prefix_counts_read(cm):
+    problem = prepare(cm, 2.0)
+    _, goal = start_goal(cm)
+    model = MapModel(problem, frame_offsets(problem, "aligned"), goal)
+    rng = np.random.default_rng(5)
+    k = np.asarray(cm.k, dtype=float)
+    rows = rng.integers(0, cm.n_k - 1, 3000)
+    kv = np.where(rng.random(3000) < 0.5, k[rows], k[rows] + rng.random(3000) * np.diff(k)[rows])
+    tv = rng.uniform(model.t_low - 5.0, model.t_high + 5.0, 3000)
+    tv[::3] = np.rint(tv[::3] / cm.dalpha_step_deg) * cm.dalpha_step_deg  # on grid columns
+    got = [model.state_valid(a, b) for a, b in zip(kv.tolist(), tv.tolist(), strict=True)]
+    row, low = prefix_sum(model.row_bad), prefix_sum(model.lower_bad)
+    want = [
+        _plain_state_valid(model, row, low, a, b)
+        for a, b in zip(kv.tolist(), tv.tolist(), strict=True)
+    ]
+    assert got == want
+    assert 0 < sum(got) < len(got)

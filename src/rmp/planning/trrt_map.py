@@ -44,11 +44,11 @@ class MapModel:
 
     ``usable`` (n_k, n_a) are the states the T-RRT may visit: the valid ones, less the dead ends
     (``leads_to_goal``) where the frame turns along arcs (``turning``; ``turn_row`` (n_k,) is
-    ``along_turn_deg``). ``row_pref[r]`` and ``lower_pref[r]`` are prefix counts of unusable
-    columns (n_a + 1) of row
-    ``r`` and of the lower row of the interval ``[k_r, k_{r+1}]`` (row r, or at a junction row
-    the corner seen from the next edge, ``θ = δα + shift``); ``corner_pref[n]`` the prefix counts
-    of invalid samples of corner ``n`` over three turns.
+    ``along_turn_deg``). ``row_bad`` (n_k, n_a) and ``lower_bad`` (n_k - 1, n_a) are the
+    unusable columns of every row and of the lower row of every interval ``[k_r, k_{r+1}]``
+    (row r, or at a junction row the corner seen from the next edge, ``θ = δα + shift``); a state
+    reads one or two of their columns. ``corner_pref[n]`` the prefix counts of invalid samples
+    of corner ``n`` over three turns.
     """
 
     def __init__(self, problem: Problem, offsets=None, goal: int | None = None):
@@ -99,8 +99,7 @@ class MapModel:
             cost, ok = on_corner_circle(cc, cv, u, TRRT_GRID)
             self.corner_lower[jg.row] = cost
             lower_bad[jg.row] = ~ok
-        self.row_pref = prefix_sum(bad, dtype=np.int32)
-        self.lower_pref = prefix_sum(lower_bad, dtype=np.int32)
+        self.row_bad, self.lower_bad = bad, lower_bad
         self.corner_pref = prefix_sum(np.tile(~problem.corner_valid, 3), dtype=np.int32)
         self._interval_tables(lower_bad | bad[1:])
 
@@ -212,14 +211,13 @@ class MapModel:
         if av < self.a0 - TRRT_GRID or av > self.a_max + TRRT_GRID:
             return False
         j0, j1 = self._cols(av, av)
-        j1 += 1
-        row = self.row_pref
+        j1 += 1  # the one or two columns around av
+        row = self.row_bad
         if fr <= TRRT_ON_ROW:
-            return bool(row[r, j1] == row[r, j0])
+            return not row[r, j0:j1].any()
         if fr >= 1 - TRRT_ON_ROW:
-            return bool(row[r + 1, j1] == row[r + 1, j0])
-        low = self.lower_pref
-        return bool(low[r, j1] == low[r, j0] and row[r + 1, j1] == row[r + 1, j0])
+            return not row[r + 1, j0:j1].any()
+        return not (self.lower_bad[r, j0:j1].any() or row[r + 1, j0:j1].any())
 
     def segment_valid(self, k1: float, a1: float, k2: float, a2: float, at2=None) -> bool:
         """Every grid cell the straight segment crosses is valid (one edge frame, k1 < k2).
