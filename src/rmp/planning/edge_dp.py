@@ -81,20 +81,31 @@ def _work_tables(problem: Problem, eps: float, step: float) -> dict:
     return out
 
 
-def span_work_extra(w, c0, c1, eps, dk, step, j0: int, j1: int) -> np.ndarray:
+def span_work_extra(w, c0, c1, eps, dk, step, j0: int, j1: int, lengths=None) -> np.ndarray:
     """``work_extra(w, c0, c1, eps, dk, step)[:, j0:j1]`` made for those columns alone (the
-    same operations on the same numbers), shape (2w + 1, j1 - j0)."""
+    same operations on the same numbers: the differences of all offsets, then their positive
+    parts and lengths at once), shape (2w + 1, j1 - j0). ``lengths``: ``move_lengths`` of the
+    step when the caller has it."""
     n_a, m = c1.shape[0], j1 - j0
-    cp = np.zeros(m + 2 * w)  # c0 of the predecessors j0 - w .. j1 + w - 1, 0 off the grid
     s0, s1 = max(j0 - w, 0), min(j1 + w, n_a)
-    cp[s0 - j0 + w : s1 - j0 + w] = c0[s0:s1]
+    if s0 == j0 - w and s1 == j1 + w:
+        cp = c0[s0:s1]  # c0 of the predecessors j0 - w .. j1 + w - 1
+    else:
+        cp = np.zeros(m + 2 * w)  # 0 off the grid
+        cp[s0 - j0 + w : s1 - j0 + w] = c0[s0:s1]
     out = np.empty((2 * w + 1, m))
-    for n, o in enumerate(range(-w, w + 1)):
-        part = out[n]
-        np.subtract(c1[j0:j1], cp[n : n + m], out=part)
-        np.maximum(part, 0.0, out=part)
-        part += eps * float(np.hypot(dk, step * o))
+    c1s = c1[j0:j1]
+    for n in range(2 * w + 1):
+        np.subtract(c1s, cp[n : n + m], out=out[n])
+    np.maximum(out, 0.0, out=out)
+    out += move_lengths(w, eps, dk, step) if lengths is None else lengths
     return out
+
+
+def move_lengths(w: int, eps: float, dk: float, step: float) -> np.ndarray:
+    """``ε·|(Δk, step·o)|`` of the offsets ``o = -w..w`` (Eq. 12's length term) as a column
+    (2w + 1, 1), each ``eps * float(np.hypot(dk, step * o))``."""
+    return np.asarray([eps * float(np.hypot(dk, step * o)) for o in range(-w, w + 1)])[:, None]
 
 
 def _narrow(spans: list[tuple[int, int]], n_a: int) -> bool:
@@ -153,6 +164,14 @@ class EdgeRun:
         self.window = problem.window.tolist()
         self.step = problem.costmap.dalpha_step_deg
         self.narrow = _narrow(spans, problem.n_a)
+        self._lengths: dict[tuple[int, float], np.ndarray] = {}
+
+    def lengths(self, w: int, dk: float) -> np.ndarray:
+        """``move_lengths`` of a step of ``w`` columns and ``dk``, kept (rows repeat them)."""
+        out = self._lengths.get((w, dk))
+        if out is None:
+            out = self._lengths[w, dk] = move_lengths(w, self.spec.eps, dk, self.step)
+        return out
 
 
 def offset_tables(problem: Problem, n_w: int):
@@ -183,6 +202,22 @@ def _one_column_window(pad, m, extra, lower, upper):
     return np.minimum(low, c, out=low)
 
 
+def _padded(prev: np.ndarray, p0: int, p1: int, q0: int, q1: int) -> np.ndarray:
+    """f of columns ``q0 .. q1 - 1`` (n_w, q1 - q0) from ``prev`` (n_w, p1 - p0) of columns
+    ``p0 .. p1 - 1``, inf outside them."""
+    pad = np.empty((prev.shape[0], q1 - q0))
+    s0, s1 = max(q0, p0), min(q1, p1)
+    if s0 >= s1:
+        pad.fill(np.inf)
+        return pad
+    pad[:, s0 - q0 : s1 - q0] = prev[:, s0 - p0 : s1 - p0]
+    if s0 > q0:
+        pad[:, : s0 - q0] = np.inf
+    if s1 < q1:
+        pad[:, s1 - q0 :] = np.inf
+    return pad
+
+
 def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
     """The in-edge steps from row ``i_first`` to row ``i_last`` (each step one row, a rate window
     of at least one column), ``f`` (n_w, n_a) of row ``i_first``. Writes the offsets of every
@@ -205,17 +240,15 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
         w = window[i0]
         j0, j1 = spans[i1]
         m = j1 - j0
-        pad = np.full((n_w, m + 2 * w), np.inf)
-        s0, s1 = max(j0 - w, p0), min(j1 + w, p1)
-        if s0 < s1:
-            pad[:, s0 - j0 + w : s1 - j0 + w] = prev[:, s0 - p0 : s1 - p0]
+        pad = _padded(prev, p0, p1, j0 - w, j1 + w)
         extra = None
         if work:
             extra = None if table is None else table.get(i0)
             if extra is None:
                 dk = run.k[i1] - run.k[i0]
                 c0, c1 = spec.node[i0], spec.node[i1]
-                extra = span_work_extra(w, c0, c1, spec.eps, dk, run.step, j0, j1)
+                lengths = run.lengths(w, dk)
+                extra = span_work_extra(w, c0, c1, spec.eps, dk, run.step, j0, j1, lengths)
             else:
                 extra = extra[:, j0:j1]
         if w == 1:
