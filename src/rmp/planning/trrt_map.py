@@ -74,6 +74,7 @@ class MapModel:
         self.a0, self.step = float(alpha[0]), float(cm.dalpha_step_deg)
         self.a_max = float(alpha[-1])
         self.cost_tab = problem.cost
+        self._tab = memoryview(np.ascontiguousarray(problem.cost, dtype=float))  # Python floats
         self.junction_k = [float(k[jg.row]) for jg in problem.junctions]
         vals = problem.cost[problem.valid]
         self.cost_floor = float(vals.min()) if vals.size else 0.0
@@ -97,10 +98,11 @@ class MapModel:
             cc, cv = problem.corner_cost[jg.index], problem.corner_valid[jg.index]
             u = ((alpha + jg.shift_deg - self.c0) / self.c_step) % self.n_c
             cost, ok = on_corner_circle(cc, cv, u, TRRT_GRID)
-            self.corner_lower[jg.row] = cost
+            self.corner_lower[jg.row] = memoryview(np.ascontiguousarray(cost, dtype=float))
             lower_bad[jg.row] = ~ok
         self.row_bad, self.lower_bad = bad, lower_bad
         self.corner_pref = prefix_sum(np.tile(~problem.corner_valid, 3), dtype=np.int32)
+        self._corner_pref = memoryview(self.corner_pref)
         self._interval_tables(lower_bad | bad[1:])
 
     def _interval_tables(self, bad: np.ndarray) -> None:
@@ -115,6 +117,7 @@ class MapModel:
         np.cumsum(self.interval_pref, axis=0, out=sat[1:])
         self.interval_sat = sat
         self._sat = memoryview(sat)
+        self._pref = memoryview(self.interval_pref)
 
     def _frames(self, problem: Problem, offsets) -> None:
         """Offsets of the planner coordinate per segment, per row and per row interval."""
@@ -177,7 +180,7 @@ class MapModel:
         if self.turning:
             off += self.turn_at(r, fr)
         av = self.to_dalpha(tv, off)
-        tab = self.cost_tab
+        tab = self._tab  # scalar reads as Python floats: the same numbers as the array's
         if self.n_a == 1:
             low = self.corner_lower.get(r) if fr > TRRT_ON_ROW else None
             c0 = float(tab[r, 0] if low is None else low[0])
@@ -191,9 +194,9 @@ class MapModel:
         fa = v - j
         low = self.corner_lower.get(r) if fr > TRRT_ON_ROW else None
         lo0, lo1 = (tab[r, j], tab[r, j + 1]) if low is None else (low[j], low[j + 1])
-        c0 = float(lo0 + fa * (lo1 - lo0))
+        c0 = lo0 + fa * (lo1 - lo0)
         up0, up1 = tab[r + 1, j], tab[r + 1, j + 1]
-        c1 = float(up0 + fa * (up1 - up0))
+        c1 = up0 + fa * (up1 - up0)
         return c0 + fr * (c1 - c0)
 
     def _cols(self, a_lo: float, a_hi: float) -> tuple[int, int]:
@@ -247,7 +250,7 @@ class MapModel:
             j1 = np.minimum(np.ceil(hi - TRRT_GRID).astype(np.int64), self.n_a - 1) + 1
             pref = self.interval_pref
             return not np.any(pref[rs, j1] - pref[rs, j0])
-        pref = self.interval_pref
+        pref = self._pref  # a memoryview: Python ints, the same counts
         for r in range(r1, r2 + 1):
             ka = k1 if r == r1 else self.k[r]
             kb = k2 if r == r2 else self.k[r + 1]
@@ -275,14 +278,14 @@ class MapModel:
             pa -= self.n_c
         if delta >= self.n_c:
             delta -= self.n_c
-        pref = self.corner_pref[n]
+        pref = self._corner_pref
         lo = int(math.floor(pa + TRRT_GRID))
         hi = int(math.ceil(pa + delta - TRRT_GRID))
-        if pref[hi + 1] == pref[lo]:
+        if pref[n, hi + 1] == pref[n, lo]:
             return True
         lo_b = int(math.floor(pa - (self.n_c - delta) + TRRT_GRID)) + self.n_c
         hi_b = int(math.ceil(pa - TRRT_GRID)) + self.n_c
-        return bool(pref[hi_b + 1] == pref[lo_b])
+        return bool(pref[n, hi_b + 1] == pref[n, lo_b])
 
     def motion_ok(self, k1: float, t1: float, k2: float, t2: float) -> bool:
         """Forward, rate-limited, valid motion; one junction at most (turn at the corner).
