@@ -235,6 +235,7 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
         if table is None and not run.narrow:
             table = cached_work_table(problem, spec)
     prev, p0, p1 = f, 0, n_a
+    flags = offsets.dtype == np.int8
     for i0 in range(i_first, i_last):
         i1 = i0 + 1
         w = window[i0]
@@ -252,7 +253,10 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
             else:
                 extra = extra[:, j0:j1]
         if w == 1:
-            cur = _one_column_window(pad, m, extra, offsets[i1, :, j0:j1], second[i1, :, j0:j1])
+            lower = offsets[i1, :, j0:j1]
+            if flags:  # int8 entries written as bool bytes: 0 or 1 without a cast
+                lower = lower.view(bool)
+            cur = _one_column_window(pad, m, extra, lower, second[i1, :, j0:j1])
         else:
             cur, idx = _best_offset(pad, w, m, extra)
             np.subtract(idx, np.int16(w), out=offsets[i1, :, j0:j1], casting="unsafe")
