@@ -40,8 +40,9 @@ to its first exact solution); the planner keeps the best of their paths by the s
 effect before the first sample of the process: a seed reproduces a plan only when it is the first
 plan in a fresh process (``OMPL_SEED`` holds the process's seeding state). The number of trees
 is fixed and a stalled tree restarts after a number of T-RRT iterations (``restart_after``,
-``IterationBudget``), so the random stream is consumed in the same order on every run; only the
-time limit can cut a search short, and trees not started when it is reached are skipped.
+counted by the motion validator, ``CheckBudget``), so the random stream is consumed in the same
+order on every run; only the time limit can cut a search short, and trees not started when it
+is reached are skipped.
 
 Each tree's path is snapped to the grid and refined by the exact DP in a tube around it
 (``TRRTSettings.refine_deg``, in ``planner``).
@@ -435,7 +436,9 @@ def seed_ompl(seed: int | None) -> bool:
 
 class IterationBudget:
     """Termination condition of one search, evaluated once per T-RRT iteration: stop after
-    ``budget`` iterations (None: no cap) or at ``deadline`` (``clock`` time); counts them."""
+    ``budget`` iterations (None: no cap) or at ``deadline`` (``clock`` time); counts them. The
+    plain form of ``CheckBudget`` (``TRRTSearch.COUNT_IN_CHECKS`` False), a Python call per
+    iteration."""
 
     def __init__(self, budget: int | None, deadline: float, clock=time.perf_counter):
         self.budget, self.deadline, self.clock = budget, deadline, clock
