@@ -236,6 +236,8 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
             table = cached_work_table(problem, spec)
     prev, p0, p1 = f, 0, n_a
     flags = offsets.dtype == np.int8
+    node, eps, k, step, lengths_of = spec.node, spec.eps, run.k, run.step, run.lengths
+    stop = run.stop_when_dead
     for i0 in range(i_first, i_last):
         i1 = i0 + 1
         w = window[i0]
@@ -246,10 +248,9 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
         if work:
             extra = None if table is None else table.get(i0)
             if extra is None:
-                dk = run.k[i1] - run.k[i0]
-                c0, c1 = spec.node[i0], spec.node[i1]
-                lengths = run.lengths(w, dk)
-                extra = span_work_extra(w, c0, c1, spec.eps, dk, run.step, j0, j1, lengths)
+                dk = k[i1] - k[i0]
+                extra = span_work_extra(w, node[i0], node[i1], eps, dk, step, j0, j1,
+                                        lengths_of(w, dk))  # fmt: skip
             else:
                 extra = extra[:, j0:j1]
         if w == 1:
@@ -261,14 +262,14 @@ def edge_run(run: EdgeRun, f: np.ndarray, i_first: int, i_last: int):
             cur, idx = _best_offset(pad, w, m, extra)
             np.subtract(idx, np.int16(w), out=offsets[i1, :, j0:j1], casting="unsafe")
         if mode == "sum":
-            cur += spec.node[i1][..., j0:j1]
+            cur += node[i1, ..., j0:j1]
         elif mode == "max":
-            np.maximum(cur, spec.node[i1][..., j0:j1], out=cur)
-        allowed = mask[i1][..., j0:j1]
+            np.maximum(cur, node[i1, ..., j0:j1], out=cur)
+        allowed = mask[i1, ..., j0:j1]
         if keep is not None:
             allowed = allowed & keep[:, j0:j1]
         prev, p0, p1 = np.where(allowed, cur, np.inf), j0, j1
-        if run.stop_when_dead and not np.isfinite(prev).any():
+        if stop and not np.isfinite(prev).any():
             return np.full((n_w, n_a), np.inf), i1
     out = np.full((n_w, n_a), np.inf)
     out[:, p0:p1] = prev

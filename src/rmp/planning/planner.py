@@ -215,13 +215,16 @@ def snap_all(problem, targets, objective, eps, start, goal, limit):
 
 class _TrackingCost:
     """The node costs ``|j - t_i|`` of the tracking DP, row by row on demand (``DPSpec.node``
-    is only indexed by rows and row slices): ``t`` (n_k,) or (n_k, n_b) in column units gives
-    rows (n_a,) or (n_b, n_a), the same numbers as the whole array."""
+    is only indexed by rows, row slices and ``[row, ..., columns]``): ``t`` (n_k,) or
+    (n_k, n_b) in column units gives rows (n_a,) or (n_b, n_a), the same numbers as the whole
+    array; ``[row, ..., columns]`` makes those columns alone."""
 
     def __init__(self, t: np.ndarray, n_a: int):
         self.t, self.cols = t, np.arange(n_a)
 
     def __getitem__(self, rows):
+        if isinstance(rows, tuple):  # (row, ..., columns)
+            return np.abs(self.cols[rows[-1]] - self.t[rows[0]][..., None])
         return np.abs(self.cols - self.t[rows][..., None])
 
 
