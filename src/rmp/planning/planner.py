@@ -217,13 +217,16 @@ def snap_all(problem, targets, objective, eps, start, goal, limit):
 
 class _TrackingCost:
     """The node costs ``|j - t_i|`` of the tracking DP, row by row on demand (``DPSpec.node``
-    is only indexed by rows and row slices): ``t`` (n_k,) or (n_k, n_b) in column units gives
-    rows (n_a,) or (n_b, n_a), the same numbers as the whole array."""
+    is only indexed by rows, row slices and ``[row, ..., columns]``): ``t`` (n_k,) or
+    (n_k, n_b) in column units gives rows (n_a,) or (n_b, n_a), the same numbers as the whole
+    array; ``[row, ..., columns]`` makes those columns alone."""
 
     def __init__(self, t: np.ndarray, n_a: int):
         self.t, self.cols = t, np.arange(n_a)
 
     def __getitem__(self, rows):
+        if isinstance(rows, tuple):  # (row, ..., columns)
+            return np.abs(self.cols[rows[-1]] - self.t[rows[0]][..., None])
         return np.abs(self.cols - self.t[rows][..., None])
 
 
@@ -306,6 +309,7 @@ def plan(
     rate_deg_per_mm: float = 2.0,
     rotation_limit_deg: float | None = None,
     settings=None,
+    problem: Problem | None = None,
 ) -> PlannedPath:
     """Plan the tool rotation along the path over ``costmap`` (Algorithm 2).
 
@@ -323,6 +327,8 @@ def plan(
     rate_deg_per_mm : rotation-rate limit along the path.
     rotation_limit_deg : bound on the accumulated tool rotation, None for no bound.
     settings : ``trrt.TRRTSettings`` for the T-RRT.
+    problem : ``prepare(costmap, rate_deg_per_mm)`` when the caller has it: the plans of one
+        map then share its checks and the tables the planners cache in it (the same numbers).
 
     Raises
     ------
@@ -349,7 +355,7 @@ def plan(
         task = _Task(costmap, rate, None, objective, eps, rotation_limit_deg, None, None, t0)
         a, corners = baseline_path(costmap, objective, eps)
         return _finish(task, "none", a, corners, None, {})
-    problem = prepare(costmap, rate_deg_per_mm)
+    problem = _prepared(costmap, rate_deg_per_mm, problem)
     eps = default_epsilon(costmap) if epsilon is None else float(epsilon)
     start, goal = start_goal(costmap)
     task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
@@ -363,6 +369,16 @@ def _with_ends(task: _Task) -> _Task:
     when a feasible path joins it). Raises InfeasibleTaskError when no pair is joined."""
     ends = plan_ends(task.problem, task.limit)
     return replace(task, start=ends.start, goal=ends.goal, ends=ends)
+
+
+def _prepared(costmap: CostMap, rate_deg_per_mm: float, problem: Problem | None) -> Problem:
+    """``prepare(costmap, rate_deg_per_mm)``, or ``problem`` when it is that (ValueError when
+    it was prepared from another map or rate)."""
+    if problem is None:
+        return prepare(costmap, rate_deg_per_mm)
+    if problem.costmap is not costmap or problem.rate_deg_per_mm != float(rate_deg_per_mm):
+        raise ValueError("problem was prepared from another cost map or rate limit")
+    return problem
 
 
 def _plan_grid(task: _Task) -> PlannedPath:
