@@ -256,3 +256,28 @@ def test_family_job_with_an_unreachable_goal_plans_and_verifies(tmp_path, rmp):
     proc = rmp("verify", str(out / "fam02_boss32.src"), "--job", str(job))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "all" in proc.stdout and "checks passed" in proc.stdout
+
+
+@pytest.mark.skipif(not _ompl.AVAILABLE, reason="needs OMPL")
+def test_trrt_checks_the_ends_only_when_its_first_search_misses(two_edge_map, monkeypatch):
+    """A T-RRT whose first search joins Eq. 15's pair has proved it joined (no reachability DP);
+    one whose first search misses checks the ends once and grows its trees between the new
+    ends."""
+    import rmp.planning.planner as planner_module
+
+    checks = []
+    real = planner_module.plan_ends
+
+    def counted(*args, **kwargs):
+        checks.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(planner_module, "plan_ends", counted)
+    cm = two_edge_map(4, n_blobs=0)
+    p = plan(cm, "trrt", seed=1, time_limit_s=5.0)
+    assert p.valid and checks == [] and p.extra["attempts"] == p.extra["trees"]
+    assert p.extra["ends"] == plan_ends(prepare(cm)) and not p.extra["ends"].moved
+    checks.clear()
+    p = plan(_goal_cut_off(), "trrt", seed=1, time_limit_s=5.0)
+    assert checks == [1] and p.extra["ends"].moved
+    assert (p.extra["start_column"], p.extra["goal_column"]) == (10, 7) == (p.j[0], p.j[-1])

@@ -361,7 +361,7 @@ def plan(
     task = _Task(costmap, rate, problem, objective, eps, rotation_limit_deg, start, goal, t0)
     if planner == "grid":
         return _plan_grid(task)
-    return _plan_trrt(_with_ends(task), seed, time_limit_s, settings)
+    return _plan_trrt(task, seed, time_limit_s, settings)
 
 
 def _with_ends(task: _Task) -> _Task:
@@ -369,6 +369,13 @@ def _with_ends(task: _Task) -> _Task:
     when a feasible path joins it). Raises InfeasibleTaskError when no pair is joined."""
     ends = plan_ends(task.problem, task.limit)
     return replace(task, start=ends.start, goal=ends.goal, ends=ends)
+
+
+def _eq15_ends(task: _Task) -> _Task:
+    """The task with Eq. 15's ends recorded as the ends planned between (a path the planner
+    found joins them)."""
+    alpha = np.asarray(task.problem.costmap.dalpha_deg, dtype=float)
+    return replace(task, ends=Ends(task.start, task.goal, task.start, task.goal, alpha))
 
 
 def _prepared(costmap: CostMap, rate_deg_per_mm: float, problem: Problem | None) -> Problem:
@@ -394,7 +401,7 @@ def _plan_grid(task: _Task) -> PlannedPath:
         if res is None:
             raise task.infeasible("no feasible path")
     else:
-        task = replace(task, ends=Ends(task.start, task.goal, task.start, task.goal, alpha))
+        task = _eq15_ends(task)
     extra = {"start_column": task.start, "goal_column": task.goal, "dp_value": res.value}
     extra["ends"] = task.ends
     return _finish(task, "grid", alpha[res.columns], res.corners, None, extra)
@@ -406,9 +413,17 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
 
     settings = trrt.default_settings(task.objective) if settings is None else settings
     seeded = trrt.seed_ompl(seed)
+    checked = []
+
+    def missed() -> tuple[int, int]:  # no path yet: is Eq. 15's pair joined at all?
+        checked.append(_with_ends(task))
+        return checked[0].start, checked[0].goal
+
     run = trrt.solve_trrt(
-        task.problem, task.objective, task.eps, task.start, task.goal, time_limit_s, settings
-    )
+        task.problem, task.objective, task.eps, task.start, task.goal, time_limit_s, settings,
+        missed,
+    )  # fmt: skip
+    task = checked[0] if checked else _eq15_ends(task)
     if not run.exact:
         raise task.gave_up(f"T-RRT found no path within {time_limit_s:g} s")
     best, values, unrefined = _best_tree(task, run, settings.refine_deg)

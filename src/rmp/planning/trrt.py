@@ -165,7 +165,8 @@ class RawSolution:
 
 @dataclass
 class TRRTRun:
-    """All trees of one plan: their solutions (solved trees only) and the totals.
+    """All trees of one plan: their solutions (solved trees only), the totals and the start
+    and goal columns the trees were grown between.
 
     ``seconds`` includes the set-up (frame offsets, map tables); each solution's ``seconds`` is
     its tree's search alone.
@@ -178,6 +179,8 @@ class TRRTRun:
     motion_checks: int
     trees: int
     attempts: int
+    start: int
+    goal: int
 
     @property
     def exact(self) -> bool:
@@ -517,6 +520,7 @@ class TRRTSearch:
     def __init__(self, problem, objective, eps, start, goal, settings: TRRTSettings):
         cm = problem.costmap
         self.settings = settings
+        self.start, self.goal = int(start), int(goal)
         self.offsets = frame_offsets(problem, settings.frame)
         self.model = model = MapModel(problem, self.offsets, goal)
         self.scale = scale = coordinate_scale(problem, settings)
@@ -641,11 +645,14 @@ class TRRTSearch:
         return k, coordinate
 
 
-def grow_tree(search: TRRTSearch, deadline: float, clock=time.perf_counter):
+def grow_tree(search: TRRTSearch, deadline: float, clock=time.perf_counter, missed=None):
     """One tree: searches until its first exact solution, each restart with twice the budget
     of iterations (``TRRTSettings.restart_after``), up to ``deadline``.
 
-    Returns ``(solution or None, searches run)``.
+    ``missed(search)``, if given, is called once when the first search ends without a
+    solution; it returns the search to go on with (``search`` itself: the budgets go on
+    doubling; another, between other ends: from the first budget again).
+    Returns ``(solution or None, searches run, the search)``.
     """
     t_tree = clock()
     budget = search.settings.restart_after
@@ -657,10 +664,16 @@ def grow_tree(search: TRRTSearch, deadline: float, clock=time.perf_counter):
         if raw is not None:
             k, coordinate = raw
             seconds = clock() - t_tree
-            return RawSolution(k, coordinate, seconds, attempts=tries, iterations=iterations), tries
+            solution = RawSolution(k, coordinate, seconds, attempts=tries, iterations=iterations)
+            return solution, tries, search
+        if missed is not None:
+            again, missed = missed(search), None
+            if again is not search:
+                search, budget = again, search.settings.restart_after
+                continue
         if budget is not None:
             budget = 2 * budget
-    return None, tries
+    return None, tries, search
 
 
 def solve_trrt(
@@ -671,22 +684,35 @@ def solve_trrt(
     goal: int,
     time_limit_s: float,
     settings: TRRTSettings,
+    missed=None,
 ) -> TRRTRun:
     """Grow ``settings.trees`` T-RRTs (OMPL) from (k_0, δα_start) to (k_max, δα_goal).
 
     Each tree runs to its first exact solution (restarted when it stalls); trees not started
     within ``time_limit_s`` are skipped. Returns every solved tree's raw path.
+
+    ``missed()``, if given, is called once when the first tree's first search finds no path:
+    it returns the ``(start, goal)`` columns to search between from then on (the same ones,
+    or others when no feasible path joins these; it may raise InfeasibleTaskError).
     """
     clock = time.perf_counter
     t0 = clock()
     search = TRRTSearch(problem, objective, eps, start, goal, settings)
     deadline = t0 + float(time_limit_s)
     solutions, attempts, trees = [], 0, 0
+
+    def other_ends(current: TRRTSearch) -> TRRTSearch:
+        ends = missed()
+        if tuple(ends) == (start, goal):
+            return current
+        return TRRTSearch(problem, objective, eps, *ends, settings)
+
     for _ in range(max(int(settings.trees), 1)):
         if clock() >= deadline:
             break
         trees += 1
-        solution, tries = grow_tree(search, deadline, clock)
+        first = trees == 1 and missed is not None
+        solution, tries, search = grow_tree(search, deadline, clock, other_ends if first else None)
         attempts += tries
         if solution is None:
             break  # out of time
@@ -699,6 +725,8 @@ def solve_trrt(
         motion_checks=search.validator.checks,
         trees=trees,
         attempts=attempts,
+        start=search.start,
+        goal=search.goal,
     )
 
 
