@@ -144,6 +144,19 @@ def within_limits(robot: Robot, q) -> np.ndarray:
     return np.all(inside, axis=-1)
 
 
+def within_limits_columns(robot: Robot, q, ok) -> np.ndarray:
+    """:func:`within_limits` of joint values given as 6 arrays of shape (n,) (a chunk's
+    columns, compared in the cache), and ``ok (n,)``: the same bool per state (NaN is
+    outside)."""
+    lo = (robot.q_min - JOINT_LIMIT_TOL).tolist()
+    hi = (robot.q_max + JOINT_LIMIT_TOL).tolist()
+    inside = np.array(ok, dtype=bool)
+    for x, a, b in zip(q, lo, hi, strict=True):
+        inside &= x >= a
+        inside &= x <= b
+    return inside
+
+
 def unwrap_joints(q_sequence, joints=(3, 5)) -> np.ndarray:
     """Make the wrist joints continuous along a path.
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rmp.resource.compliance import compliance_columns, eq6_deflection_deg
-from rmp.resource.inverse import within_limits
+from rmp.resource.inverse import within_limits_columns
 from rmp.resource.kernels import (
     ToolConstants,
     Vec3,
@@ -103,15 +103,18 @@ def tcp_deviation(robot: Robot, ee: EndEffector | None, q, dq) -> np.ndarray:
     return out.reshape(batch + (3,))
 
 
-def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, status, loads):
+def _chain_kernel(
+    robot: Robot, tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, status, loads
+):
     """The kernel of the state-cost chain for :func:`evaluate_in_chunks`: on the chunk ``sl``
-    of n states it returns q, ok, τ (6, n), δq (6, n) rad, δx (Vec3, mm) and |δx| (n,)
-    (without τ and δq unless ``loads``)."""
+    of n states it returns q, ok, within the joint limits, τ (6, n), δq (6, n) rad, δx (Vec3,
+    mm) and |δx| (n,) (without τ and δq unless ``loads``)."""
     arm = tc.arm
 
     def kernel(sl):
         signs = branch_signs(arm, status_chunk(status, sl))
         q, ok, trig = ik_branch(tc, pose_chunk(poses, sl), signs)
+        inside = within_limits_columns(robot, q, ok)
         f = force if isinstance(force, Vec3) else mat_vec(arm.c0.T, columns(force, sl))
         n = sl.stop - sl.start
         tau = np.stack(
@@ -121,7 +124,9 @@ def _chain_kernel(tc: ToolConstants, columns_eq6, poses, force, gravity: Vec3, s
         dq *= np.pi / 180.0
         deflected = add_angles(trig, kernel_deltas(arm, dq))
         dx = point_displacement(arm, trig, deflected, tc.tcp_in_k7)
-        return (q, ok, tau, dq, dx, norm(dx)) if loads else (q, ok, dx, norm(dx))
+        if loads:
+            return q, ok, inside, tau, dq, dx, norm(dx)
+        return q, ok, inside, dx, norm(dx)
 
     return kernel
 
@@ -173,18 +178,18 @@ def evaluate_tcp_poses(
     if force.ndim == 1:
         force = const_vec3(robot.arm.c0.T @ force)
     eq6 = compliance_columns(robot.compliance)
-    kernel = _chain_kernel(tc, eq6, poses, force, gravity, status, loads)
-    widths, dtypes = (6, None, 6, 6, 3, None), (float, bool, float, float, float, float)
+    kernel = _chain_kernel(robot, tc, eq6, poses, force, gravity, status, loads)
+    widths = (6, None, None, 6, 6, 3, None)
+    dtypes = (float, bool, bool, float, float, float, float)
     if not loads:
-        widths, dtypes = widths[:2] + widths[4:], dtypes[:2] + dtypes[4:]
+        widths, dtypes = widths[:3] + widths[5:], dtypes[:3] + dtypes[5:]
     outs = evaluate_in_chunks(n, kernel, widths, dtypes)
-    q_out, ok_out, dx_out, cost = outs[:2] + outs[-2:]
-    tau_out, dq_out = outs[2:4] if loads else (None, None)
+    q_out, ok_out, inside, dx_out, cost = outs[:3] + outs[-2:]
+    tau_out, dq_out = outs[3:5] if loads else (None, None)
     bad = ~ok_out
     if bad.any():
-        for arr in outs[:1] + outs[2:]:
+        for arr in outs[:1] + outs[3:]:
             arr[bad] = np.nan
-    inside = within_limits(robot, q_out)
     shape = batch
     return TcpEvaluation(
         q=q_out.reshape(shape + (6,)),

@@ -51,45 +51,53 @@ def const_vec3(values) -> Vec3:
 def weighted_sum(coefs, comps):
     """``Σ c_k · x_k`` over constant coefficients ``c_k``, skipping the zero terms."""
     acc = None
-    for c, x in zip(coefs, comps, strict=True):
-        c = float(c)
-        if c == 0.0 or is_structural_zero(x):
+    for c, x in zip(_floats(coefs), comps, strict=True):
+        if c == 0.0 or (type(x) is float and x == 0.0):
             continue
         if acc is None:
             acc = c * x  # a new array (or a float): summed into in place
-        elif isinstance(acc, np.ndarray) and isinstance(x, np.ndarray) and acc.shape == x.shape:
+        elif type(acc) is np.ndarray and type(x) is np.ndarray and acc.shape == x.shape:
             acc += c * x
         else:
             acc = acc + c * x
     return ZERO if acc is None else acc
 
 
+def _floats(coefs) -> list:
+    """The coefficients as Python floats (a constant array's ``tolist``; a list of
+    :func:`mat_vec`'s rows is one already)."""
+    if type(coefs) is list:
+        return coefs
+    return coefs.tolist() if type(coefs) is np.ndarray else [float(c) for c in coefs]
+
+
 def mat_vec(m: np.ndarray, v) -> Vec3:
     """Constant 3×3 matrix ``m`` times the vector ``v``."""
-    return Vec3(weighted_sum(m[0], v), weighted_sum(m[1], v), weighted_sum(m[2], v))
+    rows = m.tolist() if type(m) is np.ndarray else m
+    return Vec3(weighted_sum(rows[0], v), weighted_sum(rows[1], v), weighted_sum(rows[2], v))
 
 
 def mul(a, b):
     """``a · b``, a structural zero when either factor is one."""
-    if is_structural_zero(a) or is_structural_zero(b):
+    if (type(a) is float and a == 0.0) or (type(b) is float and b == 0.0):
         return ZERO
     return a * b
 
 
 def add(a, b):
     """``a + b`` without adding a structural zero."""
-    if is_structural_zero(a):
+    if type(a) is float and a == 0.0:
         return b
-    if is_structural_zero(b):
+    if type(b) is float and b == 0.0:
         return a
     return a + b
 
 
 def sub(a, b):
     """``a − b`` without subtracting a structural zero."""
-    if is_structural_zero(b):
+    if type(b) is float and b == 0.0:
         return a
-    if is_structural_zero(a):
+    if type(a) is float and a == 0.0:
         return -b
     return a - b
 
@@ -151,16 +159,22 @@ def norm(v: Vec3):
 
 def turn(t: CosSin, x, y):
     """Counter-clockwise planar turn of ``(x, y)`` by the angle ``t``."""
-    arrays = (t.cos, t.sin, x, y)
-    if all(type(a) is np.ndarray for a in arrays) and len({a.shape for a in arrays}) == 1:
-        u = t.cos * x  # the same operations, into three new arrays instead of six
-        tmp = t.sin * y
+    c, s = t
+    if (
+        type(c) is np.ndarray
+        and type(s) is np.ndarray
+        and type(x) is np.ndarray
+        and type(y) is np.ndarray
+        and c.shape == s.shape == x.shape == y.shape
+    ):
+        u = c * x  # the same operations, into three new arrays instead of six
+        tmp = s * y
         u -= tmp
-        v = t.sin * x
-        np.multiply(t.cos, y, out=tmp)
+        v = s * x
+        np.multiply(c, y, out=tmp)
         v += tmp
         return u, v
-    return _diff_of_products(t.cos, x, t.sin, y), add(mul(t.sin, x), mul(t.cos, y))
+    return _diff_of_products(c, x, s, y), add(mul(s, x), mul(c, y))
 
 
 def inverse(t: CosSin) -> CosSin:
