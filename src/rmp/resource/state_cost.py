@@ -139,6 +139,7 @@ def evaluate_tcp_poses(
     gravity_mm_s2,
     status,
     loads: bool = True,
+    out: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> TcpEvaluation:
     """The state-cost chain of section 5.2 for many TCP poses and one KUKA Status.
 
@@ -157,6 +158,9 @@ def evaluate_tcp_poses(
     loads : bool
         Keep the joint torques and deflections (``tau_Nmm``, ``dq``; None otherwise: the cost
         map needs only q, δx and |δx|, the same bits either way).
+    out : (ndarray (N, 3), ndarray (N,)), optional
+        Arrays the TCP deviations and the state costs are written into (the cost map's rows):
+        ``dx_mm`` and ``cost_mm`` are then views of them.
 
     Returns
     -------
@@ -183,7 +187,8 @@ def evaluate_tcp_poses(
     dtypes = (float, bool, bool, float, float, float, float)
     if not loads:
         widths, dtypes = widths[:3] + widths[5:], dtypes[:3] + dtypes[5:]
-    outs = evaluate_in_chunks(n, kernel, widths, dtypes)
+    given = [None] * (len(widths) - 2) + ([None, None] if out is None else list(out))
+    outs = evaluate_in_chunks(n, kernel, widths, dtypes, given)
     q_out, ok_out, inside, dx_out, cost = outs[:3] + outs[-2:]
     tau_out, dq_out = outs[3:5] if loads else (None, None)
     bad = ~ok_out

@@ -152,6 +152,24 @@ def _axis_speeds(t, dq) -> np.ndarray:
         return np.where(t > 0, dq / t, np.where(dq > JOINT_STILL_RAD, np.inf, 0.0))
 
 
+def _row_speeds(dq: np.ndarray, t_row: np.ndarray) -> np.ndarray:
+    """``|dq| / t_row`` of steps ``dq (r, c, 6)`` and row times ``t_row (r,)``, in one new
+    array."""
+    speed = np.abs(dq)
+    speed /= t_row[:, None, None]
+    return speed
+
+
+def _any_over_joints(hit: np.ndarray) -> np.ndarray:
+    """``np.any(hit, axis=-1)`` of ``hit (..., 6)`` bool as an OR of its six joint columns (a
+    reduction over a short last axis is slow in numpy)."""
+    b = hit.view(np.uint8)
+    out = b[..., 0] | b[..., 1]
+    for j in range(2, hit.shape[-1]):
+        out |= b[..., j]
+    return out.view(bool)
+
+
 def row_steps_too_fast(T, dq, vel_mm_s, ori1_deg_s, ori2_deg_s, qdot_max) -> np.ndarray | None:
     """Whether the LIN from every frame of ``T (r, c, 4, 4)`` to the one below it,
     ``T[i, j] → T[i + 1, j]``, with joint changes ``dq (r - 1, c, 6)`` turns an axis faster
@@ -167,7 +185,7 @@ def row_steps_too_fast(T, dq, vel_mm_s, ori1_deg_s, ori2_deg_s, qdot_max) -> np.
     """
     T = np.asarray(T, float)
     zp = T[..., :3, 2:4]  # tool axis and position
-    if T.shape[1] > 1 and not np.array_equal(zp, np.broadcast_to(zp[:, :1], zp.shape)):
+    if T.shape[1] > 1 and not bool((zp == zp[:, :1]).all()):  # np.array_equal's test
         return None
     z = tuple(np.ascontiguousarray(T[:, 0, i, 2]) for i in range(3))
     p = tuple(np.ascontiguousarray(T[:, 0, i, 3]) for i in range(3))
@@ -176,7 +194,7 @@ def row_steps_too_fast(T, dq, vel_mm_s, ori1_deg_s, ori2_deg_s, qdot_max) -> np.
     t_row = np.maximum(d / vel_mm_s, np.degrees(swivel) / ori1_deg_s)
     qdot_max = np.asarray(qdot_max, float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        fast = np.any(np.abs(dq) / t_row[:, None, None] > qdot_max, axis=-1)
+        fast = _any_over_joints(_row_speeds(dq, t_row) > qdot_max)
     i, j = np.nonzero(fast)
     if i.size:
         x0 = tuple(T[i, j, m, 0] for m in range(3))

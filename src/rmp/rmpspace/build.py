@@ -136,8 +136,8 @@ def grid_forces(job: Job, space: RmpSpace, k: np.ndarray, T: np.ndarray) -> np.n
     Where the tool axis is the same bits along every row (a turn about the tool axis leaves it),
     the frame is computed once per row and broadcast over its columns (a read-only view).
     """
-    axis = np.ascontiguousarray(T[..., :3, 2]).view(np.int64)
-    if T.shape[1] > 1 and np.array_equal(axis, np.broadcast_to(axis[:, :1], axis.shape)):
+    axis = np.asarray(T).view(np.int64)[..., :3, 2]  # the bits of the tool axes
+    if T.shape[1] > 1 and bool((axis == axis[:, :1]).all()):
         R_feed = feed_frames(space, k[:, None], T[:, :1])
     else:
         R_feed = feed_frames(space, k[:, None], T)
@@ -145,10 +145,12 @@ def grid_forces(job: Job, space: RmpSpace, k: np.ndarray, T: np.ndarray) -> np.n
     return np.broadcast_to(force, T.shape[:-2] + (3,))
 
 
-def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad: float):
+def _evaluate(
+    job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad: float, out=None
+):
     """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` with the process force
     ``force_base (N, 3)`` in the base frame (``rmp.resource`` evaluates them in cache-sized
-    chunks).
+    chunks); ``out``: arrays (N,) and (N, 3) the cost and dx are written into (returned).
 
     The cost counts only the deviation the controller leaves (the cell's
     ``DeflectionCompensation``): with ``gravity`` the deviation under the weights alone is taken
@@ -159,7 +161,8 @@ def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad
     """
     cell = job.cell
     robot, ee, g = cell.robot, cell.end_effector, cell.gravity_base_mm_s2
-    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status, loads=False)  # NaN where not ok
+    given = None if out is None else out[::-1]
+    ev = evaluate_tcp_poses(robot, ee, T, force_base, g, status, False, given)  # NaN where not ok
     ok = ev.ok
     cost, dx = ev.cost_mm, ev.dx_mm
     if cell.controller_gravity:
@@ -168,6 +171,9 @@ def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad
         d = dx - tcp_deviation(robot, ee, q, dq_g)
         cost = np.where(ok, np.sqrt(np.sum(d * d, axis=-1)), np.nan)
         dx = np.where(ok[:, None], d, np.nan)
+        if out is not None:
+            out[0][:], out[1][:] = cost, dx
+            cost, dx = out
     limits = ok & ev.within_limits
     wrist = ok & (np.abs(ev.q[:, 4]) >= wrist_margin_rad)
     return cost, dx, ok, limits, wrist, ev.q
@@ -260,8 +266,9 @@ def _evaluate_rows(
     n_r, n_a = r1 - r0, len(dalpha)
     T = space.grid_transform(k[r0:r1], dalpha)
     force = grid_forces(job, space, k[r0:r1], T).reshape(-1, 3)
-    *layers, q = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin)
-    for dest, src in zip((out.cost, out.dx, out.reach, out.limits, out.wrist), layers, strict=True):
+    rows = (out.cost[r0:r1].reshape(-1), out.dx[r0:r1].reshape(-1, 3))  # views: written into
+    _, _, *layers, q = _evaluate(job, T.reshape(-1, 4, 4), force, status, margin, rows)
+    for dest, src in zip((out.reach, out.limits, out.wrist), layers, strict=True):
         dest[r0:r1] = src.reshape(dest[r0:r1].shape)
     q = q.reshape(n_r, n_a, 6)
     out.too_fast[r0 : r1 - 1] = _step_too_fast(job, T, q, ori_deg_s)

@@ -15,17 +15,24 @@ CHUNK = 8192
 
 
 def evaluate_in_chunks(
-    n: int, kernel: Callable[[slice], Sequence], widths: Sequence[int | None], dtypes=None
+    n: int,
+    kernel: Callable[[slice], Sequence],
+    widths: Sequence[int | None],
+    dtypes=None,
+    given: Sequence[np.ndarray | None] | None = None,
 ) -> list[np.ndarray]:
     """Run ``kernel(sl)`` on slices of at most :data:`CHUNK` of ``n`` states and gather results.
 
     ``kernel`` returns one entry per output: for width ``w`` a sequence of ``w`` components
     (arrays of shape (len(sl),) or constant floats), for width ``None`` one array. Returns
-    arrays of shape (n, w) or (n,), dtype float unless ``dtypes`` says otherwise.
+    arrays of shape (n, w) or (n,), dtype float unless ``dtypes`` says otherwise; an array of
+    ``given`` (of that shape and dtype; None: a new one) is written in place of a new one.
     """
     dtypes = dtypes or [float] * len(widths)
+    given = given or [None] * len(widths)
     outs = [
-        np.empty(n if w is None else (n, w), dtype=dt) for w, dt in zip(widths, dtypes, strict=True)
+        np.empty(n if w is None else (n, w), dtype=dt) if g is None else g
+        for w, dt, g in zip(widths, dtypes, given, strict=True)
     ]
     with np.errstate(invalid="ignore", divide="ignore"):
         for start in range(0, n, CHUNK):
