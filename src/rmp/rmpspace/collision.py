@@ -96,23 +96,28 @@ def _coarse_mask(shape, row_stride: int) -> np.ndarray:
     return rows[:, None] & cols[None, :]
 
 
-def _corner_indices(n: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
-    """The coarse index below and above every fine index 0..n-1 (the last index is coarse)."""
-    i = np.arange(n)
-    lo = (i // stride) * stride
-    hi = np.minimum(lo + stride, n - 1)
-    return lo, hi
-
-
-def _inherit(pair, tested, shape, row_stride):
-    """Verdicts of untested states whose four coarse corners were tested and agree."""
-    r_lo, r_hi = _corner_indices(shape[0], row_stride)
-    c_lo, c_hi = _corner_indices(shape[1], COARSE)
-    corners = [pair[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
-    done = [tested[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
+def _inherit(pair, tested, flat, shape, row_stride):
+    """Whether the states ``flat`` (flat indices, (m,)) take the verdict of their coarse cell
+    (its four corners were tested and agree), and that verdict (its lower corner's pair)."""
+    r, c = np.divmod(flat, shape[1])
+    r_lo, c_lo = (r // row_stride) * row_stride, (c // COARSE) * COARSE
+    r_hi, c_hi = (
+        np.minimum(r_lo + row_stride, shape[0] - 1),
+        np.minimum(c_lo + COARSE, shape[1] - 1),
+    )
+    corners = [pair[i, j] for i in (r_lo, r_hi) for j in (c_lo, c_hi)]
+    done = [tested[i, j] for i in (r_lo, r_hi) for j in (c_lo, c_hi)]
     hit = [p >= 0 for p in corners]
     agree = np.all(done, axis=0) & (np.all(hit, axis=0) | ~np.any(hit, axis=0))
     return agree, corners[0]
+
+
+def _any_body(near: np.ndarray) -> np.ndarray:
+    """``near.any(axis=-1)`` of ``near (..., B')`` bool as an OR of its body columns."""
+    out = near[..., 0].copy()
+    for b in range(1, near.shape[-1]):
+        out |= near[..., b]
+    return out
 
 
 def _borders(hit: np.ndarray) -> np.ndarray:
@@ -206,7 +211,7 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
     if sel.size == 0 or not check.any():
         return CollisionLayer(pair, 0)
     body_near = _anchored_near(scene, q, T_flange, check, row_stride, sel)
-    near = body_near.any(axis=-1)
+    near = _any_body(body_near)
     if not near.any():
         return CollisionLayer(pair, 0)
     tested = ~near  # far from every obstacle: clear for certain
@@ -226,9 +231,11 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
         return idx.size
 
     n = test(near & _coarse_mask(shape, row_stride))
-    agree, verdict = _inherit(pair, tested, shape, row_stride)
-    taken = near & ~tested & agree
-    pair[taken] = verdict[taken]
+    open_ = np.flatnonzero(near & ~tested)  # judged only at their cell's corners so far
+    agree, verdict = _inherit(pair, tested, open_, shape, row_stride)
+    taken = np.zeros(shape, bool)
+    taken.flat[open_[agree]] = True
+    pair.flat[open_[agree]] = verdict[agree]
     n += test(near & ~tested & ~taken)
     while True:
         todo = taken & _borders(pair >= 0)
