@@ -147,18 +147,31 @@ def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
     gap = np.full(at.shape + (sel.size,), -np.inf)
     gap[r_at, c_at] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
     rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
-    moved = np.abs(q - _spread(q[np.ix_(rows, cols)], row_stride, check.shape)) @ rho.T
-    with np.errstate(invalid="ignore"):  # moved (n_r, n_c, B')
-        clear = moved < _spread(gap, row_stride, check.shape)
-        clear &= _spread(at, row_stride, check.shape)[..., None]
-    return check[..., None] & ~clear
+    moved = _against_anchors(np.subtract, q, q[np.ix_(rows, cols)], row_stride, float)
+    np.abs(moved, out=moved)
+    moved = moved @ rho.T  # (n_r, n_c, B')
+    with np.errstate(invalid="ignore"):  # an unjudged anchor's gap is -inf: nothing is below it
+        near = _against_anchors(np.less, moved, gap, row_stride, bool)
+    np.invert(near, out=near)
+    near &= check[..., None]
+    return near
 
 
-def _spread(anchored: np.ndarray, row_stride: int, shape) -> np.ndarray:
-    """Values at the anchors ``(n_ar, n_ac, ...)`` spread to every state ``shape = (n_r, n_c)``
-    of their cells (state (i, j) takes anchor (i // row_stride, j // COARSE))."""
-    rows = np.repeat(anchored, row_stride, axis=0)[: shape[0]]
-    return np.repeat(rows, COARSE, axis=1)[:, : shape[1]]
+def _against_anchors(op, values: np.ndarray, anchored: np.ndarray, row_stride: int, dtype):
+    """``op(values, spread)`` with ``spread`` the anchors' ``anchored (n_ar, n_ac, k)`` spread to
+    every state of their cells (state (i, j) takes anchor (i // row_stride, j // COARSE)), for
+    ``values (n_r, n_c, k)``: a new (n_r, n_c, k) array of ``dtype``. The anchors are spread
+    along the columns only; along the rows a cell's ``row_stride`` rows share them by
+    broadcasting."""
+    n_r, n_c = values.shape[:2]
+    by_col = np.repeat(anchored, COARSE, axis=1)[:, :n_c]  # (n_ar, n_c, k)
+    out = np.empty(values.shape, dtype)
+    full = (n_r // row_stride) * row_stride  # the rows of whole cells
+    cells = (full // row_stride, row_stride) + values.shape[1:]
+    op(values[:full].reshape(cells), by_col[: cells[0], None], out=out[:full].reshape(cells))
+    if full < n_r:
+        op(values[full:], by_col[cells[0]][None], out=out[full:])
+    return out
 
 
 def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
