@@ -97,46 +97,78 @@ def rmp_states(
     Knots of the tool-centre path (``knot_k``, :class:`~rmp.product.ProductModel`) between two
     rows are path points too (after the corner points), δα linear in k from the row (or the
     corner's exit) to the next row: every vertex of a smooth chain and every arc sample is
-    programmed whatever the grid step.
+    programmed whatever the grid step. The rows between those with inserted points are taken
+    as whole stretches of the map's arrays.
     """
     knots = np.unique(np.asarray(knot_k, float)) if knot_k is not None else np.zeros(0)
-    ks, als, arcs, kinds, edges = [], [], [], [], []
     corners = {int(c.row): (jj, c) for jj, c in enumerate(planned.corners)}
-    for i in range(costmap.n_k):
-        ks.append(costmap.k[i])
-        als.append(planned.dalpha_deg[i])
-        arcs.append(0.0)
-        kinds.append(MotionKind.path.value)
-        edges.append(int(costmap.edge[i]))
-        a0 = float(planned.dalpha_deg[i])
-        if i in corners:
-            jj, c = corners[i]
-            shift = float(costmap.corner_shift_deg[jj])
-            n = corner_steps(c.swept_deg, shift, radius_mm)
-            t = np.arange(1, n + 1) / max(n, 1)
-            for a, phi in zip(c.from_deg + c.swept_deg * t, shift * t, strict=True):
-                ks.append(costmap.k[i])
-                als.append(((a + 180.0) % 360.0) - 180.0)
-                arcs.append(phi)
-                kinds.append(MotionKind.corner.value)
-                edges.append(int(costmap.edge[i]))
-            a0 = c.exit_deg  # in the next segment's frame
-        if i + 1 < costmap.n_k and knots.size:
-            k0, k1 = float(costmap.k[i]), float(costmap.k[i + 1])
-            lo, hi = np.searchsorted(knots, [k0, k1])
-            near = KNOT_ON_ROW * (k1 - k0)  # a knot on a row is that row
-            inner = knots[lo:hi][(knots[lo:hi] > k0 + near) & (knots[lo:hi] < k1 - near)]
-            a1 = float(planned.dalpha_deg[i + 1])
-            a0 = a1 + ((a0 - a1 + 180.0) % 360.0 - 180.0)
-            for kk in inner:
-                ks.append(kk)
-                als.append(a0 + (a1 - a0) * (kk - k0) / (k1 - k0))
-                arcs.append(0.0)
-                kinds.append(MotionKind.path.value)
-                edges.append(int(costmap.edge[i + 1]))
-    return RmpStates(
-        np.array(ks), np.array(als), np.array(arcs), np.array(kinds, KIND_DTYPE), np.array(edges)
-    )
+    inner = _knots_between_rows(np.asarray(costmap.k, float), knots)
+    k, al = np.asarray(costmap.k, float), np.asarray(planned.dalpha_deg, float)
+    edge = np.asarray(costmap.edge).astype(np.int64)
+    parts, start = [], 0
+    for i in sorted(set(corners) | set(inner)):
+        parts.append(_row_points(k, al, edge, slice(start, i + 1)))
+        parts.extend(_points_after_row(costmap, planned, radius_mm, corners, inner, i))
+        start = i + 1
+    parts.append(_row_points(k, al, edge, slice(start, costmap.n_k)))
+    return RmpStates(*(np.concatenate([p[f] for p in parts]) for f in range(5)))
+
+
+def _row_points(k, al, edge, rows: slice) -> tuple:
+    """The map rows ``rows`` as path points: (k, δα, arc, kind, edge) arrays."""
+    n = len(range(*rows.indices(len(k))))
+    kind = np.full(n, MotionKind.path.value, KIND_DTYPE)
+    return k[rows], al[rows], np.zeros(n), kind, edge[rows]
+
+
+def _knots_between_rows(k: np.ndarray, knots: np.ndarray) -> dict:
+    """The knots strictly between rows i and i + 1 (a knot on a row is that row), by row i
+    (rows without one left out)."""
+    out = {}
+    if not knots.size or len(k) < 2:
+        return out
+    lo_all, hi_all = np.searchsorted(knots, k[:-1]), np.searchsorted(knots, k[1:])
+    for i in np.flatnonzero(hi_all > lo_all):
+        k0, k1 = float(k[i]), float(k[i + 1])
+        lo, hi = int(lo_all[i]), int(hi_all[i])
+        near = KNOT_ON_ROW * (k1 - k0)
+        between = knots[lo:hi][(knots[lo:hi] > k0 + near) & (knots[lo:hi] < k1 - near)]
+        if between.size:
+            out[int(i)] = between
+    return out
+
+
+def _points_after_row(costmap, planned, radius_mm, corners, inner, i) -> list:
+    """The corner points after row ``i`` (a junction) and the knot points before row i + 1, as
+    (k, δα, arc, kind, edge) arrays."""
+    ks, als, arcs, kinds, edges = [], [], [], [], []
+    a0 = float(planned.dalpha_deg[i])
+    if i in corners:
+        jj, c = corners[i]
+        shift = float(costmap.corner_shift_deg[jj])
+        n = corner_steps(c.swept_deg, shift, radius_mm)
+        t = np.arange(1, n + 1) / max(n, 1)
+        for a, phi in zip(c.from_deg + c.swept_deg * t, shift * t, strict=True):
+            ks.append(costmap.k[i])
+            als.append(((a + 180.0) % 360.0) - 180.0)
+            arcs.append(phi)
+            kinds.append(MotionKind.corner.value)
+            edges.append(int(costmap.edge[i]))
+        a0 = c.exit_deg  # in the next segment's frame
+    if i in inner:
+        k0, k1 = float(costmap.k[i]), float(costmap.k[i + 1])
+        a1 = float(planned.dalpha_deg[i + 1])
+        a0 = a1 + ((a0 - a1 + 180.0) % 360.0 - 180.0)
+        for kk in inner[i]:
+            ks.append(kk)
+            als.append(a0 + (a1 - a0) * (kk - k0) / (k1 - k0))
+            arcs.append(0.0)
+            kinds.append(MotionKind.path.value)
+            edges.append(int(costmap.edge[i + 1]))
+    if not ks:
+        return []
+    arrays = (np.array(ks, float), np.array(als, float), np.array(arcs, float))
+    return [(*arrays, np.array(kinds, KIND_DTYPE), np.array(edges, np.int64))]
 
 
 def feed_frames_of(space: RmpSpace, st: RmpStates, T_base_tcp) -> np.ndarray:
