@@ -102,8 +102,8 @@ def rmp_states(
     """
     knots = np.unique(np.asarray(knot_k, float)) if knot_k is not None else np.zeros(0)
     corners = {int(c.row): (jj, c) for jj, c in enumerate(planned.corners)}
-    inner = _knots_between_rows(np.asarray(costmap.k, float), knots)
     k, al = np.asarray(costmap.k, float), np.asarray(planned.dalpha_deg, float)
+    inner = _knots_between_rows(k, knots)
     edge = np.asarray(costmap.edge).astype(np.int64)
     parts, start = [], 0
     for i in sorted(set(corners) | set(inner)):
@@ -115,8 +115,9 @@ def rmp_states(
 
 
 def _row_points(k, al, edge, rows: slice) -> tuple:
-    """The map rows ``rows`` as path points: (k, δα, arc, kind, edge) arrays."""
-    n = len(range(*rows.indices(len(k))))
+    """The map rows ``rows`` (a slice with its start and stop) as path points: (k, δα, arc,
+    kind, edge) arrays."""
+    n = rows.stop - rows.start
     kind = np.full(n, MotionKind.path.value, KIND_DTYPE)
     return k[rows], al[rows], np.zeros(n), kind, edge[rows]
 

@@ -145,9 +145,7 @@ def grid_forces(job: Job, space: RmpSpace, k: np.ndarray, T: np.ndarray) -> np.n
     return np.broadcast_to(force, T.shape[:-2] + (3,))
 
 
-def _evaluate(
-    job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad: float, out=None
-):
+def _evaluate(job: Job, T: np.ndarray, force_base, status: int, wrist_margin_rad: float, out=None):
     """Evaluate the state-cost chain on frames ``T (N, 4, 4)`` with the process force
     ``force_base (N, 3)`` in the base frame (``rmp.resource`` evaluates them in cache-sized
     chunks); ``out``: arrays (N,) and (N, 3) the cost and dx are written into (returned).
