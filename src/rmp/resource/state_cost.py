@@ -110,16 +110,17 @@ def _chain_kernel(
     of n states it returns q, ok, within the joint limits, τ (6, n), δq (6, n) rad, δx (Vec3,
     mm) and |δx| (n,) (without τ and δq unless ``loads``)."""
     arm = tc.arm
+    one_branch = branch_signs(arm, status) if status.ndim == 0 else None
 
     def kernel(sl):
-        signs = branch_signs(arm, status_chunk(status, sl))
+        signs = one_branch or branch_signs(arm, status_chunk(status, sl))
         q, ok, trig = ik_branch(tc, pose_chunk(poses, sl), signs)
         inside = within_limits_columns(robot, q, ok)
         f = force if isinstance(force, Vec3) else mat_vec(arm.c0.T, columns(force, sl))
         n = sl.stop - sl.start
-        tau = np.stack(
-            [np.broadcast_to(t, (n,)) for t in joint_torque_kernel(tc, trig, f, gravity)]
-        )
+        tau = np.empty((6, n))  # τ1..τ6 (a torque may be a structural zero, broadcast)
+        for i, t in enumerate(joint_torque_kernel(tc, trig, f, gravity)):
+            tau[i] = t
         dq = eq6_deflection_deg(columns_eq6, tau)
         dq *= np.pi / 180.0
         deflected = add_angles(trig, kernel_deltas(arm, dq))

@@ -171,7 +171,7 @@ def solve_wrist(arm: ArmGeometry, k7_columns, t1: CosSin, t23: CosSin, wrist_sig
     beta = CosSin(m_col2.z, wrist_sign * abs_sin_beta)
     q4 = CosSin(np.where(regular, m_col2.x * inv_sin_beta, 1.0), m_col2.y * inv_sin_beta * regular)
     q6 = CosSin(-m20 * inv_sin_beta, m21 * inv_sin_beta)
-    if not np.all(regular):  # β = 0 (Rz(q4 + q6)) or β = π (Rz(q4)·Ry(π)·Rz(q6)); q4 := 0
+    if not regular.all():  # β = 0 (Rz(q4 + q6)) or β = π (Rz(q4)·Ry(π)·Rz(q6)); q4 := 0
         m00, m10 = weighted_sum(arm.q[0], l3[0]), weighted_sum(arm.q[1], l3[0])
         sgn = np.where(beta.cos >= 0.0, 1.0, -1.0)
         inv_norm = 1.0 / np.sqrt(m00 * m00 + m10 * m10)
@@ -184,11 +184,11 @@ def solve_wrist(arm: ArmGeometry, k7_columns, t1: CosSin, t23: CosSin, wrist_sig
 
 def joint_values(arm: ArmGeometry, trig: JointTrig) -> list:
     """Joint values q1..q6 (6 arrays of shape (n,), rad, in (-π, π]) of kernel-angle trig."""
-    th = [np.arctan2(t.sin, t.cos) for t in trig]
-    q5 = th[4] - arm.phi
-    if arm.phi != 0.0:
-        q5 = wrap_kernel_angle(q5)
-    q = [th[0], arm.s2 * th[1], arm.s3 * th[2], th[3], q5, th[5]]  # six new arrays
+    th = [np.arctan2(t.sin, t.cos) for t in trig]  # six new arrays, scaled in place
+    q5 = th[4] if arm.phi == 0.0 else wrap_kernel_angle(th[4] - arm.phi)  # x - 0.0 is x
+    np.multiply(th[1], arm.s2, out=th[1])
+    np.multiply(th[2], arm.s3, out=th[2])
+    q = [th[0], th[1], th[2], th[3], q5, th[5]]
     for x in q:
         np.add(x, TWO_PI, out=x, where=x <= -np.pi)  # x + 2π where x <= -π, in place
     return q

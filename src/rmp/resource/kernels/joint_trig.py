@@ -50,7 +50,12 @@ def joint_trig_of_q(arm: ArmGeometry, q) -> JointTrig:
 def _cos_sin_of_change(d: np.ndarray) -> CosSin:
     """``(cos d, sin d)``; a 5th-order series where every ``|d|`` is at most
     :data:`~rmp.tolerances.SMALL_ANGLE_SERIES_MAX` (error below 1e-19)."""
-    if d.size and float(np.max(np.abs(d))) <= SMALL_ANGLE_SERIES_MAX:
+    # max |d| <= X, from the two extremes (NaN in either: the exact functions)
+    if (
+        d.size
+        and float(d.max()) <= SMALL_ANGLE_SERIES_MAX
+        and -float(d.min()) <= SMALL_ANGLE_SERIES_MAX
+    ):
         d2 = d * d
         # 1 - d2 (1/2 - d2/24) and d (1 - d2 (1/6 - d2/120)), operation by operation in place
         c = d2 * (1.0 / 24.0)
