@@ -96,23 +96,28 @@ def _coarse_mask(shape, row_stride: int) -> np.ndarray:
     return rows[:, None] & cols[None, :]
 
 
-def _corner_indices(n: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
-    """The coarse index below and above every fine index 0..n-1 (the last index is coarse)."""
-    i = np.arange(n)
-    lo = (i // stride) * stride
-    hi = np.minimum(lo + stride, n - 1)
-    return lo, hi
-
-
-def _inherit(pair, tested, shape, row_stride):
-    """Verdicts of untested states whose four coarse corners were tested and agree."""
-    r_lo, r_hi = _corner_indices(shape[0], row_stride)
-    c_lo, c_hi = _corner_indices(shape[1], COARSE)
-    corners = [pair[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
-    done = [tested[np.ix_(r, c)] for r in (r_lo, r_hi) for c in (c_lo, c_hi)]
+def _inherit(pair, tested, flat, shape, row_stride):
+    """Whether the states ``flat`` (flat indices, (m,)) take the verdict of their coarse cell
+    (its four corners were tested and agree), and that verdict (its lower corner's pair)."""
+    r, c = np.divmod(flat, shape[1])
+    r_lo, c_lo = (r // row_stride) * row_stride, (c // COARSE) * COARSE
+    r_hi, c_hi = (
+        np.minimum(r_lo + row_stride, shape[0] - 1),
+        np.minimum(c_lo + COARSE, shape[1] - 1),
+    )
+    corners = [pair[i, j] for i in (r_lo, r_hi) for j in (c_lo, c_hi)]
+    done = [tested[i, j] for i in (r_lo, r_hi) for j in (c_lo, c_hi)]
     hit = [p >= 0 for p in corners]
     agree = np.all(done, axis=0) & (np.all(hit, axis=0) | ~np.any(hit, axis=0))
     return agree, corners[0]
+
+
+def _any_body(near: np.ndarray) -> np.ndarray:
+    """``near.any(axis=-1)`` of ``near (..., B')`` bool as an OR of its body columns."""
+    out = near[..., 0].copy()
+    for b in range(1, near.shape[-1]):
+        out |= near[..., b]
+    return out
 
 
 def _borders(hit: np.ndarray) -> np.ndarray:
@@ -142,18 +147,31 @@ def _anchored_near(scene, q, T_flange, check, row_stride, sel) -> np.ndarray:
     gap = np.full(at.shape + (sel.size,), -np.inf)
     gap[r_at, c_at] = aabb_gaps(scene, *body_aabbs(scene, parents[:, scene.links[sel]], sel), sel)
     rho = np.array([joint_reach(scene, [b]) for b in sel])  # (B', 6)
-    moved = np.abs(q - _spread(q[np.ix_(rows, cols)], row_stride, check.shape)) @ rho.T
-    with np.errstate(invalid="ignore"):  # moved (n_r, n_c, B')
-        clear = moved < _spread(gap, row_stride, check.shape)
-        clear &= _spread(at, row_stride, check.shape)[..., None]
-    return check[..., None] & ~clear
+    moved = _against_anchors(np.subtract, q, q[np.ix_(rows, cols)], row_stride, float)
+    np.abs(moved, out=moved)
+    moved = moved @ rho.T  # (n_r, n_c, B')
+    with np.errstate(invalid="ignore"):  # an unjudged anchor's gap is -inf: nothing is below it
+        near = _against_anchors(np.less, moved, gap, row_stride, bool)
+    np.invert(near, out=near)
+    near &= check[..., None]
+    return near
 
 
-def _spread(anchored: np.ndarray, row_stride: int, shape) -> np.ndarray:
-    """Values at the anchors ``(n_ar, n_ac, ...)`` spread to every state ``shape = (n_r, n_c)``
-    of their cells (state (i, j) takes anchor (i // row_stride, j // COARSE))."""
-    rows = np.repeat(anchored, row_stride, axis=0)[: shape[0]]
-    return np.repeat(rows, COARSE, axis=1)[:, : shape[1]]
+def _against_anchors(op, values: np.ndarray, anchored: np.ndarray, row_stride: int, dtype):
+    """``op(values, spread)`` with ``spread`` the anchors' ``anchored (n_ar, n_ac, k)`` spread to
+    every state of their cells (state (i, j) takes anchor (i // row_stride, j // COARSE)), for
+    ``values (n_r, n_c, k)``: a new (n_r, n_c, k) array of ``dtype``. The anchors are spread
+    along the columns only; along the rows a cell's ``row_stride`` rows share them by
+    broadcasting."""
+    n_r, n_c = values.shape[:2]
+    by_col = np.repeat(anchored, COARSE, axis=1)[:, :n_c]  # (n_ar, n_c, k)
+    out = np.empty(values.shape, dtype)
+    full = (n_r // row_stride) * row_stride  # the rows of whole cells
+    cells = (full // row_stride, row_stride) + values.shape[1:]
+    op(values[:full].reshape(cells), by_col[: cells[0], None], out=out[:full].reshape(cells))
+    if full < n_r:
+        op(values[full:], by_col[cells[0]][None], out=out[full:])
+    return out
 
 
 def _coaxial_pairs(scene, T_flange, check, sel) -> np.ndarray:
@@ -206,7 +224,7 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
     if sel.size == 0 or not check.any():
         return CollisionLayer(pair, 0)
     body_near = _anchored_near(scene, q, T_flange, check, row_stride, sel)
-    near = body_near.any(axis=-1)
+    near = _any_body(body_near)
     if not near.any():
         return CollisionLayer(pair, 0)
     tested = ~near  # far from every obstacle: clear for certain
@@ -226,9 +244,11 @@ def _other_pairs(scene, q, T_flange, check, row_stride, sel) -> CollisionLayer:
         return idx.size
 
     n = test(near & _coarse_mask(shape, row_stride))
-    agree, verdict = _inherit(pair, tested, shape, row_stride)
-    taken = near & ~tested & agree
-    pair[taken] = verdict[taken]
+    open_ = np.flatnonzero(near & ~tested)  # judged only at their cell's corners so far
+    agree, verdict = _inherit(pair, tested, open_, shape, row_stride)
+    taken = np.zeros(shape, bool)
+    taken.flat[open_[agree]] = True
+    pair.flat[open_[agree]] = verdict[agree]
     n += test(near & ~tested & ~taken)
     while True:
         todo = taken & _borders(pair >= 0)
