@@ -72,10 +72,11 @@ def test_failed_child_means_the_file_is_made_here(tmp_path):
     def write(fh):
         fh.write(b"partial ")
         if os.getpid() != parent:
-            raise OSError("no space left on the temporary disk")
+            raise OSError("no space left on the disk")
+        assert made._file is None  # the child's partial file is gone first (its space free)
         fh.write(b"whole")
 
-    made = FileBeside(write)
+    made = FileBeside(write, tmp_path)
     assert made.copy_to(tmp_path / "out.txt").read_bytes() == b"partial whole"
 
 

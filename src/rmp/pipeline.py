@@ -464,9 +464,11 @@ def write_outputs(
     drawing.prepare()
     patterns = [*krl_file_patterns(program.name), *FIXED_FILES, *PASS_FILE_PATTERNS]
     with atomic_output_dir(out_dir, replace_patterns=patterns) as tmp:
+        # the tables first: costmap.csv made beside the run is then in place (or, when its
+        # child failed, made here with the child's file gone) before anything else is written
+        tables = _write_tables(tmp, costmap, program, loads, compensated, passes, costmap_csv)
         files = [p.name for p in write_krl(program, tmp, settings.max_lines, job.product.edge_ids)]
-        files += _write_tables(tmp, costmap, program, loads, compensated, passes, costmap_csv)
-        files += drawing.write(tmp)
+        files += tables + drawing.write(tmp)
         files.append("summary.json")
         summary = _summary(
             job, settings, costmap, costmap_seconds, plans, program, files, extra, passes

@@ -60,6 +60,7 @@ class FileBeside:
         ended well (named there, or copied where that is not possible), else made here."""
         path = Path(path)
         if not self._finished():
+            self.close()  # the space of a partly written file is free again
             with path.open("wb") as out:
                 self._write(out)
         elif not link_unnamed(self._file, path):
