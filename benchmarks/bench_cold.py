@@ -2,7 +2,9 @@
 
     python benchmarks/bench_cold.py [--repeats 5] [--job paper_square] [--against PYTHON]
 
-Each run is a fresh interpreter (``python -m rmp.cli``), so the figures include importing. Prints
+Each run is a fresh interpreter calling ``rmp.cli.main()`` as the ``rmp`` console script does
+(the arguments in ``sys.argv``; it ends the process), so the figures include importing and the
+interpreter's exit. Prints
 the median wall time, the median CPU time (user + system of the run and of its plotting process,
 less sensitive to a busy machine), the peak memory (max RSS of the run's own process) and the
 share of runs that drew in a plotting process of
@@ -32,17 +34,17 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-#: Runs ``rmp`` with the arguments given; reports its own CPU time and peak RSS on stderr.
+#: Runs ``rmp`` with the arguments given as its console script does (``main()`` reads them
+#: from ``sys.argv`` and exits the process); reports its own CPU time and peak RSS on stderr.
 _RUN = """
 import resource, sys
 from rmp.cli import main
 try:
-    code = main(sys.argv[1:])
+    main()
 finally:
     ru, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     child = ch.ru_utime + ch.ru_stime  # the plotting process, when the run started one
     sys.stderr.write(f"\\nRUSAGE {ru.ru_utime + ru.ru_stime + child} {ru.ru_maxrss} {child}\\n")
-sys.exit(code)
 """
 
 
