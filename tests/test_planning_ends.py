@@ -281,3 +281,33 @@ def test_trrt_checks_the_ends_only_when_its_first_search_misses(two_edge_map, mo
     p = plan(_goal_cut_off(), "trrt", seed=1, time_limit_s=5.0)
     assert checks == [1] and p.extra["ends"].moved
     assert (p.extra["start_column"], p.extra["goal_column"]) == (10, 7) == (p.j[0], p.j[-1])
+
+
+@pytest.mark.skipif(not _ompl.AVAILABLE, reason="needs OMPL")
+def test_trrt_trees_that_cannot_be_snapped_check_the_ends(two_edge_map, monkeypatch):
+    """The trees join their ends on the T-RRT's own continuous model; when no tree's path can
+    be snapped to the grid, or no tree is solved, a T-RRT that has not checked its ends does,
+    so a cut-off Eq. 15 goal is a planner miss (the grid fallback plans between other ends),
+    not an infeasible task."""
+    import rmp.planning.planner as planner_module
+    from rmp.planning import trrt
+    from rmp.planning.planner import PlannerGaveUp
+
+    checks = []
+    real_ends, real_solve = planner_module.plan_ends, trrt.solve_trrt
+
+    def counted(*args, **kwargs):
+        checks.append(1)
+        return real_ends(*args, **kwargs)
+
+    monkeypatch.setattr(planner_module, "plan_ends", counted)
+    monkeypatch.setattr(planner_module, "_best_tree", lambda *args: (None, [], []))
+    with pytest.raises(PlannerGaveUp, match="cannot be made feasible"):
+        plan(two_edge_map(4, n_blobs=0), "trrt", seed=1, time_limit_s=5.0)
+    assert checks == [1]
+    checks.clear()
+    unchecked = lambda *args: real_solve(*args[:7])  # noqa: E731 (no check when it misses)
+    monkeypatch.setattr(trrt, "solve_trrt", unchecked)
+    with pytest.raises(PlannerGaveUp, match="found no path"):
+        plan(_goal_cut_off(), "trrt", seed=1, time_limit_s=0.3)
+    assert checks == [1]

@@ -424,10 +424,14 @@ def _plan_trrt(task: _Task, seed, time_limit_s, settings) -> PlannedPath:
         missed,
     )  # fmt: skip
     task = checked[0] if checked else _eq15_ends(task)
-    if not run.exact:
-        raise task.gave_up(f"T-RRT found no path within {time_limit_s:g} s")
-    best, values, unrefined = _best_tree(task, run, settings.refine_deg)
+    best = None
+    if run.exact:
+        best, values, unrefined = _best_tree(task, run, settings.refine_deg)
     if best is None:
+        if not checked:  # the trees join Eq. 15's ends on the planner's own model only: are
+            task = _with_ends(task)  # they joined on the grid? (else PlannerGaveUp: other ends)
+        if not run.exact:
+            raise task.gave_up(f"T-RRT found no path within {time_limit_s:g} s")
         raise task.gave_up("T-RRT path cannot be made feasible")
     chosen, rows, columns, corners = best
     passes = trrt.refine_passes(task.problem, settings)
