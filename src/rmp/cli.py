@@ -66,9 +66,19 @@ app.command("plan")(_plan.plan)
 app.command("verify")(_verify.verify)
 
 
+#: Allocations of container objects between two young-generation collections of the console
+#: script's process (Python's default: 700). A cold plan run makes fewer than this in all, so
+#: the collector no longer traces the objects of every import over and over (~25 ms of a cold
+#: run in ~100 collections); reference cycles are still collected, less often.
+GC_YOUNG_THRESHOLD = 100_000
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rmp`` console script; returns (and exits with) the exit code."""
     from rmp import signals
+
+    if argv is None:  # the process is rmp's (not a caller's that runs a command in it)
+        gc.set_threshold(GC_YOUNG_THRESHOLD, *gc.get_threshold()[1:])
 
     try:
         with signals.signals_end_run():
