@@ -68,8 +68,8 @@ app.command("verify")(_verify.verify)
 
 #: Allocations of container objects between two young-generation collections of the console
 #: script's process (Python's default: 700). A cold plan run makes fewer than this in all, so
-#: the collector no longer traces the objects of every import over and over (~25 ms of a cold
-#: run in ~100 collections); reference cycles are still collected, less often.
+#: the collector no longer traces the objects of every import over and over (~100 collections,
+#: ~15 ms of CPU); reference cycles are still collected, less often.
 GC_YOUNG_THRESHOLD = 100_000
 
 
