@@ -49,10 +49,12 @@ finally:
 
 
 def run_once(
-    args: list[str], bytecode: bool = True, python: str = sys.executable
+    args: list[str], bytecode: bool = True, python: str | None = None
 ) -> tuple[float, float, float, float]:
-    """Wall s, CPU s, max RSS MiB of one ``rmp`` process of ``python`` with ``args``, and 1.0
-    when it drew its plots in a plotting process (0.0 when not: no child CPU time)."""
+    """Wall s, CPU s, max RSS MiB of one ``rmp`` process of ``python`` (default: this
+    interpreter, ``sys.executable`` when called) with ``args``, and 1.0 when it drew its plots
+    in a plotting process (0.0 when not: no child CPU time)."""
+    python = sys.executable if python is None else python
     env = dict(os.environ)
     if bytecode:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
