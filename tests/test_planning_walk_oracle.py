@@ -1,5 +1,7 @@
 """The evaluator's walk through all corners at once (``objectives._walk``) against the plain
-walk corner by corner: the same state sequence, so the same numbers to the bit."""
+walk corner by corner (each corner's samples by ``objectives._sweep_samples``, the one-corner
+sweep the batch replaces in the walk): the same state sequence, so the same numbers to the
+bit."""
 
 import numpy as np
 import pytest
@@ -7,29 +9,9 @@ from synthetic_maps import random_costmap, short_edge_map, synthetic_costmap
 
 from rmp.planning import objectives
 from rmp.planning.angles import wrap_deg
-from rmp.planning.corner_interpolation import on_corner_circle
 from rmp.planning.objectives import _Walk, best_turn, path_metrics
 from rmp.planning.path import CornerTurn
-from rmp.tolerances import GRID_SNAP, PATH_CHECK_DEG
-
-
-def _plain_sweep(cm, jj, a, swept):
-    c_alpha = np.asarray(cm.corner_alpha_deg, dtype=float)
-    step = 360.0 / c_alpha.shape[0]
-    ua = (a - c_alpha[0]) / step
-    ub = ua + swept / step
-    tol = GRID_SNAP
-    if abs(swept) <= tol * step:
-        pos = np.array([ua])
-    elif swept > 0:
-        pos = np.concatenate([[ua], np.arange(np.floor(ua + tol) + 1, np.ceil(ub - tol)), [ub]])
-    else:
-        inner = np.arange(np.ceil(ua - tol) - 1, np.floor(ub + tol), -1)
-        pos = np.concatenate([[ua], inner, [ub]])
-    cc = np.asarray(cm.corner_cost_mm, dtype=float)[jj]
-    cv = np.asarray(cm.corner_valid, dtype=bool)[jj]
-    c, ok = on_corner_circle(cc, cv, pos, tol)
-    return c, ok, pos * step
+from rmp.tolerances import PATH_CHECK_DEG
 
 
 def _plain_walk(cm, a, row_cost, corners):
@@ -50,7 +32,7 @@ def _plain_walk(cm, a, row_cost, corners):
         )
         seq_cost.append(row_cost[start : i + 1])
         seq_len.append(np.concatenate([[lead], np.hypot(np.diff(k[start : i + 1]), move[start:i])]))
-        c, ok, ang = _plain_sweep(cm, n, turn.from_deg, turn.swept_deg)
+        c, ok, ang = objectives._sweep_samples(cm, n, turn.from_deg, turn.swept_deg)
         seq_cost.append(c)
         seq_len.append(np.concatenate([[0.0], np.abs(np.diff(ang))]))
         consistent = (
