@@ -9,6 +9,7 @@ exactly where ``pyproject.toml`` installs it, so nothing is skipped where T-RRT 
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -94,6 +95,21 @@ def run_rmp(*args, cwd=None, timeout=300) -> subprocess.CompletedProcess:
         cwd=cwd,
         timeout=timeout,
     )
+
+
+def run_json(code: str, *args, timeout=300):
+    """Run the Python ``code`` with ``args`` in a fresh interpreter (OMPL's RNG is per process),
+    in the tests folder (``-c`` puts it on sys.path: ``synthetic_maps``); returns the JSON of
+    the last line it prints."""
+    out = subprocess.run(
+        [sys.executable, "-c", code, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=Path(__file__).resolve().parent,
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def pytest_configure(config):

@@ -1,12 +1,8 @@
 """T-RRT (OMPL) on synthetic maps: feasible paths, never better than the grid optimum, seeded."""
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import run_json
 from synthetic_maps import narrow_band_map, synthetic_costmap
 
 from rmp import _ompl
@@ -20,8 +16,6 @@ from rmp.planning.planner import snap_to_grid
 from rmp.planning.problem import default_epsilon, prepare, start_goal
 from rmp.planning.trrt import TRRTSearch, TRRTSettings
 from rmp.planning.trrt_map import MapModel
-
-TESTS = Path(__file__).resolve().parent
 
 
 def assert_feasible(cm, p):
@@ -162,15 +156,7 @@ print(json.dumps({"k": p.extra["vertices_k"].tolist(),
 
 
 def run_fresh(*args):
-    out = subprocess.run(
-        [sys.executable, "-c", RUN, *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=TESTS,  # ``-c`` puts the working directory on sys.path: synthetic_maps
-    )
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return run_json(RUN, *args, timeout=120)
 
 
 def test_a_seed_reproduces_its_path_in_a_fresh_process():

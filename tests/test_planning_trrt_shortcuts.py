@@ -1,21 +1,15 @@
 """Shortcuts of the T-RRT and the planners against their plain forms: the same trees, paths and
 numbers (OMPL's generator is seeded once per process, so the trees are grown in fresh ones)."""
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import run_json
 from synthetic_maps import narrow_band_map, short_edge_map, synthetic_costmap, two_edge_map
 
 from rmp.planning import plan, prepare, start_goal
 from rmp.planning.prefix_sums import prefix_sum
 from rmp.planning.trrt_map import MapModel, frame_offsets
 from rmp.tolerances import TRRT_GRID, TRRT_ON_ROW
-
-TESTS = Path(__file__).resolve().parent
 
 #: Grows the trees of one plan (``solve_trrt``) in a fresh process and prints each tree's
 #: vertices and iterations and the run's counts. ``plain``: OMPL's termination condition is
@@ -46,15 +40,7 @@ print(json.dumps({
 
 
 def grow(*args):
-    out = subprocess.run(
-        [sys.executable, "-c", GROW, *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=TESTS,  # ``-c`` puts the working directory on sys.path: synthetic_maps
-    )
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return run_json(GROW, *args, timeout=300)
 
 
 CASES = [
