@@ -1,10 +1,12 @@
-"""Oracle of :func:`rmp.motion.build.rmp_states`: the path's RMP states built row by row."""
+"""Oracle of :func:`rmp.motion.build.rmp_states`: the path's RMP states built row by row (each
+corner's points by :func:`rmp.motion.build.corner_points`, which the row-by-row build and the
+one by stretches share)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from rmp.motion.build import RmpStates, corner_steps
+from rmp.motion.build import RmpStates, corner_points
 from rmp.motion.kinds import KIND_DTYPE, MotionKind
 from rmp.tolerances import KNOT_ON_ROW
 
@@ -34,15 +36,12 @@ def rmp_states_row_by_row(costmap, planned, radius_mm: float = 0.0, knot_k=None)
         a0 = float(planned.dalpha_deg[i])
         if i in corners:
             jj, c = corners[i]
-            shift = float(costmap.corner_shift_deg[jj])
-            n = corner_steps(c.swept_deg, shift, radius_mm)
-            t = np.arange(1, n + 1) / max(n, 1)
-            for a, phi in zip(c.from_deg + c.swept_deg * t, shift * t, strict=True):
-                ks.append(costmap.k[i])
-                als.append(((a + 180.0) % 360.0) - 180.0)
+            for kk, aa, phi, kind, edge in corner_points(costmap, i, jj, c, radius_mm):
+                ks.append(kk)
+                als.append(aa)
                 arcs.append(phi)
-                kinds.append(MotionKind.corner.value)
-                edges.append(int(costmap.edge[i]))
+                kinds.append(kind)
+                edges.append(edge)
             a0 = c.exit_deg  # in the next segment's frame
         if i + 1 < costmap.n_k and knots.size:
             k0, k1 = float(costmap.k[i]), float(costmap.k[i + 1])

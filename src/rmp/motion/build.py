@@ -139,35 +139,40 @@ def _knots_between_rows(k: np.ndarray, knots: np.ndarray) -> dict:
     return out
 
 
+def corner_points(costmap: CostMap, i: int, jj: int, turn, radius_mm: float = 0.0) -> list:
+    """The ``corner`` points of ``turn`` (the turn of corner ``jj``) after junction row ``i``,
+    each ``(k, δα, arc, kind, edge)``: the tool rotation from the arriving δα through the sweep
+    in the ending edge's frame, the tool centre on its arc around the vertex (``arc`` 0 … the
+    frame change of the corner) at the same time, in :func:`corner_steps` steps."""
+    shift = float(costmap.corner_shift_deg[jj])
+    n = corner_steps(turn.swept_deg, shift, radius_mm)
+    t = np.arange(1, n + 1) / max(n, 1)
+    k, edge, kind = costmap.k[i], int(costmap.edge[i]), MotionKind.corner.value
+    sweep = zip(turn.from_deg + turn.swept_deg * t, shift * t, strict=True)
+    return [(k, ((a + 180.0) % 360.0) - 180.0, phi, kind, edge) for a, phi in sweep]
+
+
 def _points_after_row(costmap, planned, radius_mm, corners, inner, i) -> list:
     """The corner points after row ``i`` (a junction) and the knot points before row i + 1, as
     (k, δα, arc, kind, edge) arrays."""
-    ks, als, arcs, kinds, edges = [], [], [], [], []
+    points = []
     a0 = float(planned.dalpha_deg[i])
     if i in corners:
         jj, c = corners[i]
-        shift = float(costmap.corner_shift_deg[jj])
-        n = corner_steps(c.swept_deg, shift, radius_mm)
-        t = np.arange(1, n + 1) / max(n, 1)
-        for a, phi in zip(c.from_deg + c.swept_deg * t, shift * t, strict=True):
-            ks.append(costmap.k[i])
-            als.append(((a + 180.0) % 360.0) - 180.0)
-            arcs.append(phi)
-            kinds.append(MotionKind.corner.value)
-            edges.append(int(costmap.edge[i]))
+        points += corner_points(costmap, i, jj, c, radius_mm)
         a0 = c.exit_deg  # in the next segment's frame
     if i in inner:
         k0, k1 = float(costmap.k[i]), float(costmap.k[i + 1])
         a1 = float(planned.dalpha_deg[i + 1])
         a0 = a1 + ((a0 - a1 + 180.0) % 360.0 - 180.0)
-        for kk in inner[i]:
-            ks.append(kk)
-            als.append(a0 + (a1 - a0) * (kk - k0) / (k1 - k0))
-            arcs.append(0.0)
-            kinds.append(MotionKind.path.value)
-            edges.append(int(costmap.edge[i + 1]))
-    if not ks:
+        edge = int(costmap.edge[i + 1])
+        points += [
+            (kk, a0 + (a1 - a0) * (kk - k0) / (k1 - k0), 0.0, MotionKind.path.value, edge)
+            for kk in inner[i]
+        ]
+    if not points:
         return []
+    ks, als, arcs, kinds, edges = zip(*points, strict=True)
     arrays = (np.array(ks, float), np.array(als, float), np.array(arcs, float))
     return [(*arrays, np.array(kinds, KIND_DTYPE), np.array(edges, np.int64))]
 
